@@ -1,0 +1,31 @@
+cmake_minimum_required(VERSION 3.25)
+project(superball VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(SUPERBALL_WERROR "Treat warnings as errors" ON)
+set(SUPERBALL_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address;undefined")
+set(SUPERBALL_POOL_FILE "${CMAKE_SOURCE_DIR}/policies/pools/default.json"
+    CACHE FILEPATH "Policy pool compiled into strut-fw as generated tables")
+
+include(cmake/ProjectDefaults.cmake)
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 CONFIG QUIET)
+find_package(Threads REQUIRED)
+find_package(GTest REQUIRED)
+
+enable_testing()
+
+add_subdirectory(hal)
+add_subdirectory(firmware)
+add_subdirectory(policies)
+add_subdirectory(sim_hal)
+add_subdirectory(tools)
+add_subdirectory(tests)

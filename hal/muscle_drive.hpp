@@ -1,0 +1,24 @@
+#pragma once
+// One muscle's motor drive: it takes a target rest length and moves the cable toward it at its own
+// speed limit; it reports what the cable is doing.
+#include <cstdint>
+
+namespace sb::hal {
+
+struct MuscleFeedback {
+  float rest_length_m = 0.0f;
+  float length_m = 0.0f;
+  float tension_N = 0.0f;
+  bool stalled = false;  // the motor is holding against a tension above its stall limit
+  bool valid = false;    // false until the drive has reported at least once
+  std::uint64_t stamp_us = 0;
+};
+
+class MuscleDrive {
+ public:
+  virtual ~MuscleDrive() = default;
+  virtual void command_rest_length(float target_m) = 0;
+  virtual MuscleFeedback feedback() const = 0;
+};
+
+}  // namespace sb::hal
