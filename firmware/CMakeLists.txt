@@ -2,3 +2,16 @@
 add_library(sb_topology INTERFACE)
 target_include_directories(sb_topology INTERFACE ${PROJECT_SOURCE_DIR})
 target_compile_features(sb_topology INTERFACE cxx_std_20)
+
+# Protocol, state estimation, pooling agents, safety and StrutNode: no heap, no exceptions.
+add_library(sb_firmware STATIC
+  control/pool.cpp
+  protocol/messages.cpp
+  safety/target_guard.cpp
+  state/contact_assembler.cpp
+  state/face_estimator.cpp
+  strut_node.cpp
+)
+superball_embedded_defaults(sb_firmware)
+target_include_directories(sb_firmware PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sb_firmware PUBLIC sb_hal sb_topology)

@@ -1,0 +1,308 @@
+#pragma once
+// The CAN message table: the single source of truth for every frame on the SUPERball bus.
+//
+// The codecs (signal_codec.hpp, messages.hpp), the strut firmware's filters, and the generated DBC
+// and docs/protocol.md all read kMessages; no other code knows a bit position.
+//
+// Identifier plan: id = (class << 7) | node, 11 bits. A lower id wins arbitration, so the class
+// number is the priority: e-stop outranks everything, then the strut status frames that carry the
+// contact bits. Signals are little-endian (Intel, DBC "@1"); start_bit is the position of the
+// signal's least significant bit in the payload read as one little-endian 64-bit word.
+#include <array>
+#include <cstdint>
+#include <string_view>
+
+namespace sb::fw::proto {
+
+inline constexpr int kIdBits = 11;
+inline constexpr int kNodeBits = 7;
+inline constexpr std::uint16_t kNodeMask = (1u << kNodeBits) - 1u;
+inline constexpr std::uint16_t kClassMask = static_cast<std::uint16_t>(0x7FFu & ~kNodeMask);
+inline constexpr int kMaxClasses = 1 << (kIdBits - kNodeBits);
+
+enum class MsgClass : std::uint8_t {
+  kEstop = 0,
+  kStrutStatus = 1,
+  kGoal = 2,
+  kEndcapSensors = 3,
+  kMuscleSetpoint = 4,
+  kMuscleFeedback = 5,
+  kHeartbeat = 6,
+  kPolicyUpload0 = 7,  // 7-9: reserved for the segmented policy-pool upload
+  kPolicyUpload1 = 8,
+  kPolicyUpload2 = 9,
+  kHostControl = 10,
+};
+
+inline constexpr std::array<MsgClass, 3> kReservedClasses{
+    MsgClass::kPolicyUpload0, MsgClass::kPolicyUpload1, MsgClass::kPolicyUpload2};
+
+constexpr std::uint16_t make_can_id(MsgClass c, int node) {
+  return static_cast<std::uint16_t>((static_cast<unsigned>(c) << kNodeBits) |
+                                    (static_cast<unsigned>(node) & kNodeMask));
+}
+constexpr MsgClass class_of(std::uint16_t can_id) {
+  return static_cast<MsgClass>((can_id & 0x7FFu) >> kNodeBits);
+}
+constexpr int node_of(std::uint16_t can_id) {
+  return can_id & kNodeMask;
+}
+
+enum class Sender : std::uint8_t {
+  kAnyNode,        // e.g. e-stop buttons: whoever sees the danger
+  kStrutBoard,     // one of the six strut boards
+  kNavigator,      // the host or the virtual robot, whoever knows where to go
+  kEndcapSensors,  // real sensor boards or the virtual robot
+  kMuscleDrives,   // real motor drives or the virtual robot
+  kHost,           // operator tools
+};
+
+constexpr std::string_view to_string(Sender s) {
+  switch (s) {
+    case Sender::kAnyNode:
+      return "any";
+    case Sender::kStrutBoard:
+      return "strut board";
+    case Sender::kNavigator:
+      return "navigator";
+    case Sender::kEndcapSensors:
+      return "endcap sensors";
+    case Sender::kMuscleDrives:
+      return "muscle drives";
+    case Sender::kHost:
+      return "host";
+  }
+  return "?";
+}
+
+// Heartbeat nodes other than the strut boards (which use their strut id 0..5).
+inline constexpr int kNavigatorNode = 8;
+inline constexpr int kVirtualRobotNode = 9;
+inline constexpr int kHostNode = 10;
+inline constexpr int kBroadcastTarget = 0xFF;    // host-control target meaning "every board"
+inline constexpr std::uint8_t kUnknown8 = 0xFF;  // face / flop state not known
+
+struct SignalDesc {
+  const char* name = nullptr;
+  std::uint8_t start_bit = 0;
+  std::uint8_t bit_length = 0;
+  double scale = 1.0;  // physical = raw * scale + offset
+  double offset = 0.0;
+  const char* unit = "";
+  bool is_signed = false;
+  const char* comment = "";
+};
+
+inline constexpr int kMaxSignals = 12;
+
+// Table order; kMessages[int(id)].key == id.
+enum class MsgId : std::uint8_t {
+  kEstop,
+  kStrutStatus,
+  kGoal,
+  kEndcapContacts,
+  kMuscleSetpoint,
+  kMuscleRestLength,
+  kMuscleTension,
+  kHeartbeat,
+  kHostControl,
+};
+inline constexpr int kMessageCount = 9;
+
+struct MessageDesc {
+  MsgId key{};
+  const char* name = nullptr;
+  MsgClass msg_class{};
+  std::uint8_t node_base = 0;   // node of instance 0
+  std::uint8_t node_count = 1;  // instances at consecutive nodes (e.g. one per strut)
+  Sender sender{};
+  std::uint16_t period_ms = 0;  // 0: sent on events only
+  std::uint8_t dlc = 0;
+  std::array<SignalDesc, kMaxSignals> signals{};
+  const char* comment = "";
+
+  constexpr std::uint16_t id_base() const { return make_can_id(msg_class, node_base); }
+  constexpr std::uint16_t can_id(int instance) const {
+    return make_can_id(msg_class, node_base + instance);
+  }
+  constexpr int signal_count() const {
+    int n = 0;
+    while (n < kMaxSignals && signals[n].name != nullptr) ++n;
+    return n;
+  }
+  // Instance carried by can_id, or -1 when the id is not this message's.
+  constexpr int instance_of(std::uint16_t id) const {
+    if (class_of(id) != msg_class) return -1;
+    const int k = node_of(id) - node_base;
+    return (k >= 0 && k < node_count) ? k : -1;
+  }
+};
+
+// Signal builders keep the table one line per signal.
+constexpr SignalDesc flag(const char* name, int start, const char* comment) {
+  return {.name = name,
+          .start_bit = static_cast<std::uint8_t>(start),
+          .bit_length = 1,
+          .comment = comment};
+}
+constexpr SignalDesc uint_sig(const char* name, int start, int length, const char* comment) {
+  return {.name = name,
+          .start_bit = static_cast<std::uint8_t>(start),
+          .bit_length = static_cast<std::uint8_t>(length),
+          .comment = comment};
+}
+constexpr SignalDesc scaled(const char* name, int start, int length, bool is_signed, double scale,
+                            const char* unit, const char* comment) {
+  return {.name = name,
+          .start_bit = static_cast<std::uint8_t>(start),
+          .bit_length = static_cast<std::uint8_t>(length),
+          .scale = scale,
+          .unit = unit,
+          .is_signed = is_signed,
+          .comment = comment};
+}
+
+inline constexpr double kRestLengthScale_m = 0.0001;  // 0.1 mm
+inline constexpr double kTensionScale_N = 0.1;
+inline constexpr double kUnitVectorScale = 1.0 / 32767.0;
+
+// clang-format off
+inline constexpr std::array<MessageDesc, kMessageCount> kMessages{{
+    {.key = MsgId::kEstop, .name = "estop", .msg_class = MsgClass::kEstop,
+     .sender = Sender::kAnyNode, .period_ms = 0, .dlc = 3,
+     .signals = {{
+         flag("stop", 0, "1: stop now; every board holds its lengths until cleared"),
+         uint_sig("sequence", 8, 8, "incremented by the sender per frame"),
+         uint_sig("source_node", 16, 8, "node id of the sender, for the log"),
+     }},
+     .comment = "Emergency stop; latched by every board until a host-control clear_faults"},
+
+    {.key = MsgId::kStrutStatus, .name = "strut_status", .msg_class = MsgClass::kStrutStatus,
+     .node_count = 6, .sender = Sender::kStrutBoard, .period_ms = 10, .dlc = 8,
+     .signals = {{
+         flag("contact_lo", 0, "endcap 2r touches the ground"),
+         flag("contact_hi", 1, "endcap 2r+1 touches the ground"),
+         flag("contact_valid", 2, "1: both endcap sensors answered this cycle"),
+         uint_sig("sequence", 8, 8, "incremented every cycle"),
+         uint_sig("face", 16, 8, "base-face estimate 0..19, 255 unknown"),
+         uint_sig("flop_state", 24, 8, "flop state 0..47, 255 none"),
+         uint_sig("pool_version", 32, 16, "low 16 bits of the active pool version"),
+         uint_sig("pool_crc8", 48, 8, "low 8 bits of the active pool's CRC-32"),
+         uint_sig("fault_word", 56, 8, "why the board is not rolling; see safety/fault_word.hpp"),
+     }},
+     .comment = "Per strut, every cycle: its two contact bits, its state and its health"},
+
+    {.key = MsgId::kGoal, .name = "goal", .msg_class = MsgClass::kGoal,
+     .sender = Sender::kNavigator, .period_ms = 100, .dlc = 8,
+     .signals = {{
+         scaled("dir_x", 0, 16, true, kUnitVectorScale, "", "goal direction, body frame"),
+         scaled("dir_y", 16, 16, true, kUnitVectorScale, "", "goal direction, body frame"),
+         scaled("dir_z", 32, 16, true, kUnitVectorScale, "", "goal direction, body frame"),
+         uint_sig("sequence", 48, 8, "incremented by the navigator per frame"),
+         flag("valid", 56, "1: roll toward dir; 0: stop and hold"),
+     }},
+     .comment = "Unit goal direction in the robot's body frame"},
+
+    {.key = MsgId::kEndcapContacts, .name = "endcap_contacts",
+     .msg_class = MsgClass::kEndcapSensors, .node_count = 6, .sender = Sender::kEndcapSensors,
+     .period_ms = 10, .dlc = 2,
+     .signals = {{
+         flag("contact_lo", 0, "endcap 2r touches the ground"),
+         flag("contact_hi", 1, "endcap 2r+1 touches the ground"),
+         flag("valid_lo", 2, "endcap 2r sensor reading is valid"),
+         flag("valid_hi", 3, "endcap 2r+1 sensor reading is valid"),
+         uint_sig("sequence", 8, 8, "incremented per sample"),
+     }},
+     .comment = "Endcap sensor readings of strut r, sensors to its board"},
+
+    {.key = MsgId::kMuscleSetpoint, .name = "muscle_setpoint",
+     .msg_class = MsgClass::kMuscleSetpoint, .node_count = 6, .sender = Sender::kStrutBoard,
+     .period_ms = 10, .dlc = 8,
+     .signals = {{
+         scaled("rest_length_0", 0, 16, false, kRestLengthScale_m, "m", "muscle 0 target"),
+         scaled("rest_length_1", 16, 16, false, kRestLengthScale_m, "m", "muscle 1 target"),
+         scaled("rest_length_2", 32, 16, false, kRestLengthScale_m, "m", "muscle 2 target"),
+         scaled("rest_length_3", 48, 16, false, kRestLengthScale_m, "m", "muscle 3 target"),
+     }},
+     .comment = "Target rest lengths of strut r's four muscles, board to its drives"},
+
+    {.key = MsgId::kMuscleRestLength, .name = "muscle_rest_length",
+     .msg_class = MsgClass::kMuscleFeedback, .node_count = 6, .sender = Sender::kMuscleDrives,
+     .period_ms = 10, .dlc = 8,
+     .signals = {{
+         scaled("rest_length_0", 0, 16, false, kRestLengthScale_m, "m", "muscle 0 rest length"),
+         scaled("rest_length_1", 16, 16, false, kRestLengthScale_m, "m", "muscle 1 rest length"),
+         scaled("rest_length_2", 32, 16, false, kRestLengthScale_m, "m", "muscle 2 rest length"),
+         scaled("rest_length_3", 48, 16, false, kRestLengthScale_m, "m", "muscle 3 rest length"),
+     }},
+     .comment = "Measured rest lengths of strut r's four muscles, drives to the board"},
+
+    {.key = MsgId::kMuscleTension, .name = "muscle_tension",
+     .msg_class = MsgClass::kMuscleFeedback, .node_base = 8, .node_count = 6,
+     .sender = Sender::kMuscleDrives, .period_ms = 50, .dlc = 8,
+     .signals = {{
+         scaled("tension_0", 0, 16, false, kTensionScale_N, "N", "muscle 0 tension"),
+         scaled("tension_1", 16, 16, false, kTensionScale_N, "N", "muscle 1 tension"),
+         scaled("tension_2", 32, 16, false, kTensionScale_N, "N", "muscle 2 tension"),
+         scaled("tension_3", 48, 16, false, kTensionScale_N, "N", "muscle 3 tension"),
+     }},
+     .comment = "Cable tensions of strut r's four muscles (lower rate), drives to the board"},
+
+    {.key = MsgId::kHeartbeat, .name = "heartbeat", .msg_class = MsgClass::kHeartbeat,
+     .node_count = 16, .sender = Sender::kAnyNode, .period_ms = 1000, .dlc = 6,
+     .signals = {{
+         uint_sig("state", 0, 8, "0 booting, 1 running, 2 holding, 3 e-stopped, 4 fault"),
+         uint_sig("sequence", 8, 8, "incremented per frame"),
+         scaled("uptime", 16, 32, false, 1.0, "s", "time since the node started"),
+     }},
+     .comment = "Liveness of the non-board nodes (navigator 8, virtual robot 9, host 10); "
+                "strut boards' status frame doubles as theirs"},
+
+    {.key = MsgId::kHostControl, .name = "host_control", .msg_class = MsgClass::kHostControl,
+     .sender = Sender::kHost, .period_ms = 0, .dlc = 4,
+     .signals = {{
+         uint_sig("command", 0, 8, "1: clear_faults (e-stop latch and fault history)"),
+         uint_sig("target", 8, 8, "strut id 0..5, 255 every board"),
+         uint_sig("key", 16, 16, "must be 0x5AFE, so a stray frame cannot clear an e-stop"),
+     }},
+     .comment = "Operator and simulator commands to the boards"},
+}};
+// clang-format on
+
+constexpr const MessageDesc& message(MsgId id) {
+  return kMessages[static_cast<int>(id)];
+}
+
+constexpr bool table_is_in_key_order() {
+  for (int i = 0; i < kMessageCount; ++i) {
+    if (static_cast<int>(kMessages[i].key) != i) return false;
+  }
+  return true;
+}
+static_assert(table_is_in_key_order(), "kMessages must be listed in MsgId order");
+
+// The message carrying can_id (and its instance), or nullptr.
+constexpr const MessageDesc* find_message(std::uint16_t can_id, int* instance = nullptr) {
+  for (const MessageDesc& m : kMessages) {
+    const int k = m.instance_of(can_id);
+    if (k >= 0) {
+      if (instance != nullptr) *instance = k;
+      return &m;
+    }
+  }
+  return nullptr;
+}
+
+// Deliberately not constexpr: naming a signal that is not in the table fails to compile here.
+inline void no_such_signal(const char* /*name*/) {}
+
+consteval int signal_index(MsgId id, std::string_view name) {
+  const MessageDesc& m = message(id);
+  for (int i = 0; i < m.signal_count(); ++i) {
+    if (std::string_view(m.signals[i].name) == name) return i;
+  }
+  no_such_signal("signal not in the message table");
+  return -1;
+}
+
+}  // namespace sb::fw::proto

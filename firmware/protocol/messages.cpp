@@ -1,0 +1,260 @@
+#include "firmware/protocol/messages.hpp"
+
+#include "firmware/protocol/signal_codec.hpp"
+
+namespace sb::fw::proto {
+namespace {
+
+// The raw values of one frame of message M, addressed by the table's signal indices.
+template <MsgId M>
+struct Fields {
+  static constexpr const MessageDesc& kDesc = message(M);
+  RawSignals raw{};
+  int instance = 0;
+
+  void set(int i, std::int64_t v) { raw[i] = v; }
+  void set_physical(int i, double v) { raw[i] = physical_to_raw(kDesc.signals[i], v); }
+  std::int64_t get(int i) const { return raw[i]; }
+  bool flag(int i) const { return raw[i] != 0; }
+  std::uint8_t u8(int i) const { return static_cast<std::uint8_t>(raw[i]); }
+  std::uint16_t u16(int i) const { return static_cast<std::uint16_t>(raw[i]); }
+  float physical(int i) const {
+    return static_cast<float>(raw_to_physical(kDesc.signals[i], raw[i]));
+  }
+
+  bool pack(hal::CanFrame& out) const { return pack_message(kDesc, instance, raw, out); }
+  bool unpack(const hal::CanFrame& f) { return unpack_message(kDesc, f, raw, instance); }
+};
+
+namespace estop {
+constexpr MsgId kId = MsgId::kEstop;
+constexpr int kStop = signal_index(kId, "stop");
+constexpr int kSequence = signal_index(kId, "sequence");
+constexpr int kSource = signal_index(kId, "source_node");
+}  // namespace estop
+
+namespace status {
+constexpr MsgId kId = MsgId::kStrutStatus;
+constexpr int kContactLo = signal_index(kId, "contact_lo");
+constexpr int kContactHi = signal_index(kId, "contact_hi");
+constexpr int kContactValid = signal_index(kId, "contact_valid");
+constexpr int kSequence = signal_index(kId, "sequence");
+constexpr int kFace = signal_index(kId, "face");
+constexpr int kFlopState = signal_index(kId, "flop_state");
+constexpr int kPoolVersion = signal_index(kId, "pool_version");
+constexpr int kPoolCrc8 = signal_index(kId, "pool_crc8");
+constexpr int kFaultWord = signal_index(kId, "fault_word");
+}  // namespace status
+
+namespace goal {
+constexpr MsgId kId = MsgId::kGoal;
+constexpr int kX = signal_index(kId, "dir_x");
+constexpr int kY = signal_index(kId, "dir_y");
+constexpr int kZ = signal_index(kId, "dir_z");
+constexpr int kSequence = signal_index(kId, "sequence");
+constexpr int kValid = signal_index(kId, "valid");
+}  // namespace goal
+
+namespace endcap {
+constexpr MsgId kId = MsgId::kEndcapContacts;
+constexpr int kContactLo = signal_index(kId, "contact_lo");
+constexpr int kContactHi = signal_index(kId, "contact_hi");
+constexpr int kValidLo = signal_index(kId, "valid_lo");
+constexpr int kValidHi = signal_index(kId, "valid_hi");
+constexpr int kSequence = signal_index(kId, "sequence");
+}  // namespace endcap
+
+namespace heartbeat {
+constexpr MsgId kId = MsgId::kHeartbeat;
+constexpr int kState = signal_index(kId, "state");
+constexpr int kSequence = signal_index(kId, "sequence");
+constexpr int kUptime = signal_index(kId, "uptime");
+}  // namespace heartbeat
+
+namespace control {
+constexpr MsgId kId = MsgId::kHostControl;
+constexpr int kCommand = signal_index(kId, "command");
+constexpr int kTarget = signal_index(kId, "target");
+constexpr int kKey = signal_index(kId, "key");
+}  // namespace control
+
+// The three four-muscle frames list their muscles as signals 0..3 in order.
+template <MsgId M>
+constexpr bool muscles_are_signals_0_to_3() {
+  const MessageDesc& m = message(M);
+  if (m.signal_count() != kMusclesPerFrame) return false;
+  for (int i = 0; i < kMusclesPerFrame; ++i) {
+    if (m.signals[i].start_bit != 16 * i || m.signals[i].bit_length != 16) return false;
+  }
+  return true;
+}
+static_assert(muscles_are_signals_0_to_3<MsgId::kMuscleSetpoint>());
+static_assert(muscles_are_signals_0_to_3<MsgId::kMuscleRestLength>());
+static_assert(muscles_are_signals_0_to_3<MsgId::kMuscleTension>());
+
+template <MsgId M>
+bool encode_four(int strut, const std::array<float, kMusclesPerFrame>& values, hal::CanFrame& out) {
+  Fields<M> f;
+  f.instance = strut;
+  for (int i = 0; i < kMusclesPerFrame; ++i) f.set_physical(i, values[i]);
+  return f.pack(out);
+}
+
+template <MsgId M>
+bool decode_four(const hal::CanFrame& frame, int& strut,
+                 std::array<float, kMusclesPerFrame>& values) {
+  Fields<M> f;
+  if (!f.unpack(frame)) return false;
+  strut = f.instance;
+  for (int i = 0; i < kMusclesPerFrame; ++i) values[i] = f.physical(i);
+  return true;
+}
+
+}  // namespace
+
+bool encode(const EstopMsg& m, hal::CanFrame& out) {
+  Fields<estop::kId> f;
+  f.set(estop::kStop, m.stop);
+  f.set(estop::kSequence, m.sequence);
+  f.set(estop::kSource, m.source_node);
+  return f.pack(out);
+}
+
+bool decode(const hal::CanFrame& frame, EstopMsg& out) {
+  Fields<estop::kId> f;
+  if (!f.unpack(frame)) return false;
+  out.stop = f.flag(estop::kStop);
+  out.sequence = f.u8(estop::kSequence);
+  out.source_node = f.u8(estop::kSource);
+  return true;
+}
+
+bool encode(const StrutStatusMsg& m, hal::CanFrame& out) {
+  Fields<status::kId> f;
+  f.instance = m.strut;
+  f.set(status::kContactLo, m.contact_lo);
+  f.set(status::kContactHi, m.contact_hi);
+  f.set(status::kContactValid, m.contact_valid);
+  f.set(status::kSequence, m.sequence);
+  f.set(status::kFace, m.face);
+  f.set(status::kFlopState, m.flop_state);
+  f.set(status::kPoolVersion, m.pool_version);
+  f.set(status::kPoolCrc8, m.pool_crc8);
+  f.set(status::kFaultWord, m.fault_word);
+  return f.pack(out);
+}
+
+bool decode(const hal::CanFrame& frame, StrutStatusMsg& out) {
+  Fields<status::kId> f;
+  if (!f.unpack(frame)) return false;
+  out.strut = f.instance;
+  out.contact_lo = f.flag(status::kContactLo);
+  out.contact_hi = f.flag(status::kContactHi);
+  out.contact_valid = f.flag(status::kContactValid);
+  out.sequence = f.u8(status::kSequence);
+  out.face = f.u8(status::kFace);
+  out.flop_state = f.u8(status::kFlopState);
+  out.pool_version = f.u16(status::kPoolVersion);
+  out.pool_crc8 = f.u8(status::kPoolCrc8);
+  out.fault_word = f.u8(status::kFaultWord);
+  return true;
+}
+
+bool encode(const GoalMsg& m, hal::CanFrame& out) {
+  Fields<goal::kId> f;
+  f.set_physical(goal::kX, m.direction_body.x);
+  f.set_physical(goal::kY, m.direction_body.y);
+  f.set_physical(goal::kZ, m.direction_body.z);
+  f.set(goal::kSequence, m.sequence);
+  f.set(goal::kValid, m.valid);
+  return f.pack(out);
+}
+
+bool decode(const hal::CanFrame& frame, GoalMsg& out) {
+  Fields<goal::kId> f;
+  if (!f.unpack(frame)) return false;
+  out.direction_body = {f.physical(goal::kX), f.physical(goal::kY), f.physical(goal::kZ)};
+  out.sequence = f.u8(goal::kSequence);
+  out.valid = f.flag(goal::kValid);
+  return true;
+}
+
+bool encode(const EndcapContactsMsg& m, hal::CanFrame& out) {
+  Fields<endcap::kId> f;
+  f.instance = m.strut;
+  f.set(endcap::kContactLo, m.contact_lo);
+  f.set(endcap::kContactHi, m.contact_hi);
+  f.set(endcap::kValidLo, m.valid_lo);
+  f.set(endcap::kValidHi, m.valid_hi);
+  f.set(endcap::kSequence, m.sequence);
+  return f.pack(out);
+}
+
+bool decode(const hal::CanFrame& frame, EndcapContactsMsg& out) {
+  Fields<endcap::kId> f;
+  if (!f.unpack(frame)) return false;
+  out.strut = f.instance;
+  out.contact_lo = f.flag(endcap::kContactLo);
+  out.contact_hi = f.flag(endcap::kContactHi);
+  out.valid_lo = f.flag(endcap::kValidLo);
+  out.valid_hi = f.flag(endcap::kValidHi);
+  out.sequence = f.u8(endcap::kSequence);
+  return true;
+}
+
+bool encode(const MuscleSetpointMsg& m, hal::CanFrame& out) {
+  return encode_four<MsgId::kMuscleSetpoint>(m.strut, m.rest_length_m, out);
+}
+bool decode(const hal::CanFrame& f, MuscleSetpointMsg& out) {
+  return decode_four<MsgId::kMuscleSetpoint>(f, out.strut, out.rest_length_m);
+}
+bool encode(const MuscleRestLengthMsg& m, hal::CanFrame& out) {
+  return encode_four<MsgId::kMuscleRestLength>(m.strut, m.rest_length_m, out);
+}
+bool decode(const hal::CanFrame& f, MuscleRestLengthMsg& out) {
+  return decode_four<MsgId::kMuscleRestLength>(f, out.strut, out.rest_length_m);
+}
+bool encode(const MuscleTensionMsg& m, hal::CanFrame& out) {
+  return encode_four<MsgId::kMuscleTension>(m.strut, m.tension_N, out);
+}
+bool decode(const hal::CanFrame& f, MuscleTensionMsg& out) {
+  return decode_four<MsgId::kMuscleTension>(f, out.strut, out.tension_N);
+}
+
+bool encode(const HeartbeatMsg& m, hal::CanFrame& out) {
+  Fields<heartbeat::kId> f;
+  f.instance = m.node;
+  f.set(heartbeat::kState, static_cast<std::int64_t>(m.state));
+  f.set(heartbeat::kSequence, m.sequence);
+  f.set(heartbeat::kUptime, m.uptime_s);
+  return f.pack(out);
+}
+
+bool decode(const hal::CanFrame& frame, HeartbeatMsg& out) {
+  Fields<heartbeat::kId> f;
+  if (!f.unpack(frame)) return false;
+  out.node = f.instance;
+  out.state = static_cast<NodeState>(f.u8(heartbeat::kState));
+  out.sequence = f.u8(heartbeat::kSequence);
+  out.uptime_s = static_cast<std::uint32_t>(f.get(heartbeat::kUptime));
+  return true;
+}
+
+bool encode(const HostControlMsg& m, hal::CanFrame& out) {
+  Fields<control::kId> f;
+  f.set(control::kCommand, static_cast<std::int64_t>(m.command));
+  f.set(control::kTarget, m.target);
+  f.set(control::kKey, m.key);
+  return f.pack(out);
+}
+
+bool decode(const hal::CanFrame& frame, HostControlMsg& out) {
+  Fields<control::kId> f;
+  if (!f.unpack(frame)) return false;
+  out.command = static_cast<HostCommand>(f.u8(control::kCommand));
+  out.target = f.u8(control::kTarget);
+  out.key = f.u16(control::kKey);
+  return true;
+}
+
+}  // namespace sb::fw::proto

@@ -1,0 +1,115 @@
+#pragma once
+// Typed views of the frames in kMessages. encode/decode only map struct fields to signal names;
+// the bits and scales come from the table through signal_codec.hpp.
+#include <array>
+#include <cstdint>
+
+#include "firmware/common/vec3.hpp"
+#include "firmware/protocol/message_table.hpp"
+#include "hal/can_frame.hpp"
+
+namespace sb::fw::proto {
+
+struct EstopMsg {
+  bool stop = false;
+  std::uint8_t sequence = 0;
+  std::uint8_t source_node = 0;
+  constexpr bool operator==(const EstopMsg&) const = default;
+};
+
+struct StrutStatusMsg {
+  int strut = 0;
+  bool contact_lo = false;
+  bool contact_hi = false;
+  bool contact_valid = false;
+  std::uint8_t sequence = 0;
+  std::uint8_t face = kUnknown8;
+  std::uint8_t flop_state = kUnknown8;
+  std::uint16_t pool_version = 0;
+  std::uint8_t pool_crc8 = 0;
+  std::uint8_t fault_word = 0;
+  constexpr bool operator==(const StrutStatusMsg&) const = default;
+};
+
+struct GoalMsg {
+  Vec3f direction_body{};  // unit vector; quantised to 1/32767 per component
+  std::uint8_t sequence = 0;
+  bool valid = false;  // false: the navigator asks every board to stop and hold
+};
+
+struct EndcapContactsMsg {
+  int strut = 0;
+  bool contact_lo = false;
+  bool contact_hi = false;
+  bool valid_lo = false;
+  bool valid_hi = false;
+  std::uint8_t sequence = 0;
+  constexpr bool operator==(const EndcapContactsMsg&) const = default;
+};
+
+inline constexpr int kMusclesPerFrame = 4;
+
+struct MuscleSetpointMsg {
+  int strut = 0;
+  std::array<float, kMusclesPerFrame> rest_length_m{};
+};
+
+struct MuscleRestLengthMsg {
+  int strut = 0;
+  std::array<float, kMusclesPerFrame> rest_length_m{};
+};
+
+struct MuscleTensionMsg {
+  int strut = 0;
+  std::array<float, kMusclesPerFrame> tension_N{};
+};
+
+enum class NodeState : std::uint8_t {
+  kBooting = 0,
+  kRunning = 1,
+  kHolding = 2,
+  kEstopped = 3,
+  kFault = 4
+};
+
+struct HeartbeatMsg {
+  int node = 0;
+  NodeState state = NodeState::kBooting;
+  std::uint8_t sequence = 0;
+  std::uint32_t uptime_s = 0;
+  constexpr bool operator==(const HeartbeatMsg&) const = default;
+};
+
+enum class HostCommand : std::uint8_t { kNone = 0, kClearFaults = 1 };
+inline constexpr std::uint16_t kHostControlKey = 0x5AFE;
+
+struct HostControlMsg {
+  HostCommand command = HostCommand::kNone;
+  std::uint8_t target = kBroadcastTarget;
+  std::uint16_t key = 0;
+  constexpr bool operator==(const HostControlMsg&) const = default;
+};
+
+// encode: false when the instance (strut / node) is out of the message's range.
+// decode: false when the frame is not that message or is too short.
+bool encode(const EstopMsg& m, hal::CanFrame& out);
+bool encode(const StrutStatusMsg& m, hal::CanFrame& out);
+bool encode(const GoalMsg& m, hal::CanFrame& out);
+bool encode(const EndcapContactsMsg& m, hal::CanFrame& out);
+bool encode(const MuscleSetpointMsg& m, hal::CanFrame& out);
+bool encode(const MuscleRestLengthMsg& m, hal::CanFrame& out);
+bool encode(const MuscleTensionMsg& m, hal::CanFrame& out);
+bool encode(const HeartbeatMsg& m, hal::CanFrame& out);
+bool encode(const HostControlMsg& m, hal::CanFrame& out);
+
+bool decode(const hal::CanFrame& f, EstopMsg& out);
+bool decode(const hal::CanFrame& f, StrutStatusMsg& out);
+bool decode(const hal::CanFrame& f, GoalMsg& out);
+bool decode(const hal::CanFrame& f, EndcapContactsMsg& out);
+bool decode(const hal::CanFrame& f, MuscleSetpointMsg& out);
+bool decode(const hal::CanFrame& f, MuscleRestLengthMsg& out);
+bool decode(const hal::CanFrame& f, MuscleTensionMsg& out);
+bool decode(const hal::CanFrame& f, HeartbeatMsg& out);
+bool decode(const hal::CanFrame& f, HostControlMsg& out);
+
+}  // namespace sb::fw::proto

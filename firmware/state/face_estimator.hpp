@@ -1,0 +1,51 @@
+#pragma once
+// The base-face estimate over time: debounces the contact word, applies decide_face, and holds the
+// last face for a bounded time when the data says nothing (airborne, incomplete, bouncing).
+#include <cstdint>
+
+#include "firmware/state/contact_assembler.hpp"
+#include "firmware/state/face_rule.hpp"
+
+namespace sb::fw {
+
+struct FaceEstimatorConfig {
+  int debounce_samples = 3;
+  std::uint32_t hold_timeout_us = 1'000'000;
+};
+
+enum class FaceStatus : std::uint8_t {
+  kUnknown,  // no face
+  kOnFace,   // the latest accepted pattern supports the face
+  kHolding,  // no current evidence; the face is kept until hold_timeout_us after the last support
+};
+
+struct FaceEstimate {
+  int face = kNoFace;
+  FaceStatus status = FaceStatus::kUnknown;
+  constexpr bool known() const { return face != kNoFace; }
+  constexpr bool operator==(const FaceEstimate&) const = default;
+};
+
+class FaceEstimator {
+ public:
+  explicit FaceEstimator(FaceEstimatorConfig config);
+
+  FaceEstimate update(const ContactSnapshot& snapshot, std::uint64_t now_us);
+  FaceEstimate estimate() const { return {face_, status_}; }
+  // The contact word last accepted by the debouncer, and whether there is one.
+  std::uint16_t accepted_contacts() const { return pending_word_; }
+  bool has_accepted() const { return pending_count_ >= debounce_samples_; }
+
+ private:
+  FaceEstimate hold(std::uint64_t now_us);
+
+  int debounce_samples_;
+  std::uint32_t hold_timeout_us_;
+  std::uint16_t pending_word_ = 0;
+  int pending_count_ = 0;
+  int face_ = kNoFace;
+  FaceStatus status_ = FaceStatus::kUnknown;
+  std::uint64_t supported_us_ = 0;
+};
+
+}  // namespace sb::fw

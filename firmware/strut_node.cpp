@@ -1,0 +1,267 @@
+#include "firmware/strut_node.hpp"
+
+#include <span>
+
+namespace sb::fw {
+namespace {
+
+constexpr hal::CanFilter whole_class(proto::MsgClass c) {
+  return {proto::make_can_id(c, 0), proto::kClassMask};
+}
+constexpr hal::CanFilter exactly(std::uint16_t id) {
+  return {id, hal::kMaxStandardId};
+}
+
+constexpr std::uint8_t to_u8_or_unknown(int v) {
+  return (v >= 0 && v < proto::kUnknown8) ? static_cast<std::uint8_t>(v) : proto::kUnknown8;
+}
+
+bool older_than(std::uint64_t stamp_us, std::uint64_t now_us, std::uint32_t timeout_us) {
+  return now_us > stamp_us && now_us - stamp_us > timeout_us;
+}
+
+}  // namespace
+
+StrutNode::StrutNode(int strut_id, const StrutHardware& hardware, const Pool& builtin_pool,
+                     const FirmwareConfig& config)
+    : strut_(strut_id),
+      hw_(hardware),
+      config_(config),
+      contacts_(strut_id, config.status_timeout_us),
+      faces_(FaceEstimatorConfig{config.face_debounce_samples, config.face_hold_timeout_us}),
+      guard_(config.rest_length, config.max_target_step_m) {
+  // Quantise and validate the built-in pool exactly as a stored one, so both report the same
+  // CRC for the same targets.
+  const Pool normalised = make_pool(builtin_pool.version, builtin_pool.targets_m);
+  std::array<std::uint8_t, kPoolRecordBytes> record{};
+  serialize_pool(normalised, record);
+  builtin_valid_ = parse_pool(record, config_.rest_length, builtin_) == PoolError::kOk;
+  if (!builtin_valid_) builtin_ = normalised;  // still used, clamped by the agents, and flagged
+  pool_ = builtin_;
+  telemetry_.pool_version = pool_.version;
+  telemetry_.pool_crc32 = pool_.crc32;
+}
+
+bool StrutNode::init() {
+  using proto::message;
+  using proto::MsgClass;
+  using proto::MsgId;
+  const std::array<hal::CanFilter, 6> filters{
+      whole_class(MsgClass::kEstop),
+      whole_class(MsgClass::kStrutStatus),
+      exactly(message(MsgId::kGoal).can_id(0)),
+      exactly(message(MsgId::kHostControl).can_id(0)),
+      exactly(message(MsgId::kMuscleRestLength).can_id(strut_)),
+      exactly(message(MsgId::kMuscleTension).can_id(strut_)),
+  };
+  static_assert(filters.size() <= hal::kMaxCanFilters);
+  const bool filtered = hw_.can.set_filters(filters);
+  load_pool();
+  last_counters_ = hw_.can.error_counters();
+  initialised_ = true;
+  return filtered;
+}
+
+void StrutNode::load_pool() {
+  pool_ = builtin_;
+  telemetry_.pool_source = PoolSource::kBuiltIn;
+  const int slot = hw_.store.active_slot();
+  PoolError error = PoolError::kNoActiveSlot;
+  if (slot >= hal::kPolicySlots) {
+    error = PoolError::kEmpty;
+  } else if (slot >= 0) {
+    std::size_t n = hw_.store.read(slot, slot_buffer_);
+    if (n > slot_buffer_.size()) n = slot_buffer_.size();
+    Pool stored;
+    error = parse_pool(std::span<const std::uint8_t>(slot_buffer_.data(), n), config_.rest_length,
+                       stored);
+    if (error == PoolError::kOk) {
+      pool_ = stored;
+      telemetry_.pool_source = PoolSource::kStore;
+    }
+  }
+  // A board without any stored pool is normal; one whose stored pool is unusable is not.
+  pool_fault_ = (error != PoolError::kOk && error != PoolError::kNoActiveSlot) ||
+                (telemetry_.pool_source == PoolSource::kBuiltIn && !builtin_valid_);
+  telemetry_.pool_error = error;
+  telemetry_.pool_version = pool_.version;
+  telemetry_.pool_crc32 = pool_.crc32;
+}
+
+void StrutNode::handle_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
+  int instance = -1;
+  const proto::MessageDesc* m = proto::find_message(frame.id, &instance);
+  if (m == nullptr) return;
+  bool ok = true;
+  switch (m->key) {
+    case proto::MsgId::kEstop: {
+      proto::EstopMsg msg;
+      ok = proto::decode(frame, msg);
+      if (ok) estop_.on_estop(msg);
+      break;
+    }
+    case proto::MsgId::kStrutStatus: {
+      proto::StrutStatusMsg msg;
+      ok = proto::decode(frame, msg);
+      if (ok) {
+        contacts_.on_status(msg.strut, msg.contact_lo, msg.contact_hi, msg.contact_valid, now_us);
+      }
+      break;
+    }
+    case proto::MsgId::kGoal: {
+      ok = proto::decode(frame, goal_);
+      if (ok) {
+        have_goal_ = true;
+        goal_rx_us_ = now_us;
+      }
+      break;
+    }
+    case proto::MsgId::kHostControl: {
+      proto::HostControlMsg msg;
+      ok = proto::decode(frame, msg);
+      if (ok && estop_.on_host_control(msg, strut_)) {
+        telemetry_.fault_history = 0;
+        bus_error_ = false;
+      }
+      break;
+    }
+    case proto::MsgId::kMuscleRestLength:
+    case proto::MsgId::kMuscleTension:
+      if (instance == strut_ && sink_ != nullptr) sink_->on_frame(frame);
+      break;
+    default:
+      break;
+  }
+  if (!ok) ++telemetry_.rx_rejected;
+}
+
+void StrutNode::drain_bus(std::uint64_t now_us) {
+  for (int i = 0; i < config_.max_rx_frames_per_cycle; ++i) {
+    hal::CanFrame frame;
+    const hal::CanStatus st = hw_.can.poll(frame);
+    if (st == hal::CanStatus::kWouldBlock) return;
+    if (st != hal::CanStatus::kOk) {
+      bus_error_ = true;
+      return;
+    }
+    ++telemetry_.rx_frames;
+    handle_frame(frame, now_us);
+  }
+}
+
+bool StrutNode::read_endcaps(std::uint64_t now_us) {
+  std::array<hal::ContactReading, kEndcapsPerStrut> r{};
+  for (int e = 0; e < kEndcapsPerStrut; ++e) {
+    if (hw_.endcaps[e] != nullptr) r[e] = hw_.endcaps[e]->read();
+  }
+  own_lo_ = r[0].in_contact;
+  own_hi_ = r[1].in_contact;
+  own_valid_ = r[0].valid && r[1].valid;
+  contacts_.set_own(own_lo_, own_hi_, own_valid_, now_us);
+  return own_valid_;
+}
+
+bool StrutNode::read_feedback(std::uint64_t now_us,
+                              std::array<hal::MuscleFeedback, topo::kMusclesPerStrut>& feedback) {
+  bool all_ok = true;
+  for (int k = 0; k < topo::kMusclesPerStrut; ++k) {
+    if (hw_.drives[k] == nullptr) {
+      feedback[k] = hal::MuscleFeedback{};
+      all_ok = false;
+      continue;
+    }
+    feedback[k] = hw_.drives[k]->feedback();
+    if (!feedback[k].valid ||
+        older_than(feedback[k].stamp_us, now_us, config_.feedback_timeout_us)) {
+      all_ok = false;
+    }
+  }
+  return all_ok;
+}
+
+void StrutNode::send_status() {
+  proto::StrutStatusMsg msg;
+  msg.strut = strut_;
+  msg.contact_lo = own_lo_;
+  msg.contact_hi = own_hi_;
+  msg.contact_valid = own_valid_;
+  msg.sequence = telemetry_.status_sequence;
+  msg.face = to_u8_or_unknown(telemetry_.face.face);
+  msg.flop_state = to_u8_or_unknown(telemetry_.flop_state);
+  msg.pool_version = static_cast<std::uint16_t>(pool_.version & 0xFFFFu);
+  msg.pool_crc8 = static_cast<std::uint8_t>(pool_.crc32 & 0xFFu);
+  msg.fault_word = telemetry_.fault_word;
+  hal::CanFrame frame;
+  // Never wait: a full transmit queue costs this cycle's status, not the control loop's timing.
+  if (!proto::encode(msg, frame) || hw_.can.send(frame, 0) != hal::CanStatus::kOk) {
+    ++telemetry_.tx_failures;
+    bus_error_ = true;
+  }
+  telemetry_.status_sequence = static_cast<std::uint8_t>(telemetry_.status_sequence + 1u);
+}
+
+void StrutNode::note_bus_counters() {
+  const hal::CanErrorCounters c = hw_.can.error_counters();
+  if (c.tx_dropped != last_counters_.tx_dropped || c.rx_overruns != last_counters_.rx_overruns ||
+      c.error_frames != last_counters_.error_frames || c.bus_off != last_counters_.bus_off) {
+    bus_error_ = true;
+  }
+  last_counters_ = c;
+}
+
+void StrutNode::step() {
+  if (!initialised_) return;
+  const std::uint64_t now_us = hw_.clock.now_us();
+
+  drain_bus(now_us);
+  const bool sensors_ok = read_endcaps(now_us);
+  const ContactSnapshot snap = contacts_.snapshot(now_us);
+  const std::uint8_t unknown = contacts_.unknown_struts(now_us);
+  const FaceEstimate face = faces_.update(snap, now_us);
+
+  const bool goal_fresh =
+      have_goal_ && goal_.valid && !older_than(goal_rx_us_, now_us, config_.goal_timeout_us);
+  const int state = (face.known() && goal_fresh)
+                        ? choose_flop_state(face.face, goal_.direction_body)
+                        : kNoFlopState;
+  StrutTargets policy = telemetry_.policy_targets_m;
+  if (state != kNoFlopState) policy = strut_targets_m(pool_, state, strut_, config_.rest_length);
+
+  std::array<hal::MuscleFeedback, topo::kMusclesPerStrut> feedback{};
+  const bool feedback_ok = read_feedback(now_us, feedback);
+  note_bus_counters();
+
+  unsigned faults = 0;
+  if (estop_.latched()) faults |= kFaultEstop;
+  if (!sensors_ok) faults |= kFaultSensorInvalid;
+  if ((unknown & ~(1u << strut_)) != 0) faults |= kFaultStaleContacts;
+  if (!face.known()) faults |= kFaultUnknownState;
+  if (!goal_fresh || (face.known() && state == kNoFlopState)) faults |= kFaultNoGoal;
+  if (!feedback_ok) faults |= kFaultDriveFeedback;
+  if (pool_fault_) faults |= kFaultPoolInvalid;
+  if (bus_error_) faults |= kFaultBusError;
+  const auto fault_word = static_cast<std::uint8_t>(faults);
+
+  const MuscleCommands cmd = guard_.apply(may_roll(fault_word), policy, feedback);
+  for (int k = 0; k < topo::kMusclesPerStrut; ++k) {
+    if (cmd.send[k] && hw_.drives[k] != nullptr)
+      hw_.drives[k]->command_rest_length(cmd.rest_length_m[k]);
+  }
+
+  telemetry_.contacts = snap;
+  telemetry_.unknown_struts = unknown;
+  telemetry_.face = face;
+  telemetry_.goal_fresh = goal_fresh;
+  telemetry_.goal_body = goal_.direction_body;
+  telemetry_.flop_state = state;
+  telemetry_.policy_targets_m = policy;
+  telemetry_.commands = cmd;
+  telemetry_.fault_word = fault_word;
+  telemetry_.fault_history = static_cast<std::uint8_t>(telemetry_.fault_history | fault_word);
+  telemetry_.estop_latched = estop_.latched();
+
+  send_status();
+  ++telemetry_.cycle_count;
+}
+
+}  // namespace sb::fw

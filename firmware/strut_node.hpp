@@ -1,0 +1,124 @@
+#pragma once
+// One strut board: reads its two endcaps, shares its contact bits and state over CAN, estimates
+// the base face from all twelve bits, picks the flop edge toward the navigator's goal, and drives
+// its four muscles with the pooled policies, behind the safety guard. Built on hal interfaces
+// only; step() runs at 100 Hz without allocating, blocking or throwing.
+#include <array>
+#include <cstdint>
+
+#include "firmware/common/vec3.hpp"
+#include "firmware/config.hpp"
+#include "firmware/control/agents.hpp"
+#include "firmware/control/flop_edge.hpp"
+#include "firmware/control/pool.hpp"
+#include "firmware/protocol/frame_sink.hpp"
+#include "firmware/protocol/messages.hpp"
+#include "firmware/safety/estop_latch.hpp"
+#include "firmware/safety/fault_word.hpp"
+#include "firmware/safety/target_guard.hpp"
+#include "firmware/state/contact_assembler.hpp"
+#include "firmware/state/face_estimator.hpp"
+#include "hal/can_port.hpp"
+#include "hal/clock.hpp"
+#include "hal/endcap_sensor.hpp"
+#include "hal/muscle_drive.hpp"
+#include "hal/policy_store.hpp"
+
+namespace sb::fw {
+
+inline constexpr int kEndcapsPerStrut = 2;
+
+struct StrutHardware {
+  hal::CanPort& can;
+  hal::Clock& clock;
+  // In topo::kStrutMuscles[strut] order: drives[k] moves cable kStrutMuscles[strut][k].
+  std::array<hal::MuscleDrive*, topo::kMusclesPerStrut> drives{};
+  // endcaps[0] is node 2*strut, endcaps[1] node 2*strut + 1.
+  std::array<hal::EndcapSensor*, kEndcapsPerStrut> endcaps{};
+  hal::PolicyStore& store;
+};
+
+enum class PoolSource : std::uint8_t { kBuiltIn, kStore };
+
+struct StrutTelemetry {
+  std::uint32_t cycle_count = 0;
+  ContactSnapshot contacts{};
+  std::uint8_t unknown_struts = 0x3F;  // bit r: strut r's contact bits are unknown
+  FaceEstimate face{};
+  bool goal_fresh = false;
+  Vec3f goal_body{};
+  int flop_state = kNoFlopState;
+  StrutTargets policy_targets_m{};  // what the pool asks for; meaningful when flop_state is known
+  MuscleCommands commands{};        // what the drives were told
+  std::uint8_t fault_word = 0;      // as in the status frame
+  std::uint8_t fault_history = 0;   // every bit seen since the last clear_faults
+  bool estop_latched = false;
+  PoolSource pool_source = PoolSource::kBuiltIn;
+  PoolError pool_error = PoolError::kNoActiveSlot;  // why the store's pool is not in use, or kOk
+  std::uint32_t pool_version = 0;
+  std::uint32_t pool_crc32 = 0;
+  std::uint8_t status_sequence = 0;
+  std::uint32_t rx_frames = 0;
+  std::uint32_t rx_rejected = 0;  // accepted by the filters but malformed
+  std::uint32_t tx_failures = 0;
+};
+
+class StrutNode {
+ public:
+  StrutNode(int strut_id, const StrutHardware& hardware, const Pool& builtin_pool,
+            const FirmwareConfig& config = {});
+
+  // Sets the CAN filters and loads the active pool from the store, falling back to the built-in
+  // pool when the store's is missing or bad. Call once before step(); it may touch storage.
+  // Returns false when the port refused the filters (the node then still works, unfiltered).
+  bool init();
+
+  // One 10 ms control cycle.
+  void step();
+
+  const StrutTelemetry& telemetry() const { return telemetry_; }
+  const Pool& active_pool() const { return pool_; }
+  int strut_id() const { return strut_; }
+
+  // Optional receiver of this strut's drive feedback frames; nullptr to detach.
+  void set_frame_sink(FrameSink* sink) { sink_ = sink; }
+
+ private:
+  void drain_bus(std::uint64_t now_us);
+  void handle_frame(const hal::CanFrame& frame, std::uint64_t now_us);
+  bool read_endcaps(std::uint64_t now_us);
+  bool read_feedback(std::uint64_t now_us,
+                     std::array<hal::MuscleFeedback, topo::kMusclesPerStrut>& feedback);
+  void send_status();
+  void load_pool();
+  void note_bus_counters();
+
+  int strut_;
+  StrutHardware hw_;
+  FirmwareConfig config_;
+  Pool builtin_;
+  bool builtin_valid_ = false;
+  Pool pool_{};
+  bool pool_fault_ = false;
+  bool initialised_ = false;
+
+  ContactAssembler contacts_;
+  FaceEstimator faces_;
+  EstopLatch estop_;
+  TargetGuard guard_;
+  FrameSink* sink_ = nullptr;
+
+  proto::GoalMsg goal_{};
+  bool have_goal_ = false;
+  std::uint64_t goal_rx_us_ = 0;
+  bool own_lo_ = false;
+  bool own_hi_ = false;
+  bool own_valid_ = false;
+  bool bus_error_ = false;
+  hal::CanErrorCounters last_counters_{};
+
+  std::array<std::uint8_t, hal::kPolicySlotBytes> slot_buffer_{};
+  StrutTelemetry telemetry_{};
+};
+
+}  // namespace sb::fw

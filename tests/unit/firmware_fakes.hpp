@@ -1,0 +1,167 @@
+#pragma once
+// In-memory hal fakes for firmware tests. They never allocate after construction (fixed rings),
+// so they can run inside the no-allocation test.
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <cstring>
+#include <span>
+
+#include "hal/can_port.hpp"
+#include "hal/clock.hpp"
+#include "hal/endcap_sensor.hpp"
+#include "hal/muscle_drive.hpp"
+#include "hal/policy_store.hpp"
+
+namespace sb::fw::test {
+
+class FakeClock : public hal::Clock {
+ public:
+  std::uint64_t now_us() const override { return now_; }
+  void advance_us(std::uint64_t dt) { now_ += dt; }
+  std::uint64_t now_ = 1'000'000;
+};
+
+template <std::size_t N>
+class FrameRing {
+ public:
+  bool push(const hal::CanFrame& f) {
+    if (size_ == N) return false;
+    buf_[(head_ + size_) % N] = f;
+    ++size_;
+    return true;
+  }
+  bool pop(hal::CanFrame& out) {
+    if (size_ == 0) return false;
+    out = buf_[head_];
+    head_ = (head_ + 1) % N;
+    --size_;
+    return true;
+  }
+  std::size_t size() const { return size_; }
+  const hal::CanFrame& operator[](std::size_t i) const { return buf_[(head_ + i) % N]; }
+  void clear() { head_ = size_ = 0; }
+
+ private:
+  std::array<hal::CanFrame, N> buf_{};
+  std::size_t head_ = 0;
+  std::size_t size_ = 0;
+};
+
+// A port whose receive queue the test fills; applies acceptance filters like the kernel does.
+class FakeCanPort : public hal::CanPort {
+ public:
+  hal::CanStatus send(const hal::CanFrame& frame, std::uint32_t /*timeout_us*/) override {
+    if (fail_sends) return hal::CanStatus::kWouldBlock;
+    if (!sent.push(frame)) {
+      sent.clear();
+      sent.push(frame);
+    }
+    ++sent_total;
+    return hal::CanStatus::kOk;
+  }
+  hal::CanStatus poll(hal::CanFrame& out) override {
+    while (rx.pop(out)) {
+      if (accepts(out.id)) return hal::CanStatus::kOk;
+      ++filtered_out;
+    }
+    return hal::CanStatus::kWouldBlock;
+  }
+  bool set_filters(std::span<const hal::CanFilter> f) override {
+    if (f.size() > hal::kMaxCanFilters) return false;
+    filter_count = f.size();
+    std::copy(f.begin(), f.end(), filters.begin());
+    return true;
+  }
+  hal::CanErrorCounters error_counters() const override { return counters; }
+
+  bool accepts(std::uint16_t id) const {
+    if (filter_count == 0) return true;
+    for (std::size_t i = 0; i < filter_count; ++i) {
+      if ((id & filters[i].mask) == (filters[i].id & filters[i].mask)) return true;
+    }
+    return false;
+  }
+  // The most recent sent frame with this id, or nullptr.
+  const hal::CanFrame* last_sent(std::uint16_t id) const {
+    for (std::size_t i = sent.size(); i > 0; --i) {
+      if (sent[i - 1].id == id) return &sent[i - 1];
+    }
+    return nullptr;
+  }
+
+  FrameRing<512> rx;
+  FrameRing<512> sent;
+  std::size_t sent_total = 0;
+  std::size_t filtered_out = 0;
+  std::array<hal::CanFilter, hal::kMaxCanFilters> filters{};
+  std::size_t filter_count = 0;
+  hal::CanErrorCounters counters{};
+  bool fail_sends = false;
+};
+
+// A drive that reaches its target instantly, or stays put when frozen; feedback is stamped by the
+// shared clock.
+class FakeDrive : public hal::MuscleDrive {
+ public:
+  explicit FakeDrive(const FakeClock& clock, float rest_length_m = 0.85f)
+      : clock_(clock), rest_length_m_(rest_length_m) {}
+  void command_rest_length(float target_m) override {
+    last_command_m = target_m;
+    ++commands;
+    if (!frozen) rest_length_m_ = target_m;
+  }
+  hal::MuscleFeedback feedback() const override {
+    hal::MuscleFeedback fb;
+    fb.rest_length_m = rest_length_m_;
+    fb.length_m = rest_length_m_;
+    fb.valid = online;
+    fb.stamp_us = clock_.now_us();
+    return fb;
+  }
+  float rest_length_m() const { return rest_length_m_; }
+
+  bool online = true;
+  bool frozen = false;
+  float last_command_m = -1.0f;
+  int commands = 0;
+
+ private:
+  const FakeClock& clock_;
+  float rest_length_m_;
+};
+
+class FakeEndcap : public hal::EndcapSensor {
+ public:
+  hal::ContactReading read() const override { return {in_contact, valid, 0}; }
+  bool in_contact = false;
+  bool valid = true;
+};
+
+class FakeStore : public hal::PolicyStore {
+ public:
+  int active_slot() const override { return active; }
+  std::size_t read(int slot, std::span<std::uint8_t> out) const override {
+    if (slot < 0 || slot >= hal::kPolicySlots) return 0;
+    const std::size_t n = std::min(out.size(), sizes[slot]);
+    std::memcpy(out.data(), slots[slot].data(), n);
+    return sizes[slot];
+  }
+  bool write(int slot, std::span<const std::uint8_t> bytes) override {
+    if (slot < 0 || slot >= hal::kPolicySlots || bytes.size() > hal::kPolicySlotBytes) return false;
+    std::memcpy(slots[slot].data(), bytes.data(), bytes.size());
+    sizes[slot] = bytes.size();
+    return true;
+  }
+  bool activate(int slot) override {
+    if (slot < 0 || slot >= hal::kPolicySlots) return false;
+    active = slot;
+    return true;
+  }
+
+  int active = -1;
+  std::array<std::array<std::uint8_t, hal::kPolicySlotBytes>, hal::kPolicySlots> slots{};
+  std::array<std::size_t, hal::kPolicySlots> sizes{};
+};
+
+}  // namespace sb::fw::test

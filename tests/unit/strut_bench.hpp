@@ -1,0 +1,93 @@
+#pragma once
+// One StrutNode on fakes, with helpers that play the other five boards and the navigator.
+#include <array>
+
+#include "firmware/protocol/messages.hpp"
+#include "firmware/strut_node.hpp"
+#include "tests/unit/firmware_fakes.hpp"
+
+namespace sb::fw::test {
+
+inline PoolTargets ramp_targets(float first_m, float step_m) {
+  PoolTargets t{};
+  for (int k = 0; k < pool::kCanonicalStates; ++k) {
+    for (int r = 0; r < topo::kCables; ++r) {
+      t[k][r] = first_m + step_m * static_cast<float>(k * topo::kCables + r);
+    }
+  }
+  return t;
+}
+
+struct StrutBench {
+  explicit StrutBench(int strut, const Pool& builtin = make_pool(7, ramp_targets(0.62f, 0.009f)),
+                      const FirmwareConfig& config = {})
+      : drives{FakeDrive{clock}, FakeDrive{clock}, FakeDrive{clock}, FakeDrive{clock}},
+        node(strut,
+             StrutHardware{can,
+                           clock,
+                           {&drives[0], &drives[1], &drives[2], &drives[3]},
+                           {&endcaps[0], &endcaps[1]},
+                           store},
+             builtin, config) {}
+
+  // The ground touches exactly the nodes in contacts: own endcaps read them, the other boards
+  // report them (unless silenced) in a status frame this cycle.
+  void set_contacts(unsigned contacts) { contacts_ = contacts; }
+  void set_goal(Vec3f goal_body, bool valid = true) {
+    goal_ = goal_body;
+    goal_valid_ = valid;
+    have_goal_ = true;
+  }
+  void silence(int strut, bool silent = true) { silent_[strut] = silent; }
+  void stop_goal() { have_goal_ = false; }
+
+  void push(const hal::CanFrame& f) { can.rx.push(f); }
+  template <typename Msg>
+  void push_msg(const Msg& m) {
+    hal::CanFrame f;
+    if (proto::encode(m, f)) push(f);
+  }
+
+  void cycle(int n = 1) {
+    for (int i = 0; i < n; ++i) {
+      const int me = node.strut_id();
+      for (int r = 0; r < topo::kRods; ++r) {
+        if (r == me || silent_[r]) continue;
+        proto::StrutStatusMsg s;
+        s.strut = r;
+        s.contact_lo = ((contacts_ >> (2 * r)) & 1u) != 0;
+        s.contact_hi = ((contacts_ >> (2 * r + 1)) & 1u) != 0;
+        s.contact_valid = true;
+        push_msg(s);
+      }
+      if (have_goal_) {
+        push_msg(proto::GoalMsg{.direction_body = goal_, .sequence = 0, .valid = goal_valid_});
+      }
+      endcaps[0].in_contact = ((contacts_ >> (2 * me)) & 1u) != 0;
+      endcaps[1].in_contact = ((contacts_ >> (2 * me + 1)) & 1u) != 0;
+      clock.advance_us(10'000);
+      node.step();
+    }
+  }
+
+  std::array<float, topo::kMusclesPerStrut> commanded() const {
+    return {drives[0].last_command_m, drives[1].last_command_m, drives[2].last_command_m,
+            drives[3].last_command_m};
+  }
+
+  FakeClock clock;
+  FakeCanPort can;
+  std::array<FakeDrive, topo::kMusclesPerStrut> drives;
+  std::array<FakeEndcap, kEndcapsPerStrut> endcaps{};
+  FakeStore store;
+  StrutNode node;
+
+ private:
+  unsigned contacts_ = 0;
+  Vec3f goal_{};
+  bool goal_valid_ = false;
+  bool have_goal_ = false;
+  std::array<bool, topo::kRods> silent_{};
+};
+
+}  // namespace sb::fw::test

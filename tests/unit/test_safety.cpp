@@ -1,0 +1,125 @@
+// Proves the safety layer: slew and rest-length limits on every command, an immediate hold at the
+// muscles' current lengths, the e-stop latch and its deliberate release, which faults inhibit.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "firmware/safety/estop_latch.hpp"
+#include "firmware/safety/fault_word.hpp"
+#include "firmware/safety/target_guard.hpp"
+
+namespace sb::fw {
+namespace {
+
+using Feedback = std::array<hal::MuscleFeedback, topo::kMusclesPerStrut>;
+using Targets = std::array<float, topo::kMusclesPerStrut>;
+
+Feedback feedback_at(float rest_length_m, bool valid = true) {
+  Feedback fb{};
+  for (auto& f : fb) {
+    f.rest_length_m = rest_length_m;
+    f.valid = valid;
+  }
+  return fb;
+}
+
+constexpr float kStep_m = 0.005f;
+
+TEST(TargetGuard, SlewsTowardTheTargetAndNeverOvershoots) {
+  TargetGuard g(RestLengthLimits{}, kStep_m);
+  float prev = 0.8f;
+  MuscleCommands c;
+  for (int cycle = 0; cycle < 100; ++cycle) {
+    c = g.apply(true, Targets{1.0f, 0.7f, 0.8f, 0.8025f}, feedback_at(0.8f));
+    EXPECT_LE(std::fabs(c.rest_length_m[0] - prev), kStep_m + 1e-6f);
+    EXPECT_LE(c.rest_length_m[0], 1.0f);
+    EXPECT_GE(c.rest_length_m[1], 0.7f);
+    prev = c.rest_length_m[0];
+  }
+  EXPECT_FLOAT_EQ(c.rest_length_m[0], 1.0f);
+  EXPECT_FLOAT_EQ(c.rest_length_m[1], 0.7f);
+  EXPECT_FLOAT_EQ(c.rest_length_m[2], 0.8f);
+  EXPECT_FLOAT_EQ(c.rest_length_m[3], 0.8025f);
+  for (bool s : c.send) EXPECT_TRUE(s);
+}
+
+TEST(TargetGuard, NeverCommandsOutsideTheRestLengthLimits) {
+  const RestLengthLimits limits{0.6f, 1.1f};
+  TargetGuard g(limits, 1.0f);
+  auto c = g.apply(true, Targets{2.0f, 0.1f, NAN, 1.1f}, feedback_at(1.3f));
+  EXPECT_FLOAT_EQ(c.rest_length_m[0], 1.1f);
+  EXPECT_FLOAT_EQ(c.rest_length_m[1], 0.6f);
+  EXPECT_FLOAT_EQ(c.rest_length_m[2], 0.6f);
+  c = g.apply(false, Targets{}, feedback_at(1.3f));
+  for (float v : c.rest_length_m) {
+    EXPECT_GE(v, limits.min_m);
+    EXPECT_LE(v, limits.max_m);
+  }
+}
+
+TEST(TargetGuard, HoldStopsAtTheMeasuredLengthAtOnceAndResumesFromThere) {
+  TargetGuard g(RestLengthLimits{}, kStep_m);
+  for (int i = 0; i < 10; ++i) g.apply(true, Targets{1.0f, 1.0f, 1.0f, 1.0f}, feedback_at(0.8f));
+  // Commanded 0.85 by now; the motor lags at 0.82.
+  auto c = g.apply(false, Targets{1.0f, 1.0f, 1.0f, 1.0f}, feedback_at(0.82f));
+  EXPECT_TRUE(g.holding());
+  EXPECT_FLOAT_EQ(c.rest_length_m[0], 0.82f) << "the stop is not slew limited";
+  c = g.apply(false, Targets{1.0f, 1.0f, 1.0f, 1.0f}, feedback_at(0.83f));
+  EXPECT_FLOAT_EQ(c.rest_length_m[0], 0.82f) << "the hold point is captured once";
+  c = g.apply(true, Targets{1.0f, 1.0f, 1.0f, 1.0f}, feedback_at(0.82f));
+  EXPECT_FLOAT_EQ(c.rest_length_m[0], 0.82f + kStep_m);
+}
+
+TEST(TargetGuard, HoldWithoutFeedbackKeepsTheLastCommand) {
+  TargetGuard g(RestLengthLimits{}, kStep_m);
+  for (int i = 0; i < 4; ++i) g.apply(true, Targets{1.0f, 1.0f, 1.0f, 1.0f}, feedback_at(0.8f));
+  const auto c = g.apply(false, Targets{}, feedback_at(0.95f, false));
+  EXPECT_FLOAT_EQ(c.rest_length_m[0], 0.8f + 4 * kStep_m);
+}
+
+TEST(TargetGuard, ADriveNeverHeardFromIsNeverCommanded) {
+  TargetGuard g(RestLengthLimits{}, kStep_m);
+  Feedback fb = feedback_at(0.9f);
+  fb[2].valid = false;
+  auto c = g.apply(true, Targets{1.0f, 1.0f, 1.0f, 1.0f}, fb);
+  EXPECT_TRUE(c.send[0]);
+  EXPECT_FALSE(c.send[2]);
+  fb[2].valid = true;
+  c = g.apply(true, Targets{1.0f, 1.0f, 1.0f, 1.0f}, fb);
+  EXPECT_TRUE(c.send[2]);
+  EXPECT_FLOAT_EQ(c.rest_length_m[2], 0.9f + kStep_m) << "starts from where the drive is";
+}
+
+TEST(EstopLatch, LatchesUntilAKeyedClearForThisBoard) {
+  EstopLatch e;
+  EXPECT_FALSE(e.latched());
+  e.on_estop({.stop = false});
+  EXPECT_FALSE(e.latched());
+  e.on_estop({.stop = true});
+  EXPECT_TRUE(e.latched());
+  e.on_estop({.stop = false});
+  EXPECT_TRUE(e.latched()) << "stop = 0 is not a release";
+  using proto::HostCommand;
+  EXPECT_FALSE(e.on_host_control({HostCommand::kClearFaults, 3, 0x1234}, 3)) << "no key";
+  EXPECT_FALSE(e.on_host_control({HostCommand::kClearFaults, 2, proto::kHostControlKey}, 3));
+  EXPECT_FALSE(e.on_host_control({HostCommand::kNone, 3, proto::kHostControlKey}, 3));
+  EXPECT_TRUE(e.latched());
+  EXPECT_TRUE(e.on_host_control({HostCommand::kClearFaults, 3, proto::kHostControlKey}, 3));
+  EXPECT_FALSE(e.latched());
+  e.on_estop({.stop = true});
+  EXPECT_TRUE(e.on_host_control(
+      {HostCommand::kClearFaults, proto::kBroadcastTarget, proto::kHostControlKey}, 3));
+  EXPECT_FALSE(e.latched());
+}
+
+TEST(FaultWord, ReportBitsDoNotStopRolling) {
+  EXPECT_TRUE(may_roll(0));
+  EXPECT_TRUE(may_roll(kFaultPoolInvalid | kFaultBusError));
+  for (std::uint8_t bit : {kFaultEstop, kFaultStaleContacts, kFaultUnknownState, kFaultNoGoal,
+                           kFaultDriveFeedback, kFaultSensorInvalid}) {
+    EXPECT_FALSE(may_roll(bit)) << int(bit);
+  }
+}
+
+}  // namespace
+}  // namespace sb::fw

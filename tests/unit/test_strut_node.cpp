@@ -1,0 +1,344 @@
+// Proves one StrutNode on fakes: from the bus's contact bits and goal it commands the pooled
+// targets of its own muscles; it holds on stale data, unknown state, missing goal or feedback and
+// e-stop, says why in its status frame, and falls back to the built-in pool on a corrupt store.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "firmware/control/agents.hpp"
+#include "firmware/protocol/signal_codec.hpp"
+#include "tests/unit/strut_bench.hpp"
+
+namespace sb::fw::test {
+namespace {
+
+constexpr int kSettleCycles = 150;  // enough to slew across the whole 0.5 m range at 5 mm/cycle
+
+Vec3f edge_goal(int face, int slot) {
+  return to_vec3f(topo::kFaceList[face].edge_outward_x6(slot));
+}
+
+proto::StrutStatusMsg last_status(const StrutBench& b) {
+  const hal::CanFrame* f =
+      b.can.last_sent(proto::message(proto::MsgId::kStrutStatus).can_id(b.node.strut_id()));
+  proto::StrutStatusMsg s;
+  EXPECT_NE(f, nullptr);
+  if (f != nullptr) {
+    EXPECT_TRUE(proto::decode(*f, s));
+  }
+  return s;
+}
+
+void expect_commands_near(const std::array<float, 4>& got, const std::array<float, 4>& want) {
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(got[k], want[k], 1e-6f) << "muscle " << k;
+}
+
+TEST(StrutNode, CommandsThePooledTargetsForEveryStrutAndFlopState) {
+  for (int strut = 0; strut < topo::kRods; ++strut) {
+    for (int s = 0; s < pool::kFlopStates; ++s) {
+      const pool::FlopState st = pool::kFlopStateList[s];
+      StrutBench b(strut);
+      ASSERT_TRUE(b.node.init());
+      b.set_contacts(topo::face_node_mask(st.face));
+      b.set_goal(edge_goal(st.face, st.edge_slot));
+      b.cycle(kSettleCycles);
+      const StrutTelemetry& t = b.node.telemetry();
+      ASSERT_EQ(t.face.face, st.face);
+      ASSERT_EQ(t.flop_state, s);
+      EXPECT_EQ(t.fault_word, 0) << "strut " << strut << " state " << s;
+      const StrutTargets want = strut_targets_m(b.node.active_pool(), s, strut, RestLengthLimits{});
+      expect_commands_near(b.commanded(), want);
+      const proto::StrutStatusMsg status = last_status(b);
+      EXPECT_EQ(status.face, st.face);
+      EXPECT_EQ(status.flop_state, s);
+      EXPECT_EQ(status.fault_word, 0);
+      EXPECT_EQ(t.cycle_count, static_cast<std::uint32_t>(kSettleCycles));
+    }
+  }
+}
+
+TEST(StrutNode, StatusFrameCarriesOwnContactsSequenceAndPoolIdentity) {
+  StrutBench b(3);
+  ASSERT_TRUE(b.node.init());
+  b.set_contacts(1u << 7);  // node 7 = strut 3's high endcap
+  b.cycle();
+  proto::StrutStatusMsg s = last_status(b);
+  EXPECT_EQ(s.strut, 3);
+  EXPECT_FALSE(s.contact_lo);
+  EXPECT_TRUE(s.contact_hi);
+  EXPECT_TRUE(s.contact_valid);
+  EXPECT_EQ(s.pool_version, 7);
+  EXPECT_EQ(s.pool_crc8, b.node.active_pool().crc32 & 0xFF);
+  EXPECT_EQ(s.face, proto::kUnknown8);
+  const std::uint8_t seq = s.sequence;
+  b.cycle();
+  EXPECT_EQ(last_status(b).sequence, static_cast<std::uint8_t>(seq + 1));
+  EXPECT_EQ(b.can.sent_total, 2u) << "exactly one frame per cycle";
+  b.endcaps[0].valid = false;
+  b.cycle();
+  EXPECT_FALSE(last_status(b).contact_valid);
+  EXPECT_TRUE(b.node.telemetry().fault_word & kFaultSensorInvalid);
+}
+
+class RollingNode : public testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(b.node.init());
+    b.set_contacts(topo::face_node_mask(kFace));
+    b.set_goal(edge_goal(kFace, 0));
+    b.cycle(10);  // rolling, mid-slew
+    ASSERT_EQ(b.node.telemetry().fault_word, 0);
+    ASSERT_FALSE(b.node.telemetry().commands.rest_length_m == moved_to_target());
+  }
+  StrutTargets moved_to_target() const {
+    return strut_targets_m(b.node.active_pool(), b.node.telemetry().flop_state, kStrut, {});
+  }
+  // Runs n cycles and checks that no command changes.
+  void expect_held(int n, std::uint8_t fault_bit) {
+    const auto held = b.commanded();
+    for (int i = 0; i < n; ++i) {
+      b.cycle();
+      expect_commands_near(b.commanded(), held);
+      ASSERT_TRUE(b.node.telemetry().fault_word & fault_bit);
+      ASSERT_TRUE(last_status(b).fault_word & fault_bit);
+    }
+  }
+  void expect_moving() {
+    const auto before = b.commanded();
+    b.cycle(3);
+    EXPECT_NE(b.commanded(), before);
+  }
+
+  static constexpr int kStrut = 1;
+  static constexpr int kFace = 4;
+  StrutBench b{kStrut};
+};
+
+TEST_F(RollingNode, StaleContactsHoldThenRollingResumes) {
+  b.silence(5);
+  b.cycle(5);  // 50 ms: still fresh
+  EXPECT_EQ(b.node.telemetry().fault_word, 0);
+  b.cycle();
+  EXPECT_TRUE(b.node.telemetry().fault_word & kFaultStaleContacts);
+  EXPECT_EQ(b.node.telemetry().unknown_struts, 1u << 5);
+  expect_held(30, kFaultStaleContacts);
+  EXPECT_EQ(b.node.telemetry().face.face, kFace) << "the face is held meanwhile";
+  b.silence(5, false);
+  b.cycle();
+  EXPECT_EQ(b.node.telemetry().fault_word, 0);
+  expect_moving();
+}
+
+TEST_F(RollingNode, EstopHoldsLatchedUntilAKeyedClear) {
+  b.push_msg(proto::EstopMsg{.stop = true, .sequence = 1, .source_node = proto::kHostNode});
+  expect_held(1, kFaultEstop);
+  b.push_msg(proto::EstopMsg{.stop = false});
+  expect_held(20, kFaultEstop);
+  EXPECT_TRUE(b.node.telemetry().estop_latched);
+  b.push_msg(proto::HostControlMsg{.command = proto::HostCommand::kClearFaults, .target = kStrut});
+  expect_held(2, kFaultEstop);  // no key
+  b.push_msg(proto::HostControlMsg{
+      .command = proto::HostCommand::kClearFaults, .target = 0, .key = proto::kHostControlKey});
+  expect_held(2, kFaultEstop);  // another board
+  EXPECT_TRUE(b.node.telemetry().fault_history & kFaultEstop);
+  b.push_msg(proto::HostControlMsg{.command = proto::HostCommand::kClearFaults,
+                                   .target = proto::kBroadcastTarget,
+                                   .key = proto::kHostControlKey});
+  b.cycle();
+  EXPECT_FALSE(b.node.telemetry().estop_latched);
+  EXPECT_EQ(b.node.telemetry().fault_word, 0);
+  EXPECT_EQ(b.node.telemetry().fault_history, 0) << "the clear also clears the history";
+  expect_moving();
+}
+
+TEST_F(RollingNode, MissingOrStoppedGoalHolds) {
+  b.set_goal(edge_goal(kFace, 0), false);
+  expect_held(5, kFaultNoGoal);
+  b.set_goal(edge_goal(kFace, 0));
+  b.cycle();
+  expect_moving();
+  b.stop_goal();
+  b.cycle(50);  // 500 ms: the last goal is still fresh
+  EXPECT_EQ(b.node.telemetry().fault_word & kFaultNoGoal, 0);
+  expect_held(5, kFaultNoGoal);
+}
+
+TEST_F(RollingNode, UnknownStateHolds) {
+  // Lands on a single endcap that is not on the face, e.g. after being kicked over.
+  unsigned far = 0;
+  for (int n = 0; n < topo::kNodes; ++n) {
+    if (!topo::kFaceList[kFace].has(n)) far = 1u << n;
+  }
+  b.set_contacts(far);
+  b.cycle(3);
+  EXPECT_EQ(b.node.telemetry().face.face, kNoFace);
+  expect_held(10, kFaultUnknownState);
+}
+
+TEST_F(RollingNode, MissingDriveFeedbackHolds) {
+  b.drives[2].online = false;
+  expect_held(5, kFaultDriveFeedback);
+  b.drives[2].online = true;
+  b.cycle();
+  expect_moving();
+}
+
+TEST_F(RollingNode, BusErrorsAreReportedButDoNotStopRolling) {
+  b.can.fail_sends = true;
+  b.cycle(2);
+  EXPECT_GE(b.node.telemetry().tx_failures, 2u);
+  EXPECT_TRUE(b.node.telemetry().fault_word & kFaultBusError);
+  b.can.fail_sends = false;
+  expect_moving();
+  EXPECT_TRUE(last_status(b).fault_word & kFaultBusError) << "latched until cleared";
+  b.can.counters.error_frames = 3;
+  b.push_msg(proto::HostControlMsg{.command = proto::HostCommand::kClearFaults,
+                                   .target = kStrut,
+                                   .key = proto::kHostControlKey});
+  b.cycle();
+  EXPECT_TRUE(b.node.telemetry().fault_word & kFaultBusError) << "new error frames this cycle";
+  b.push_msg(proto::HostControlMsg{.command = proto::HostCommand::kClearFaults,
+                                   .target = kStrut,
+                                   .key = proto::kHostControlKey});
+  b.cycle();
+  EXPECT_EQ(b.node.telemetry().fault_word, 0);
+}
+
+TEST(StrutNode, FlopKeepsThePolicyUntilTheNewFaceLands) {
+  StrutBench b(0);
+  ASSERT_TRUE(b.node.init());
+  const int from = 0;
+  b.set_contacts(topo::face_node_mask(from));
+  b.set_goal(edge_goal(from, 0));
+  b.cycle(5);
+  const int state = b.node.telemetry().flop_state;
+  ASSERT_EQ(state, pool::flop_state_index(from, 0));
+  const topo::Edge e = topo::kFaceList[from].edge(0);
+  b.set_contacts((1u << e.a) | (1u << e.b));
+  b.cycle(40);
+  EXPECT_EQ(b.node.telemetry().flop_state, state);
+  EXPECT_EQ(b.node.telemetry().fault_word, 0) << "pivoting on the edge is rolling, not a fault";
+  int to = kNoFace;
+  for (int f = 0; f < topo::kFaces; ++f) {
+    if (f != from && topo::kFaceList[f].has(e.a) && topo::kFaceList[f].has(e.b)) to = f;
+  }
+  b.set_contacts(topo::face_node_mask(to));
+  b.cycle(3);
+  EXPECT_EQ(b.node.telemetry().face.face, to);
+}
+
+TEST(StrutNode, FallsBackToTheBuiltInPoolOnACorruptStore) {
+  const Pool stored = make_pool(8, ramp_targets(1.05f, -0.009f));
+  std::array<std::uint8_t, kPoolRecordBytes> record{};
+  ASSERT_EQ(serialize_pool(stored, record), kPoolRecordBytes);
+  {
+    StrutBench b(2);
+    b.store.write(1, record);
+    b.store.activate(1);
+    b.node.init();
+    EXPECT_EQ(b.node.telemetry().pool_source, PoolSource::kStore);
+    EXPECT_EQ(b.node.telemetry().pool_error, PoolError::kOk);
+    EXPECT_EQ(b.node.active_pool().version, 8u);
+    b.set_contacts(topo::face_node_mask(9));
+    b.set_goal(edge_goal(9, 1));
+    b.cycle(kSettleCycles);
+    EXPECT_EQ(b.node.telemetry().fault_word, 0);
+    expect_commands_near(b.commanded(),
+                         strut_targets_m(stored, b.node.telemetry().flop_state, 2, {}));
+    EXPECT_EQ(last_status(b).pool_version, 8);
+  }
+  {
+    StrutBench b(2);
+    record[40] ^= 0x01;
+    b.store.write(1, record);
+    b.store.activate(1);
+    b.node.init();
+    EXPECT_EQ(b.node.telemetry().pool_source, PoolSource::kBuiltIn);
+    EXPECT_EQ(b.node.telemetry().pool_error, PoolError::kBadCrc);
+    EXPECT_EQ(b.node.active_pool().version, 7u);
+    b.set_contacts(topo::face_node_mask(9));
+    b.set_goal(edge_goal(9, 1));
+    b.cycle(kSettleCycles);
+    const std::uint8_t faults = b.node.telemetry().fault_word;
+    EXPECT_EQ(faults, kFaultPoolInvalid) << "reported, and the board rolls on the built-in pool";
+    expect_commands_near(
+        b.commanded(), strut_targets_m(b.node.active_pool(), b.node.telemetry().flop_state, 2, {}));
+    EXPECT_EQ(last_status(b).pool_version, 7);
+    EXPECT_TRUE(last_status(b).fault_word & kFaultPoolInvalid);
+  }
+  {
+    StrutBench b(2);  // a fresh board: no active slot is normal, not a fault
+    b.node.init();
+    EXPECT_EQ(b.node.telemetry().pool_error, PoolError::kNoActiveSlot);
+    b.cycle();
+    EXPECT_EQ(b.node.telemetry().fault_word & kFaultPoolInvalid, 0);
+  }
+  {
+    StrutBench b(2);
+    b.store.activate(0);  // active but empty
+    b.node.init();
+    EXPECT_EQ(b.node.telemetry().pool_error, PoolError::kEmpty);
+    b.cycle();
+    EXPECT_TRUE(b.node.telemetry().fault_word & kFaultPoolInvalid);
+  }
+}
+
+TEST(StrutNode, FiltersAdmitExactlyTheFramesItNeeds) {
+  const int strut = 4;
+  StrutBench b(strut);
+  ASSERT_TRUE(b.node.init());
+  std::set<std::uint16_t> want;
+  for (const proto::MessageDesc& m : proto::kMessages) {
+    for (int k = 0; k < m.node_count; ++k) {
+      const bool needed =
+          m.key == proto::MsgId::kEstop || m.key == proto::MsgId::kStrutStatus ||
+          m.key == proto::MsgId::kGoal || m.key == proto::MsgId::kHostControl ||
+          ((m.key == proto::MsgId::kMuscleRestLength || m.key == proto::MsgId::kMuscleTension) &&
+           k == strut);
+      if (needed) want.insert(m.can_id(k));
+    }
+  }
+  for (std::uint16_t id = 0; id <= hal::kMaxStandardId; ++id) {
+    if (proto::find_message(id) == nullptr) continue;  // unused ids may pass a class filter
+    EXPECT_EQ(b.can.accepts(id), want.count(id) == 1) << "id " << id;
+  }
+}
+
+TEST(StrutNode, ForwardsOnlyItsOwnDriveFeedbackToTheSink) {
+  struct Sink : FrameSink {
+    void on_frame(const hal::CanFrame& f) override { ids.insert(f.id); }
+    std::set<std::uint16_t> ids;
+  } sink;
+  StrutBench b(1);
+  b.node.set_frame_sink(&sink);
+  b.node.init();
+  for (int r = 0; r < topo::kRods; ++r) {
+    b.push_msg(proto::MuscleRestLengthMsg{.strut = r});
+    b.push_msg(proto::MuscleTensionMsg{.strut = r});
+  }
+  b.cycle();
+  EXPECT_EQ(sink.ids,
+            (std::set<std::uint16_t>{proto::message(proto::MsgId::kMuscleRestLength).can_id(1),
+                                     proto::message(proto::MsgId::kMuscleTension).can_id(1)}));
+}
+
+TEST(StrutNode, DrainsABoundedNumberOfFramesPerCycle) {
+  FirmwareConfig cfg;
+  cfg.max_rx_frames_per_cycle = 8;
+  StrutBench b(0, make_pool(1, ramp_targets(0.7f, 0.001f)), cfg);
+  b.node.init();
+  for (int i = 0; i < 20; ++i) b.push_msg(proto::StrutStatusMsg{.strut = 1});
+  b.node.step();
+  EXPECT_EQ(b.node.telemetry().rx_frames, 8u);
+  EXPECT_EQ(b.can.rx.size(), 12u);
+}
+
+TEST(StrutNode, DoesNothingBeforeInit) {
+  StrutBench b(0);
+  b.cycle(3);
+  EXPECT_EQ(b.can.sent_total, 0u);
+  EXPECT_EQ(b.drives[0].commands, 0);
+}
+
+}  // namespace
+}  // namespace sb::fw::test

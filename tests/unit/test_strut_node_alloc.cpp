@@ -1,0 +1,178 @@
+// Proves StrutNode::init() and step() never touch the heap: this binary replaces the global
+// operator new/delete with counting versions and runs thousands of cycles with every kind of frame
+// arriving, through rolling, flops, stale data, e-stop, clear and pool fallback.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <memory>
+#include <new>
+
+#include "tests/unit/strut_bench.hpp"
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+std::atomic<long> g_deallocations{0};
+
+void* counted_alloc(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void* counted_alloc_aligned(std::size_t n, std::align_val_t align) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  const std::size_t a = static_cast<std::size_t>(align);
+  if (void* p = std::aligned_alloc(a, (n + a - 1) / a * a)) return p;
+  throw std::bad_alloc();
+}
+void counted_free(void* p) {
+  if (p != nullptr && g_counting.load(std::memory_order_relaxed)) g_deallocations.fetch_add(1);
+  std::free(p);
+}
+}  // namespace
+
+void* operator new(std::size_t n) {
+  return counted_alloc(n);
+}
+void* operator new[](std::size_t n) {
+  return counted_alloc(n);
+}
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  try {
+    return counted_alloc(n);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
+  try {
+    return counted_alloc(n);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new(std::size_t n, std::align_val_t a) {
+  return counted_alloc_aligned(n, a);
+}
+void* operator new[](std::size_t n, std::align_val_t a) {
+  return counted_alloc_aligned(n, a);
+}
+void operator delete(void* p) noexcept {
+  counted_free(p);
+}
+void operator delete[](void* p) noexcept {
+  counted_free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  counted_free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  counted_free(p);
+}
+void operator delete(void* p, std::align_val_t) noexcept {
+  counted_free(p);
+}
+void operator delete[](void* p, std::align_val_t) noexcept {
+  counted_free(p);
+}
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
+  counted_free(p);
+}
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
+  counted_free(p);
+}
+
+namespace sb::fw::test {
+namespace {
+
+struct CountingWindow {
+  CountingWindow() {
+    g_allocations = 0;
+    g_deallocations = 0;
+    g_counting = true;
+  }
+  ~CountingWindow() { g_counting = false; }
+};
+
+volatile std::size_t g_size = 16;
+int* volatile g_sink = nullptr;
+
+TEST(NoAllocation, TheCounterSeesAnAllocation) {
+  {
+    CountingWindow w;
+    auto p = std::make_unique<int[]>(g_size);
+    g_sink = p.get();
+  }
+  EXPECT_EQ(g_allocations.load(), 1);
+  EXPECT_EQ(g_deallocations.load(), 1);
+}
+
+TEST(NoAllocation, InitAndStepNeverAllocate) {
+  struct Sink : FrameSink {
+    void on_frame(const hal::CanFrame& f) override { last_id = f.id; }
+    std::uint16_t last_id = 0;
+  } sink;
+  const Pool stored = make_pool(8, ramp_targets(1.05f, -0.009f));
+  std::array<std::uint8_t, kPoolRecordBytes> record{};
+  serialize_pool(stored, record);
+  record[50] ^= 0x40;  // corrupt: exercises the fallback path
+
+  StrutBench b(3);
+  b.store.write(0, record);
+  b.store.activate(0);
+  b.node.set_frame_sink(&sink);
+  long steps = 0;
+  {
+    CountingWindow w;
+    b.node.init();
+    for (int round = 0; round < 40; ++round) {
+      const int face = round % topo::kFaces;
+      const int slot = round % topo::kFaceList[face].flop_edge_count();
+      b.set_contacts(topo::face_node_mask(face));
+      b.set_goal(to_vec3f(topo::kFaceList[face].edge_outward_x6(slot)));
+      b.cycle(20);
+      const topo::Edge e = topo::kFaceList[face].edge(slot);
+      b.set_contacts((1u << e.a) | (1u << e.b));  // flopping
+      b.push_msg(proto::MuscleRestLengthMsg{.strut = 3, .rest_length_m = {0.8f, 0.8f, 0.8f, 0.8f}});
+      b.push_msg(proto::MuscleTensionMsg{.strut = 3});
+      b.push_msg(proto::HeartbeatMsg{.node = proto::kNavigatorNode});
+      b.push_msg(proto::EndcapContactsMsg{.strut = 3});
+      b.cycle(10);
+      b.set_contacts(0);  // airborne
+      b.cycle(5);
+      b.silence(round % 6, true);  // stale
+      b.cycle(8);
+      b.silence(round % 6, false);
+      if (round % 10 == 3) b.push_msg(proto::EstopMsg{.stop = true});
+      if (round % 10 == 6) {
+        b.push_msg(proto::HostControlMsg{.command = proto::HostCommand::kClearFaults,
+                                         .target = proto::kBroadcastTarget,
+                                         .key = proto::kHostControlKey});
+      }
+      hal::CanFrame junk;
+      junk.id = 0x3FF;
+      junk.dlc = 1;
+      b.push(junk);
+      hal::CanFrame short_status;
+      short_status.id = proto::message(proto::MsgId::kStrutStatus).can_id(1);
+      short_status.dlc = 2;
+      b.push(short_status);
+      b.can.fail_sends = round % 7 == 0;
+      b.cycle(7);
+      b.can.sent.clear();
+      steps += 50;
+    }
+  }
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(g_deallocations.load(), 0);
+  EXPECT_EQ(b.node.telemetry().cycle_count, static_cast<std::uint32_t>(steps));
+  EXPECT_GT(b.node.telemetry().rx_frames, 10'000u);
+  EXPECT_GT(b.node.telemetry().rx_rejected, 0u);
+  EXPECT_EQ(b.node.telemetry().pool_error, PoolError::kBadCrc);
+  EXPECT_NE(sink.last_id, 0);
+  EXPECT_FALSE(b.node.telemetry().estop_latched) << "latched in round 33, cleared in 36";
+}
+
+}  // namespace
+}  // namespace sb::fw::test

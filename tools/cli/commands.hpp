@@ -1,0 +1,16 @@
+#pragma once
+// Registration of the CLI's verbs. A verb's callback may throw std::runtime_error: main prints it
+// as one line and exits non-zero.
+#include <CLI/CLI.hpp>
+
+namespace sb::cli {
+
+void register_all_commands(CLI::App& app);
+
+void register_sim_commands(CLI::App& app);
+
+// A verb that finished but must report failure (e.g. a check that did not pass) sets this.
+void set_exit_code(int code);
+int exit_code();
+
+}  // namespace sb::cli

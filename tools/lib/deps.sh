@@ -1,0 +1,35 @@
+# Debian packages the project builds, tests and plots with. Only missing ones are installed:
+# as root directly, otherwise through sudo.
+superball_packages=(
+  cmake ninja-build g++ pkg-config
+  libbullet-dev libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev
+  nlohmann-json3-dev libcli11-dev libtbb-dev
+  gnuplot-nox
+  user-mode-linux kmod can-utils iproute2 procps
+  clang-format clang-tidy
+)
+
+superball_install_deps() {
+  local missing=()
+  local p
+  for p in "${superball_packages[@]}"; do
+    if [ "$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null)" != "install ok installed" ]; then
+      missing+=("$p")
+    fi
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  local sudo=()
+  if [ "$(id -u)" -ne 0 ]; then
+    command -v sudo >/dev/null || { echo "superball: need root or sudo to install: ${missing[*]}" >&2; exit 1; }
+    sudo=(sudo)
+  fi
+  echo "superball: installing ${missing[*]}" >&2
+  # The package lists may be absent or stale on a fresh machine: refresh them once, first.
+  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq >/dev/null
+  if ! "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+    "${missing[@]}" >/tmp/superball-apt.log 2>&1; then
+    tail -n 20 /tmp/superball-apt.log >&2
+    echo "superball: apt-get install failed (log: /tmp/superball-apt.log)" >&2
+    exit 1
+  fi
+}
