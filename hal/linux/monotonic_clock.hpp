@@ -1,0 +1,25 @@
+#pragma once
+// hal::Clock on CLOCK_MONOTONIC, plus the absolute-deadline sleep the 100 Hz strut loop uses: an
+// absolute deadline does not drift by the time the loop body took, and a signal cannot shorten it.
+#include <cstdint>
+
+#include "hal/clock.hpp"
+
+namespace sb::hal {
+
+// CLOCK_MONOTONIC in microseconds: the time base of every Linux backend (frame timestamps too).
+std::uint64_t monotonic_now_us();
+
+// Sleeps until CLOCK_MONOTONIC reaches deadline_us; returns at once if it already has. Returns
+// false only when the kernel refused the sleep for a reason other than a signal.
+bool monotonic_sleep_until_us(std::uint64_t deadline_us);
+
+class MonotonicClock final : public Clock {
+ public:
+  std::uint64_t now_us() const override { return monotonic_now_us(); }
+  bool sleep_until_us(std::uint64_t deadline_us) const {
+    return monotonic_sleep_until_us(deadline_us);
+  }
+};
+
+}  // namespace sb::hal

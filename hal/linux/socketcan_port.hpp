@@ -1,0 +1,116 @@
+#pragma once
+// hal::CanPort on a Linux SocketCAN raw socket: a real controller on a strut board, or vcan in HIL.
+//
+// - Only classic frames with 11-bit ids are delivered; extended, RTR and CAN FD frames are dropped
+//   by the kernel filter or skipped, so they never reach the firmware.
+// - Acceptance filters run in the kernel, so a process is not woken for frames it does not want.
+// - Error frames are consumed and counted; a bus-off report makes poll()/recv_batch() say kBusOff.
+// - Receive timestamps are the kernel's (SO_TIMESTAMP, taken when the frame reached the socket
+//   layer), mapped from CLOCK_REALTIME onto CLOCK_MONOTONIC (monotonic_now_us()) through an offset
+//   re-read every 50 ms of traffic and after a realtime step; they never decrease on one port.
+//   Error of the mapping: half a clock read (sub-µs on a host, tens of µs under UML); a forward
+//   realtime step of under 50 ms can show in the stamps until the next re-read.
+// - Nothing allocates after open(); every call is non-blocking or bounded by its timeout.
+// - Syscalls are what costs (about 30x more inside the UML vcan sandbox than on a host), so
+//   send_batch()/recv_batch() move up to kBatchFrames frames per sendmmsg/recvmmsg.
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+
+#include "hal/can_port.hpp"
+#include "hal/linux/open_error.hpp"
+
+namespace sb::hal {
+
+enum class CanOpenFailure : std::uint8_t {
+  kNone,
+  kBadName,          // empty or longer than IFNAMSIZ-1
+  kNoKernelCan,      // socket(PF_CAN) is not supported by this kernel
+  kNoSuchInterface,  // no network interface of that name
+  kNotCan,           // the interface exists but is not a CAN interface
+  kInterfaceDown,    // the interface is administratively down
+  kSystem,           // any other failing call; see error.errno_value
+};
+
+struct SocketCanOptions {
+  int rcvbuf_bytes = 0;  // 0: the kernel default (about 200 frames); raised past rmem_max as root
+  int sndbuf_bytes = 0;  // 0: the kernel default
+  bool receive_own_frames = false;  // a board never needs to read back what it sent itself
+};
+
+// How many frames a batch call moved, and how it ended (kOk, or why it stopped early).
+struct CanBatchResult {
+  std::size_t frames = 0;
+  CanStatus status = CanStatus::kOk;
+};
+
+class SocketCanPort;
+
+struct SocketCanOpenResult {
+  std::unique_ptr<SocketCanPort> port;  // null when opening failed
+  CanOpenFailure failure = CanOpenFailure::kNone;
+  OpenError error;
+};
+
+class SocketCanPort final : public CanPort {
+ public:
+  static constexpr std::size_t kBatchFrames = 64;  // frames per sendmmsg/recvmmsg call
+
+  // Opens a raw CAN socket bound to iface (e.g. "can0", "vcan0"). Non-blocking.
+  static SocketCanOpenResult open(const char* iface, const SocketCanOptions& options = {});
+
+  ~SocketCanPort() override;
+  SocketCanPort(const SocketCanPort&) = delete;
+  SocketCanPort& operator=(const SocketCanPort&) = delete;
+
+  // kOk; kWouldBlock when the queue stayed full for timeout_us (counted in tx_dropped);
+  // kBusOff when that happened while the controller is bus-off; kDown when the interface is down
+  // or gone; kError for a frame that is not a classic 11-bit frame.
+  CanStatus send(const CanFrame& frame, std::uint32_t timeout_us) override;
+  // kOk with a frame; kWouldBlock when none is queued; kBusOff once per bus-off report;
+  // kDown once when the interface went down (the port works again when it comes back up).
+  CanStatus poll(CanFrame& out) override;
+  bool set_filters(std::span<const CanFilter> filters) override;
+  CanErrorCounters error_counters() const override { return counters_; }
+
+  // Sends frames in order, in sendmmsg calls, with one timeout_us budget for the whole batch.
+  // frames says how many went out; on kWouldBlock the rest were counted in tx_dropped.
+  CanBatchResult send_batch(std::span<const CanFrame> frames, std::uint32_t timeout_us);
+  // Takes up to out.size() queued frames without blocking; kOk, or kWouldBlock when none was
+  // queued. kBusOff when a bus-off report was among them and kDown as for poll(): out[0, frames)
+  // then still holds every data frame taken (from a batch the kernel has already handed over).
+  CanBatchResult recv_batch(std::span<CanFrame> out);
+
+  // Waits up to timeout_us for something to read (a frame, or an error poll() will report).
+  // kOk when readable, kWouldBlock when the time ran out.
+  CanStatus wait_readable(std::uint32_t timeout_us) const;
+
+  // For callers that wait on several descriptors with poll()/epoll.
+  int fd() const { return fd_; }
+  // True from a bus-off report until the controller reports it restarted.
+  bool bus_off() const { return bus_off_; }
+
+ private:
+  struct Buffers;
+  enum class Rx : std::uint8_t { kData, kBusOff, kConsumed };
+
+  SocketCanPort(int fd, std::unique_ptr<Buffers> buffers);
+  // Decodes message i of the receive buffers into out; refreshed: see to_monotonic_us().
+  Rx take(std::size_t i, CanFrame& out, bool& refreshed);
+  // Resets the buffers of messages [0, count) for a receive call.
+  void prepare_rx(std::size_t count);
+  void refresh_clock_offset();
+  std::uint64_t to_monotonic_us(std::int64_t realtime_us, bool& refreshed);
+  CanStatus wait_for_room(int send_errno, std::uint64_t deadline_us, std::uint32_t& backoff_us);
+
+  int fd_ = -1;
+  std::unique_ptr<Buffers> buffers_;
+  CanErrorCounters counters_{};
+  bool bus_off_ = false;
+  std::int64_t realtime_minus_monotonic_us_ = 0;
+  std::uint64_t last_timestamp_us_ = 0;
+  std::uint64_t offset_sampled_us_ = 0;
+};
+
+}  // namespace sb::hal
