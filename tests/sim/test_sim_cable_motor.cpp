@@ -1,0 +1,186 @@
+// The cable law (tension only, spring plus damper that never pushes) and the motor model (speed
+// limit, commandable range, stall), alone and inside the virtual robot.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "firmware/topology/edges.hpp"
+#include "sim_hal/physics/cable_law.hpp"
+#include "sim_hal/physics/cable_network.hpp"
+#include "sim_hal/physics/pose.hpp"
+#include "sim_hal/virtual_robot.hpp"
+
+namespace sb::sim {
+namespace {
+
+constexpr double kK = 3000.0;
+constexpr double kC = 67.0;
+
+TEST(SimCableLaw, SlackCableCarriesNothing) {
+  EXPECT_EQ(cable_tension_N(0.90, 0.90, 0.0, kK, kC), 0.0);
+  EXPECT_EQ(cable_tension_N(0.80, 0.90, 0.0, kK, kC), 0.0);
+  // Even when it is being stretched fast: slack is slack.
+  EXPECT_EQ(cable_tension_N(0.89, 0.90, 5.0, kK, kC), 0.0);
+}
+
+TEST(SimCableLaw, TautCableIsALinearSpring) {
+  EXPECT_NEAR(cable_tension_N(0.91, 0.90, 0.0, kK, kC), kK * 0.01, 1e-9);
+  EXPECT_NEAR(cable_tension_N(1.00, 0.90, 0.0, kK, kC), kK * 0.10, 1e-9);
+}
+
+TEST(SimCableLaw, DamperAddsWhenExtendingAndSubtractsWhenContracting) {
+  const double still = cable_tension_N(0.92, 0.90, 0.0, kK, kC);
+  EXPECT_DOUBLE_EQ(cable_tension_N(0.92, 0.90, 0.1, kK, kC), still + kC * 0.1);
+  EXPECT_DOUBLE_EQ(cable_tension_N(0.92, 0.90, -0.1, kK, kC), still - kC * 0.1);
+}
+
+TEST(SimCableLaw, DamperNeverMakesTheCablePush) {
+  EXPECT_EQ(cable_tension_N(0.901, 0.90, -10.0, kK, kC), 0.0);
+}
+
+TEST(SimCableNetwork, NominalShapeIsPrestressedAndInSelfEquilibrium) {
+  const SimConfig config;
+  CableNetwork cables(config);
+  NodeStates nodes;
+  nodes.position_m = nominal_nodes_m(config.rod.length_m);
+  NodeForces forces{};
+  cables.compute_forces(nodes, forces);
+  for (int c = 0; c < topo::kCables; ++c) {
+    EXPECT_NEAR(cables.muscle(c).tension_N, config.cable.pretension_N, 1e-9) << "cable " << c;
+  }
+  // The cables' pull on each endcap points straight along its rod, into the rod: the rod's
+  // compression balances it, so the unloaded icosahedron is an equilibrium.
+  for (int n = 0; n < topo::kNodes; ++n) {
+    const Vec3 outward = nodes.position_m[n] - nodes.position_m[topo::other_end(n)];
+    const Vec3 f = forces[n];
+    EXPECT_NEAR(norm(cross(f, outward)), 0.0, 1e-9) << "node " << n;
+    EXPECT_LT(dot(f, outward), 0.0) << "node " << n;
+  }
+  Vec3 total{};
+  for (const Vec3& f : forces) total += f;
+  EXPECT_NEAR(norm(total), 0.0, 1e-9);
+}
+
+TEST(SimCableNetwork, BrokenCableExertsNoForce) {
+  const SimConfig config;
+  CableNetwork cables(config);
+  NodeStates nodes;
+  nodes.position_m = nominal_nodes_m(config.rod.length_m);
+  NodeForces intact{};
+  cables.compute_forces(nodes, intact);
+  cables.break_cable(5);
+  NodeForces broken{};
+  cables.compute_forces(nodes, broken);
+  EXPECT_EQ(cables.muscle(5).tension_N, 0.0);
+  const topo::Edge e = topo::kCableEdges[5];
+  const Vec3 pull = (config.cable.pretension_N / cables.muscle(5).length_m) *
+                    (nodes.position_m[e.b] - nodes.position_m[e.a]);
+  EXPECT_NEAR(norm(intact[e.a] - broken[e.a] - pull), 0.0, 1e-9);
+  EXPECT_NEAR(norm(intact[e.b] - broken[e.b] + pull), 0.0, 1e-9);
+}
+
+MotorLimits limits() {
+  return {0.2, 0.6, 1.1, 300.0};
+}
+
+TEST(SimMotor, MovesAtTheSpeedLimitAndStopsOnTarget) {
+  Motor m{0.9, 0.9};
+  m.command(0.7, limits());
+  for (int k = 0; k < 500; ++k) {
+    const double before = m.rest_length_m;
+    m.step(50.0, 0.001, limits());
+    EXPECT_LE(std::abs(m.rest_length_m - before), 0.2 * 0.001 + 1e-15);
+  }
+  EXPECT_NEAR(m.rest_length_m, 0.8, 1e-9);  // 0.5 s at 0.2 m/s
+  for (int k = 0; k < 1000; ++k) m.step(50.0, 0.001, limits());
+  EXPECT_DOUBLE_EQ(m.rest_length_m, 0.7);  // arrives exactly, no overshoot
+}
+
+TEST(SimMotor, TargetsAreClampedToTheCommandableRange) {
+  Motor m{0.9, 0.9};
+  m.command(0.1, limits());
+  EXPECT_EQ(m.target_m, 0.6);
+  m.command(2.0, limits());
+  EXPECT_EQ(m.target_m, 1.1);
+  for (int k = 0; k < 3000; ++k) m.step(0.0, 0.001, limits());
+  EXPECT_DOUBLE_EQ(m.rest_length_m, 1.1);
+}
+
+TEST(SimMotor, StallsAgainstHighTensionButStillPaysOut) {
+  Motor m{0.9, 0.9};
+  m.command(0.6, limits());
+  m.step(300.1, 0.001, limits());
+  EXPECT_TRUE(m.stalled);
+  EXPECT_EQ(m.rest_length_m, 0.9);
+  m.step(299.9, 0.001, limits());  // below stall it shortens again
+  EXPECT_FALSE(m.stalled);
+  EXPECT_LT(m.rest_length_m, 0.9);
+  m.command(1.0, limits());
+  const double before = m.rest_length_m;
+  m.step(1000.0, 0.001, limits());  // lengthening is always allowed
+  EXPECT_FALSE(m.stalled);
+  EXPECT_GT(m.rest_length_m, before);
+}
+
+TEST(SimMotor, StuckMotorIgnoresCommands) {
+  Motor m{0.9, 0.8};
+  m.stuck = true;
+  m.command(0.6, limits());
+  for (int k = 0; k < 100; ++k) m.step(0.0, 0.001, limits());
+  EXPECT_EQ(m.rest_length_m, 0.9);
+}
+
+TEST(SimRobotMotors, RestLengthsFollowCommandsAtScaledSpeedWithinBounds) {
+  SimConfig config;
+  config.motor.speed_scale = 0.5;  // 0.1 m/s
+  VirtualRobot robot(config, 1);
+  ASSERT_TRUE(robot.settle(30.0));
+  const double l0 = config.initial_rest_length_m();
+  robot.command_rest_length(0, 0.1);  // clamped to 0.6
+  robot.command_rest_length(1, 5.0);  // clamped to 1.1
+  double previous0 = robot.cable(0).rest_length_m;
+  for (int k = 0; k < 1000; ++k) {
+    robot.step_physics();
+    const double now0 = robot.cable(0).rest_length_m;
+    EXPECT_LE(previous0 - now0, 0.1 * config.physics_dt_s + 1e-12);
+    previous0 = now0;
+  }
+  EXPECT_NEAR(robot.cable(0).rest_length_m, l0 - 0.1, 1e-9);  // 1 s at 0.1 m/s
+  EXPECT_NEAR(robot.cable(1).rest_length_m, l0 + 0.1, 1e-9);
+  for (int k = 0; k < 5000; ++k) robot.step_physics();
+  EXPECT_GE(robot.cable(0).rest_length_m, 0.6);
+  EXPECT_LE(robot.cable(1).rest_length_m, 1.1);
+  EXPECT_DOUBLE_EQ(robot.cable(1).rest_length_m, 1.1);
+}
+
+TEST(SimRobotMotors, StallLimitsHowHardTheMotorsCanPull) {
+  SimConfig config;
+  config.motor.stall_tension_N = 120.0;
+  VirtualRobot robot(config, 1);
+  ASSERT_TRUE(robot.settle(30.0));
+  for (int c = 0; c < topo::kCables; ++c) robot.command_rest_length(c, 0.6);
+  bool saw_stall = false;
+  for (int k = 0; k < 300; ++k) {
+    robot.step_control_period();
+    for (int c = 0; c < topo::kCables; ++c) {
+      const CableState s = robot.cable(c);
+      if (s.stalled) {
+        saw_stall = true;
+        // The motor decided on the tension of one step earlier.
+        EXPECT_GT(s.tension_N, config.motor.stall_tension_N - 1.0);
+      }
+    }
+  }
+  EXPECT_TRUE(saw_stall);
+  // Everything shortened as far as the stall allowed, not to the commanded 0.6 m.
+  for (int c = 0; c < topo::kCables; ++c) EXPECT_GT(robot.cable(c).rest_length_m, 0.6) << c;
+  // Paying out is allowed even while stalled.
+  for (int c = 0; c < topo::kCables; ++c) robot.command_rest_length(c, 1.0);
+  const double before = robot.cable(0).rest_length_m;
+  robot.step_control_period();
+  EXPECT_GT(robot.cable(0).rest_length_m, before);
+  EXPECT_FALSE(robot.cable(0).stalled);
+}
+
+}  // namespace
+}  // namespace sb::sim

@@ -1,0 +1,101 @@
+// Endcap contact sensors: the threshold on the mean normal force, the 12-bit word, and the
+// seeded noise and dropout.
+#include <gtest/gtest.h>
+
+#include "firmware/topology/faces.hpp"
+#include "sim_hal/sensing/contact_sensors.hpp"
+#include "sim_hal/virtual_robot.hpp"
+
+namespace sb::sim {
+namespace {
+
+TEST(SimContactSensors, ThresholdAppliesToTheMeanOverThePeriod) {
+  ContactConfig config;
+  config.sensor_threshold_N = 5.0;
+  ContactSensors sensors(config, 1);
+  for (int step = 0; step < 10; ++step) {
+    if (step == 0) sensors.add_force(3, 40.0);  // a 1-step 40 N spike: mean 4 N
+    sensors.add_force(4, 6.0);                  // a steady 6 N
+    sensors.end_physics_step();
+  }
+  sensors.sample(10000);
+  EXPECT_DOUBLE_EQ(sensors.mean_force_N(3), 4.0);
+  EXPECT_DOUBLE_EQ(sensors.mean_force_N(4), 6.0);
+  EXPECT_FALSE(sensors.reading(3).in_contact);
+  EXPECT_TRUE(sensors.reading(4).in_contact);
+  EXPECT_TRUE(sensors.reading(4).valid);
+  EXPECT_EQ(sensors.reading(4).stamp_us, 10000u);
+  EXPECT_EQ(sensors.bits(), 1u << 4);
+  // A new period starts from zero.
+  sensors.end_physics_step();
+  sensors.sample(20000);
+  EXPECT_EQ(sensors.bits(), 0u);
+}
+
+TEST(SimContactSensors, NoReadingBeforeTheFirstSample) {
+  VirtualRobot robot(SimConfig{}, 1);
+  for (int n = 0; n < topo::kNodes; ++n) EXPECT_FALSE(robot.contact_reading(n).valid);
+  EXPECT_EQ(robot.contact_bits(), 0u);
+}
+
+SimConfig settled_config() {
+  SimConfig config;
+  config.start.face_down = 4;
+  return config;
+}
+
+TEST(SimContactSensors, FullDropoutInvalidatesEverything) {
+  SimConfig config = settled_config();
+  config.contact.dropout_probability = 1.0;
+  VirtualRobot robot(config, 1);
+  robot.settle(30.0);
+  for (int n = 0; n < topo::kNodes; ++n) EXPECT_FALSE(robot.contact_reading(n).valid);
+  EXPECT_EQ(robot.contact_bits(), 0u);
+}
+
+TEST(SimContactSensors, CertainFlipInvertsEveryBit) {
+  SimConfig config = settled_config();
+  config.contact.noise_flip_probability = 1.0;
+  VirtualRobot robot(config, 1);
+  ASSERT_TRUE(robot.settle(30.0));
+  EXPECT_EQ(robot.contact_bits(), 0xFFFu & ~topo::face_node_mask(4));
+}
+
+TEST(SimContactSensors, NoiseAndDropoutHappenAtTheirRates) {
+  SimConfig config = settled_config();
+  config.contact.noise_flip_probability = 0.1;
+  config.contact.dropout_probability = 0.05;
+  VirtualRobot robot(config, 99);
+  ASSERT_TRUE(robot.settle(30.0));
+  const unsigned truth = topo::face_node_mask(4);
+  int flips = 0;
+  int drops = 0;
+  int readings = 0;
+  for (int k = 0; k < 2000; ++k) {
+    robot.step_control_period();
+    for (int n = 0; n < topo::kNodes; ++n) {
+      const hal::ContactReading r = robot.contact_reading(n);
+      ++readings;
+      if (!r.valid) {
+        ++drops;
+      } else if (r.in_contact != (((truth >> n) & 1u) != 0)) {
+        ++flips;
+      }
+    }
+  }
+  // 24000 readings: the 3-sigma bands are about ±0.6 % and ±0.4 %.
+  EXPECT_NEAR(static_cast<double>(drops) / readings, 0.05, 0.006);
+  EXPECT_NEAR(static_cast<double>(flips) / (readings - drops), 0.1, 0.008);
+}
+
+TEST(SimContactSensors, HighThresholdSeesNoContact) {
+  SimConfig config = settled_config();
+  config.contact.sensor_threshold_N = 1000.0;
+  VirtualRobot robot(config, 1);
+  ASSERT_TRUE(robot.settle(30.0));
+  EXPECT_EQ(robot.contact_bits(), 0u);
+  for (int n = 0; n < topo::kNodes; ++n) EXPECT_TRUE(robot.contact_reading(n).valid);
+}
+
+}  // namespace
+}  // namespace sb::sim
