@@ -15,3 +15,7 @@ add_library(sb_firmware STATIC
 superball_embedded_defaults(sb_firmware)
 target_include_directories(sb_firmware PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sb_firmware PUBLIC sb_hal sb_topology)
+
+# CAN-backed drives and endcap sensors, and the strut-fw process that runs a board on a bus.
+add_subdirectory(drives)
+add_subdirectory(app)

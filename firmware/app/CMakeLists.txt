@@ -1,0 +1,14 @@
+# strut-fw: the board image's process. Embedded rules like the firmware (no exceptions, no RTTI);
+# beyond the firmware it links the Linux hal backends and the generated built-in pool table.
+add_library(sb_strut_fw_app STATIC
+  args.cpp
+  run_stats.cpp
+  shutdown_signal.cpp
+  strut_fw.cpp
+)
+superball_embedded_defaults(sb_strut_fw_app)
+target_link_libraries(sb_strut_fw_app PUBLIC sb_firmware sb_can_drives sb_hal_linux sb_builtin_pool)
+
+add_executable(strut-fw main.cpp)
+superball_embedded_defaults(strut-fw)
+target_link_libraries(strut-fw PRIVATE sb_strut_fw_app)

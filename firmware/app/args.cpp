@@ -1,0 +1,100 @@
+#include "firmware/app/args.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "firmware/topology/geometry.hpp"
+
+namespace sb::fw::app {
+
+const char* const kUsage =
+    "usage: strut-fw --bus IFACE --strut N [--store DIR] [--duration S] [--stats-json FILE]\n"
+    "  --bus IFACE        SocketCAN interface (can0 on a board, vcan0 in HIL)\n"
+    "  --strut N          this board's strut id, 0..5\n"
+    "  --store DIR        directory of the A/B policy-pool store (default: built-in pool only)\n"
+    "  --duration S       run S seconds, then stop (default: until SIGTERM/SIGINT)\n"
+    "  --stats-json FILE  write the final statistics there (default: standard error)\n";
+
+namespace {
+
+bool parse_int(const char* s, int& out) {
+  if (s == nullptr || *s == '\0') return false;
+  errno = 0;
+  char* end = nullptr;
+  const long v = std::strtol(s, &end, 10);
+  if (errno != 0 || *end != '\0' || v < -1'000'000 || v > 1'000'000) return false;
+  out = static_cast<int>(v);
+  return true;
+}
+
+bool parse_seconds(const char* s, double& out) {
+  if (s == nullptr || *s == '\0') return false;
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(s, &end);
+  if (errno != 0 || *end != '\0' || !std::isfinite(v) || v < 0.0) return false;
+  out = v;
+  return true;
+}
+
+}  // namespace
+
+ArgsOutcome parse_args(int argc, const char* const* argv, StrutFwArgs& out, char* error,
+                       std::size_t error_size) {
+  out = StrutFwArgs{};
+  const auto fail = [&](const char* fmt, const char* what) {
+    std::snprintf(error, error_size, fmt, what);
+    return ArgsOutcome::kError;
+  };
+  for (int i = 1; i < argc; ++i) {
+    const char* arg = argv[i];
+    if (std::strcmp(arg, "--help") == 0 || std::strcmp(arg, "-h") == 0) return ArgsOutcome::kHelp;
+    // Both "--opt value" and "--opt=value".
+    const char* eq = std::strchr(arg, '=');
+    char name[32] = {};
+    const char* value = nullptr;
+    if (eq != nullptr && static_cast<std::size_t>(eq - arg) < sizeof name) {
+      std::memcpy(name, arg, static_cast<std::size_t>(eq - arg));
+      value = eq + 1;
+    } else if (std::strlen(arg) < sizeof name) {
+      std::memcpy(name, arg, std::strlen(arg));
+      if (i + 1 < argc) value = argv[++i];
+    } else {
+      return fail("unknown argument '%s' (see --help)", arg);
+    }
+    const bool known = std::strcmp(name, "--bus") == 0 || std::strcmp(name, "--strut") == 0 ||
+                       std::strcmp(name, "--store") == 0 || std::strcmp(name, "--duration") == 0 ||
+                       std::strcmp(name, "--stats-json") == 0;
+    if (!known) return fail("unknown argument '%s' (see --help)", arg);
+    if (value == nullptr) return fail("%s needs a value", name);
+
+    if (std::strcmp(name, "--bus") == 0) {
+      if (*value == '\0') return fail("%s needs an interface name", name);
+      out.bus = value;
+    } else if (std::strcmp(name, "--strut") == 0) {
+      int n = -1;
+      if (!parse_int(value, n) || n < 0 || n >= topo::kRods) {
+        std::snprintf(error, error_size, "--strut must be a strut id 0..%d, got '%s'",
+                      topo::kRods - 1, value);
+        return ArgsOutcome::kError;
+      }
+      out.strut = n;
+    } else if (std::strcmp(name, "--store") == 0) {
+      out.store_dir = value;
+    } else if (std::strcmp(name, "--duration") == 0) {
+      if (!parse_seconds(value, out.duration_s)) {
+        return fail("--duration must be a number of seconds >= 0, got '%s'", value);
+      }
+    } else {
+      out.stats_json = value;
+    }
+  }
+  if (out.bus == nullptr) return fail("%s", "missing --bus IFACE (see --help)");
+  if (out.strut < 0) return fail("%s", "missing --strut N (see --help)");
+  return ArgsOutcome::kRun;
+}
+
+}  // namespace sb::fw::app

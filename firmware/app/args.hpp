@@ -1,0 +1,23 @@
+#pragma once
+// strut-fw's command line, parsed by hand: the board image carries no host argument library.
+#include <cstddef>
+
+namespace sb::fw::app {
+
+struct StrutFwArgs {
+  const char* bus = nullptr;         // --bus IFACE (required)
+  int strut = -1;                    // --strut N, 0..5 (required)
+  const char* store_dir = nullptr;   // --store DIR: file-backed pool store; none: built-in pool
+  double duration_s = 0.0;           // --duration S: stop after S seconds; 0: until a signal
+  const char* stats_json = nullptr;  // --stats-json FILE: final stats; none: standard error
+};
+
+enum class ArgsOutcome { kRun, kHelp, kError };
+
+// On kError, error holds one line (no newline) saying what is wrong.
+ArgsOutcome parse_args(int argc, const char* const* argv, StrutFwArgs& out, char* error,
+                       std::size_t error_size);
+
+extern const char* const kUsage;
+
+}  // namespace sb::fw::app

@@ -1,0 +1,16 @@
+#pragma once
+// The store of a board started without --store: nothing is ever active, so StrutNode runs its
+// built-in pool (normal, not a fault), and uploads are refused.
+#include "hal/policy_store.hpp"
+
+namespace sb::fw::app {
+
+class NullPolicyStore final : public hal::PolicyStore {
+ public:
+  int active_slot() const override { return -1; }
+  std::size_t read(int /*slot*/, std::span<std::uint8_t> /*out*/) const override { return 0; }
+  bool write(int /*slot*/, std::span<const std::uint8_t> /*bytes*/) override { return false; }
+  bool activate(int /*slot*/) override { return false; }
+};
+
+}  // namespace sb::fw::app

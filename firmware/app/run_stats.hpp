@@ -1,0 +1,32 @@
+#pragma once
+// What strut-fw reports when it stops: one JSON object, so a HIL test can read it.
+#include <cstdint>
+#include <cstdio>
+
+namespace sb::fw::app {
+
+struct RunStats {
+  int strut = 0;
+  std::uint64_t cycles = 0;
+  std::uint64_t missed_deadlines = 0;  // cycles that started more than one period late
+  std::uint64_t skipped_cycles = 0;    // periods dropped to catch up after those
+  std::uint64_t max_late_us = 0;
+  std::uint64_t rx_frames = 0;
+  std::uint64_t rx_rejected = 0;
+  std::uint64_t tx_frames = 0;
+  std::uint64_t tx_failures = 0;
+  std::uint64_t setpoints_sent = 0;
+  std::uint64_t drive_feedback_frames = 0;
+  std::uint64_t endcap_frames = 0;
+  unsigned fault_word = 0;
+  unsigned fault_history = 0;
+  std::uint32_t pool_version = 0;
+  std::uint32_t pool_crc32 = 0;
+  const char* pool_source = "";
+  int exit_signal = 0;  // the signal that stopped the run, 0 when it ran out its duration
+};
+
+// Returns false when writing failed.
+bool write_stats_json(std::FILE* out, const RunStats& s);
+
+}  // namespace sb::fw::app

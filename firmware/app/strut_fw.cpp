@@ -1,0 +1,125 @@
+#include "firmware/app/strut_fw.hpp"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+
+#include "firmware/app/counting_port.hpp"
+#include "firmware/app/cycle_pacer.hpp"
+#include "firmware/app/null_policy_store.hpp"
+#include "firmware/app/run_stats.hpp"
+#include "firmware/app/shutdown_signal.hpp"
+#include "firmware/drives/can_endcap_sensor_pair.hpp"
+#include "firmware/drives/can_muscle_drive_bank.hpp"
+#include "firmware/drives/frame_fanout.hpp"
+#include "firmware/strut_node.hpp"
+#include "hal/linux/file_policy_store.hpp"
+#include "hal/linux/monotonic_clock.hpp"
+#include "hal/linux/socketcan_port.hpp"
+#include "policies/generated_pool.hpp"
+
+namespace sb::fw::app {
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitRuntime = 1;
+constexpr int kExitSetup = 2;
+
+bool report(const StrutFwArgs& args, const RunStats& stats) {
+  if (args.stats_json == nullptr) return write_stats_json(stderr, stats);
+  std::FILE* f = std::fopen(args.stats_json, "w");
+  if (f == nullptr) {
+    std::fprintf(stderr, "strut-fw: cannot write stats to %s: %s\n", args.stats_json,
+                 std::strerror(errno));
+    return false;
+  }
+  const bool ok = write_stats_json(f, stats);
+  return std::fclose(f) == 0 && ok;
+}
+
+}  // namespace
+
+int run_strut_fw(const StrutFwArgs& args) {
+  hal::SocketCanOpenResult opened = hal::SocketCanPort::open(args.bus);
+  if (!opened.port) {
+    std::fprintf(stderr, "strut-fw: %s\n", opened.error.message());
+    return kExitSetup;
+  }
+  std::unique_ptr<hal::FilePolicyStore> file_store;
+  NullPolicyStore no_store;
+  hal::PolicyStore* store = &no_store;
+  if (args.store_dir != nullptr) {
+    hal::FilePolicyStoreOpenResult s = hal::FilePolicyStore::open(args.store_dir);
+    if (!s.store) {
+      std::fprintf(stderr, "strut-fw: %s\n", s.error.message());
+      return kExitSetup;
+    }
+    file_store = std::move(s.store);
+    store = file_store.get();
+  }
+  if (!install_shutdown_handlers()) {
+    std::fprintf(stderr, "strut-fw: cannot install SIGTERM/SIGINT handlers: %s\n",
+                 std::strerror(errno));
+    return kExitSetup;
+  }
+
+  const FirmwareConfig config{};
+  hal::MonotonicClock clock;
+  CountingCanPort port(*opened.port);
+  CanMuscleDriveBank drives(args.strut, clock, config.feedback_timeout_us);
+  CanEndcapSensorPair endcaps(args.strut, clock, config.status_timeout_us);
+  FrameFanout<2> sink({&drives, &endcaps});
+  const StrutHardware hw{port, clock, drives.drive_pointers(), endcaps.sensor_pointers(), *store};
+  StrutNode node(args.strut, hw, policies::kBuiltinPool, config);
+  node.set_frame_sink(&sink);  // before init(): it also sets the endcap frames' filter
+  if (!node.init()) {
+    std::fprintf(stderr, "strut-fw: warning: %s refused the CAN filters; running unfiltered\n",
+                 args.bus);
+  }
+
+  const std::uint64_t start_us = clock.now_us();
+  const bool timed = args.duration_s > 0.0;
+  const std::uint64_t end_us = start_us + static_cast<std::uint64_t>(args.duration_s * 1e6);
+  CyclePacer pacer(config.cycle_period_us, start_us);
+  RunStats stats;
+  stats.strut = args.strut;
+  int status = kExitOk;
+  while (!shutdown_requested()) {
+    const std::uint64_t deadline_us = pacer.next_deadline_us();
+    if (timed && deadline_us > end_us) break;
+    if (!clock.sleep_until_us(deadline_us)) {
+      std::fprintf(stderr, "strut-fw: clock_nanosleep failed: %s\n", std::strerror(errno));
+      status = kExitRuntime;
+      break;
+    }
+    if (shutdown_requested()) break;
+    pacer.on_cycle_start(clock.now_us());
+    node.step();  // drains the bus, hands feedback to the bank, commands it, sends the status
+    drives.flush(port);
+    ++stats.cycles;
+  }
+
+  const StrutTelemetry& t = node.telemetry();
+  stats.missed_deadlines = pacer.missed_deadlines();
+  stats.skipped_cycles = pacer.skipped_cycles();
+  stats.max_late_us = pacer.max_late_us();
+  stats.rx_frames = port.rx_frames();
+  stats.rx_rejected =
+      t.rx_rejected + drives.stats().rejected_frames + endcaps.stats().rejected_frames;
+  stats.tx_frames = port.tx_frames();
+  stats.tx_failures = port.tx_failures();
+  stats.setpoints_sent = drives.stats().setpoints_sent;
+  stats.drive_feedback_frames = drives.stats().rest_length_frames + drives.stats().tension_frames;
+  stats.endcap_frames = endcaps.stats().frames;
+  stats.fault_word = t.fault_word;
+  stats.fault_history = t.fault_history;
+  stats.pool_version = t.pool_version;
+  stats.pool_crc32 = t.pool_crc32;
+  stats.pool_source = t.pool_source == PoolSource::kStore ? "store" : "builtin";
+  stats.exit_signal = shutdown_signal();
+  if (!report(args, stats) && status == kExitOk) status = kExitRuntime;
+  return status;
+}
+
+}  // namespace sb::fw::app

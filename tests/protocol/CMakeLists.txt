@@ -1,0 +1,63 @@
+# The CAN protocol's generated files, the DBC reader and candump decoder, the CAN-backed drives
+# and sensors, and strut-fw.
+
+# CAN drive bank and endcap sensor pair on the in-memory port, alone and under a StrutNode.
+superball_test(test_can_drives test_can_drives.cpp)
+target_link_libraries(test_can_drives PRIVATE sb_can_drives)
+# Own binary: it replaces the global operator new/delete to count heap use.
+superball_test(test_can_drives_alloc test_can_drives_alloc.cpp)
+target_link_libraries(test_can_drives_alloc PRIVATE sb_can_drives)
+
+# docs/superball.dbc against kMessages, and candump lines decoded through it.
+superball_test(test_dbc test_dbc.cpp)
+target_link_libraries(test_dbc PRIVATE sb_protocol_tools)
+target_compile_definitions(test_dbc PRIVATE SB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+superball_test(test_candump_decoder test_candump_decoder.cpp)
+target_link_libraries(test_candump_decoder PRIVATE sb_protocol_tools)
+target_compile_definitions(test_candump_decoder PRIVATE SB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The committed docs/protocol.md and docs/superball.dbc are what the generator makes now.
+add_test(NAME protocol.docs_up_to_date
+         COMMAND ${CMAKE_COMMAND} -DGEN=$<TARGET_FILE:superball-protocol-gen>
+                 -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/docs-check
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_protocol_docs.cmake)
+
+# A third opinion on the DBC: Debian's python3-canmatrix (python3-cantools is not packaged).
+# Debian's own interpreter, since that is where the package installs; skipped when it is absent.
+find_program(SUPERBALL_DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(SUPERBALL_DEBIAN_PYTHON3)
+  add_test(NAME protocol.dbc_canmatrix
+           COMMAND ${SUPERBALL_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_dbc_canmatrix.py
+                   ${PROJECT_SOURCE_DIR}/docs/superball.dbc)
+  set_tests_properties(protocol.dbc_canmatrix PROPERTIES SKIP_RETURN_CODE 77)
+endif()
+
+# strut-fw: argument parsing, schedule, stats; and the process's own failure modes.
+superball_test(test_strut_fw_app test_strut_fw_app.cpp)
+target_link_libraries(test_strut_fw_app PRIVATE sb_strut_fw_app)
+add_test(NAME strut_fw.bus_cannot_open
+         COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:strut-fw>;--bus;nosuchcan0;--strut;0"
+                 -DEXPECT_RC=2 -DEXPECT_TEXT=nosuchcan0
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+add_test(NAME strut_fw.bad_strut
+         COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:strut-fw>;--strut;9"
+                 -DEXPECT_RC=2 "-DEXPECT_TEXT=--strut must be a strut id 0..5"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+
+# strut-fw on a real SocketCAN vcan0 (through tools/vcan-sandbox, like superball_vcan_test):
+# feedback and sensor frames in, status and setpoint frames out, decoded through the DBC; SIGTERM.
+add_test(NAME vcan.strut_fw_smoke
+         COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan-sandbox --timeout ${SUPERBALL_VCAN_TIMEOUT_S}
+                 -- ${CMAKE_CURRENT_SOURCE_DIR}/hil_strut_fw_smoke.sh $<TARGET_FILE:strut-fw>
+                 $<TARGET_FILE:superball-protocol-gen> ${PROJECT_SOURCE_DIR}/docs/superball.dbc)
+math(EXPR _strut_fw_smoke_timeout "${SUPERBALL_VCAN_TIMEOUT_S} + 30")
+set_tests_properties(vcan.strut_fw_smoke PROPERTIES LABELS vcan RUN_SERIAL TRUE
+                     TIMEOUT ${_strut_fw_smoke_timeout})
+
+# The decode verb of superball-protocol-gen on a small capture.
+add_test(NAME protocol.decode_cli
+         COMMAND superball-protocol-gen decode --dbc ${PROJECT_SOURCE_DIR}/docs/superball.dbc
+                 ${CMAKE_CURRENT_SOURCE_DIR}/sample_candump.log)
+set_tests_properties(protocol.decode_cli PROPERTIES PASS_REGULAR_EXPRESSION
+  "081 STRUT_STATUS_STRUT1 contact_lo=0 contact_hi=1 contact_valid=1 sequence=5 face=255 \\(unknown\\)")

@@ -1,0 +1,72 @@
+#!/usr/bin/env python3
+"""A third opinion on docs/superball.dbc: load it with canmatrix (Debian's python3-canmatrix) and
+decode hand-built payloads. Exit 77 (ctest: skipped) when canmatrix is not installed."""
+import sys
+
+
+def main(path):
+    try:
+        import canmatrix
+        import canmatrix.formats
+    except ImportError as e:
+        print(f"SKIP: canmatrix is not installed ({e}); apt-get install python3-canmatrix")
+        return 77
+
+    db = canmatrix.formats.loadp_flat(path)
+    failures = []
+
+    def check(cond, what):
+        if not cond:
+            failures.append(what)
+
+    def frame(can_id):
+        f = db.frame_by_id(canmatrix.ArbitrationId(can_id))
+        check(f is not None, f"no frame 0x{can_id:03X}")
+        return f
+
+    def phys(decoded, name):
+        return float(decoded[name].phys_value)
+
+    check(len(db.frames) == 49, f"expected 49 frames, got {len(db.frames)}")
+    for r in range(6):
+        f = frame(0x080 + r)
+        check(f.name == f"STRUT_STATUS_STRUT{r}", f"0x{0x080 + r:03X} is {f.name}")
+        check(f.transmitters == [f"strut{r}"], f"{f.name} sent by {f.transmitters}")
+        check(f.size == 8, f"{f.name} dlc {f.size}")
+
+    # Goal: dir = (+1, -1, 0) as raw 32767, -32767, 0; sequence 9; valid.
+    goal = frame(0x100).decode(bytearray([0xFF, 0x7F, 0x01, 0x80, 0, 0, 9, 1]))
+    check(abs(phys(goal, "dir_x") - 1.0) < 1e-9, f"dir_x {phys(goal, 'dir_x')}")
+    check(abs(phys(goal, "dir_y") + 1.0) < 1e-9, f"dir_y {phys(goal, 'dir_y')}")
+    check(phys(goal, "sequence") == 9 and phys(goal, "valid") == 1, "goal sequence/valid")
+
+    # Setpoint of strut 3: 0.85 m, 0.6 m, 1.1 m, 0.7234 m in 0.1 mm little-endian u16.
+    raw = [8500, 6000, 11000, 7234]
+    payload = bytearray(b for v in raw for b in (v & 0xFF, v >> 8))
+    sp = frame(0x203).decode(payload)
+    for k, v in enumerate(raw):
+        got = phys(sp, f"rest_length_{k}")
+        check(abs(got - v * 1e-4) < 1e-9, f"rest_length_{k} {got}")
+
+    # Status of strut 1: contact_hi, valid, face 255 (unknown), fault word 0x82.
+    st = frame(0x081).decode(bytearray([0b110, 5, 255, 40, 0x34, 0x12, 0xAB, 0x82]))
+    check(phys(st, "contact_lo") == 0 and phys(st, "contact_hi") == 1, "contact bits")
+    check(phys(st, "face") == 255 and phys(st, "pool_version") == 0x1234, "face/pool_version")
+    check(phys(st, "fault_word") == 0x82, "fault_word")
+    face = frame(0x081).signal_by_name("face")
+    check(face.values.get(255) == "unknown", f"face values {face.values}")
+
+    hb = db.frame_by_name("HEARTBEAT_NODE8")
+    check(hb is not None and hb.transmitters == ["navigator"], "heartbeat of the navigator")
+    check(hb.cycle_time == 1000, f"heartbeat cycle time {hb.cycle_time}")
+    check(len(frame(0x000).transmitters) == 9, "any node may send an e-stop")
+
+    for f in failures:
+        print("FAIL:", f)
+    if not failures:
+        print(f"canmatrix: {len(db.frames)} frames load and decode as the table says")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1]))

@@ -1,0 +1,73 @@
+#include "tools/protocol/value_tables.hpp"
+
+#include "firmware/protocol/messages.hpp"
+#include "firmware/safety/fault_word.hpp"
+
+namespace sb::protocol {
+namespace {
+
+using fw::proto::HostCommand;
+using fw::proto::MsgId;
+using fw::proto::NodeState;
+using fw::proto::signal_index;
+
+constexpr std::int64_t raw(NodeState s) {
+  return static_cast<std::int64_t>(s);
+}
+constexpr std::int64_t raw(HostCommand c) {
+  return static_cast<std::int64_t>(c);
+}
+
+}  // namespace
+
+std::vector<ValueTable> value_tables() {
+  return {
+      {MsgId::kStrutStatus,
+       signal_index(MsgId::kStrutStatus, "face"),
+       {{fw::proto::kUnknown8, "unknown"}}},
+      {MsgId::kStrutStatus,
+       signal_index(MsgId::kStrutStatus, "flop_state"),
+       {{fw::proto::kUnknown8, "none"}}},
+      {MsgId::kHeartbeat,
+       signal_index(MsgId::kHeartbeat, "state"),
+       {{raw(NodeState::kBooting), "booting"},
+        {raw(NodeState::kRunning), "running"},
+        {raw(NodeState::kHolding), "holding"},
+        {raw(NodeState::kEstopped), "estopped"},
+        {raw(NodeState::kFault), "fault"}}},
+      {MsgId::kHostControl,
+       signal_index(MsgId::kHostControl, "command"),
+       {{raw(HostCommand::kNone), "none"}, {raw(HostCommand::kClearFaults), "clear_faults"}}},
+      {MsgId::kHostControl,
+       signal_index(MsgId::kHostControl, "target"),
+       {{fw::proto::kBroadcastTarget, "every_board"}}},
+  };
+}
+
+const ValueTable* find_value_table(MsgId message, int signal) {
+  static const std::vector<ValueTable> tables = value_tables();
+  for (const ValueTable& t : tables) {
+    if (t.message == message && t.signal == signal) return &t;
+  }
+  return nullptr;
+}
+
+std::vector<FaultBitName> fault_bits() {
+  using namespace sb::fw;
+  const auto inhibits = [](std::uint8_t m) { return (kInhibitingFaults & m) != 0; };
+  const std::vector<std::pair<std::uint8_t, const char*>> bits{
+      {kFaultEstop, "e-stop latched"},
+      {kFaultStaleContacts, "another strut's contact bits are stale"},
+      {kFaultUnknownState, "no base face"},
+      {kFaultNoGoal, "no fresh goal, navigator said stop, or no flop edge"},
+      {kFaultDriveFeedback, "a drive's feedback is invalid or stale"},
+      {kFaultSensorInvalid, "one of the board's endcap sensors did not answer"},
+      {kFaultPoolInvalid, "stored pool rejected: running the built-in pool"},
+      {kFaultBusError, "a send or poll failed or the error counters rose"},
+  };
+  std::vector<FaultBitName> out;
+  for (const auto& [mask, name] : bits) out.push_back({mask, name, inhibits(mask)});
+  return out;
+}
+
+}  // namespace sb::protocol
