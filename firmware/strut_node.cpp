@@ -46,16 +46,19 @@ bool StrutNode::init() {
   using proto::message;
   using proto::MsgClass;
   using proto::MsgId;
-  const std::array<hal::CanFilter, 6> filters{
+  const std::array<hal::CanFilter, 7> filters{
       whole_class(MsgClass::kEstop),
       whole_class(MsgClass::kStrutStatus),
       exactly(message(MsgId::kGoal).can_id(0)),
       exactly(message(MsgId::kHostControl).can_id(0)),
       exactly(message(MsgId::kMuscleRestLength).can_id(strut_)),
       exactly(message(MsgId::kMuscleTension).can_id(strut_)),
+      // Last: only a board with a sink (sensors on the bus) wakes for its endcap readings.
+      exactly(message(MsgId::kEndcapContacts).can_id(strut_)),
   };
   static_assert(filters.size() <= hal::kMaxCanFilters);
-  const bool filtered = hw_.can.set_filters(filters);
+  const std::size_t used = sink_ != nullptr ? filters.size() : filters.size() - 1;
+  const bool filtered = hw_.can.set_filters(std::span(filters.data(), used));
   load_pool();
   last_counters_ = hw_.can.error_counters();
   initialised_ = true;
@@ -127,6 +130,7 @@ void StrutNode::handle_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
     }
     case proto::MsgId::kMuscleRestLength:
     case proto::MsgId::kMuscleTension:
+    case proto::MsgId::kEndcapContacts:
       if (instance == strut_ && sink_ != nullptr) sink_->on_frame(frame);
       break;
     default:
@@ -149,7 +153,7 @@ void StrutNode::drain_bus(std::uint64_t now_us) {
   }
 }
 
-bool StrutNode::read_endcaps(std::uint64_t now_us) {
+bool StrutNode::read_endcaps() {
   std::array<hal::ContactReading, kEndcapsPerStrut> r{};
   for (int e = 0; e < kEndcapsPerStrut; ++e) {
     if (hw_.endcaps[e] != nullptr) r[e] = hw_.endcaps[e]->read();
@@ -157,7 +161,6 @@ bool StrutNode::read_endcaps(std::uint64_t now_us) {
   own_lo_ = r[0].in_contact;
   own_hi_ = r[1].in_contact;
   own_valid_ = r[0].valid && r[1].valid;
-  contacts_.set_own(own_lo_, own_hi_, own_valid_, now_us);
   return own_valid_;
 }
 
@@ -214,7 +217,13 @@ void StrutNode::step() {
   const std::uint64_t now_us = hw_.clock.now_us();
 
   drain_bus(now_us);
-  const bool sensors_ok = read_endcaps(now_us);
+  // The own bits in the word are the ones this board published last cycle, not the fresh sample:
+  // the other boards hold exactly those, so on a clean bus all six evaluate the same 12-bit word in
+  // the same cycle and never disagree about the state, even while the robot lands on a new face.
+  if (published_) contacts_.set_own(own_lo_, own_hi_, own_valid_, published_us_);
+  const bool sensors_ok = read_endcaps();
+  published_ = true;
+  published_us_ = now_us;
   const ContactSnapshot snap = contacts_.snapshot(now_us);
   const std::uint8_t unknown = contacts_.unknown_struts(now_us);
   const FaceEstimate face = faces_.update(snap, now_us);

@@ -80,13 +80,14 @@ class StrutNode {
   const Pool& active_pool() const { return pool_; }
   int strut_id() const { return strut_; }
 
-  // Optional receiver of this strut's drive feedback frames; nullptr to detach.
+  // Optional receiver of this strut's drive feedback and endcap-sensor frames; nullptr to detach.
+  // Attach it before init(): only then is the filter for the endcap frames set.
   void set_frame_sink(FrameSink* sink) { sink_ = sink; }
 
  private:
   void drain_bus(std::uint64_t now_us);
   void handle_frame(const hal::CanFrame& frame, std::uint64_t now_us);
-  bool read_endcaps(std::uint64_t now_us);
+  bool read_endcaps();
   bool read_feedback(std::uint64_t now_us,
                      std::array<hal::MuscleFeedback, topo::kMusclesPerStrut>& feedback);
   void send_status();
@@ -114,6 +115,8 @@ class StrutNode {
   bool own_lo_ = false;
   bool own_hi_ = false;
   bool own_valid_ = false;
+  bool published_ = false;  // own_* have been sent in a status frame
+  std::uint64_t published_us_ = 0;
   bool bus_error_ = false;
   hal::CanErrorCounters last_counters_{};
 

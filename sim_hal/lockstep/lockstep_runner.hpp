@@ -1,0 +1,98 @@
+#pragma once
+// The closed loop in one process and in simulated time only: six StrutNodes (the real firmware)
+// exchanging real encoded frames on an in-process bus, the virtual robot playing their motors and
+// endcap sensors, and a navigator sending the goal. Training and the experiments run on this.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "firmware/config.hpp"
+#include "firmware/control/pool.hpp"
+#include "sim_hal/bus/in_process_bus.hpp"
+#include "sim_hal/config/sim_config.hpp"
+#include "sim_hal/lockstep/navigator.hpp"
+
+namespace sb::fw {
+class StrutNode;
+}
+
+namespace sb::sim {
+
+class VirtualRobot;
+
+struct BoardKill {
+  int strut = 0;
+  double time_s = 0.0;          // the board stops and leaves the bus
+  double restart_time_s = -1.0;  // < 0: it stays dead
+};
+
+struct RunOptions {
+  SimConfig sim;  // includes start face/yaw, terrain and physical faults
+  fw::Pool pool;
+  fw::FirmwareConfig firmware;
+  std::vector<Target> targets{{100.0, 0.0}};
+  double reach_radius_m = 1.0;
+  double duration_s = 60.0;  // of closed-loop control, after settling
+  double settle_s = 2.0;     // the robot settles on its start face before the boards start
+  std::uint64_t seed = 1;
+  BusFaults bus_faults;
+  std::vector<BoardKill> kills;
+};
+
+struct RunSummary {
+  double duration_s = 0.0;
+  double progress_toward_goal_m = 0.0;
+  double speed_toward_goal_m_per_min = 0.0;
+  double displacement_m = 0.0;  // straight-line, horizontal
+  int targets_reached = 0;
+  int flops = 0;  // changes of the ground-truth resting face
+  double max_tension_N = 0.0;
+  double mean_tension_N = 0.0;
+  // Share of cycles at rest on a face (the same three endcaps down for 10 cycles in a row) in
+  // which every running board's estimate is the true face.
+  double state_accuracy = 0.0;
+  std::uint64_t rest_cycles = 0;
+  // Cycles in which the running boards did not all hold the same face estimate, and the longest
+  // such run.
+  std::uint64_t disagreement_cycles = 0;
+  int longest_disagreement_cycles = 0;
+  std::uint8_t faults = 0;  // every fault bit any board reported during the run
+  std::uint64_t cycles = 0;
+  std::uint64_t bus_frames = 0;
+  double bus_load = 0.0;  // of 1 Mbit/s, from the exact on-wire bits sent
+  double final_x_m = 0.0;
+  double final_y_m = 0.0;
+};
+
+class LockstepRunner {
+ public:
+  explicit LockstepRunner(const RunOptions& options);
+  ~LockstepRunner();
+  LockstepRunner(const LockstepRunner&) = delete;
+  LockstepRunner& operator=(const LockstepRunner&) = delete;
+
+  // One 10 ms control cycle: deliver frames, step the running boards, send the goal, step physics.
+  void step_cycle();
+  bool done() const;
+  double control_time_s() const;
+  RunSummary summary() const;
+
+  const VirtualRobot& robot() const;
+  VirtualRobot& robot();
+  const fw::StrutNode& node(int strut) const;
+  bool board_running(int strut) const;
+  const Navigator& navigator() const;
+  InProcessBus& bus();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Runs a whole episode; on_cycle (optional) sees the runner after every cycle.
+RunSummary run_closed_loop(const RunOptions& options,
+                           const std::function<void(const LockstepRunner&)>& on_cycle = nullptr);
+
+}  // namespace sb::sim

@@ -1,0 +1,60 @@
+// superball run: one closed-loop episode of the six firmware boards and the virtual robot.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "sim_hal/episode/trajectory_logger.hpp"
+#include "sim_hal/virtual_robot.hpp"
+#include "tools/cli/commands.hpp"
+#include "tools/cli/progress.hpp"
+#include "tools/cli/run_options.hpp"
+#include "tools/cli/run_summary_json.hpp"
+
+namespace sb::cli {
+namespace {
+
+struct RunArgs {
+  ClosedLoopOptions loop;
+  bool json = false;
+  bool quiet = false;
+  std::string trajectory_path;
+  double trajectory_rate_hz = 20.0;
+};
+
+void run_command(const RunArgs& a) {
+  const sim::RunOptions options = a.loop.resolve();
+  Progress progress("run", !a.quiet);
+  std::unique_ptr<sim::TrajectoryLogger> trajectory;
+  if (!a.trajectory_path.empty()) {
+    trajectory = std::make_unique<sim::TrajectoryLogger>(a.trajectory_path, a.trajectory_rate_hz,
+                                                         options.sim.control_rate_hz);
+  }
+  const sim::RunSummary s = sim::run_closed_loop(options, [&](const sim::LockstepRunner& r) {
+    if (trajectory) trajectory->record(r.robot());
+    const sim::Vec3 com = r.robot().com();
+    char text[160];
+    std::snprintf(text, sizeof text, "t=%.1fs pos=(%.2f,%.2f) to target %.2fm face %d",
+                  r.control_time_s(), com.x, com.y, r.navigator().distance_to_target_m(com),
+                  r.robot().face_down());
+    progress.update(r.control_time_s() / options.duration_s, text);
+  });
+  progress.finish("");
+  const nlohmann::json j = to_json(s);
+  std::printf("%s\n", a.json ? j.dump().c_str() : j.dump(2).c_str());
+}
+
+}  // namespace
+
+void register_run_command(CLI::App& app) {
+  auto args = std::make_shared<RunArgs>();
+  CLI::App* cmd = app.add_subcommand("run", "one closed-loop episode: firmware x6 + virtual robot");
+  args->loop.add_to(*cmd);
+  cmd->add_flag("--json", args->json, "print the summary as one JSON line");
+  cmd->add_flag("--quiet", args->quiet, "no progress line");
+  cmd->add_option("--trajectory", args->trajectory_path, "write the trajectory CSV here");
+  cmd->add_option("--trajectory-rate", args->trajectory_rate_hz, "trajectory rows per second")
+      ->check(CLI::PositiveNumber);
+  cmd->callback([args] { run_command(*args); });
+}
+
+}  // namespace sb::cli

@@ -1,0 +1,78 @@
+#include "tools/cli/run_options.hpp"
+
+#include <sstream>
+#include <stdexcept>
+
+#include "policies/generated_pool.hpp"
+#include "policies/pool_file.hpp"
+
+namespace sb::cli {
+
+std::vector<sim::Target> parse_targets(const std::string& text) {
+  std::vector<sim::Target> out;
+  std::stringstream all(text);
+  std::string item;
+  while (std::getline(all, item, ';')) {
+    sim::Target t;
+    char comma = 0;
+    std::stringstream one(item);
+    if (!(one >> t.x_m >> comma >> t.y_m) || comma != ',' || !(one >> std::ws).eof()) {
+      throw std::runtime_error("target '" + item + "' is not X,Y in metres");
+    }
+    out.push_back(t);
+  }
+  if (out.empty()) throw std::runtime_error("no target given");
+  return out;
+}
+
+void ClosedLoopOptions::add_to(CLI::App& cmd) {
+  sim.add_to(cmd);
+  cmd.add_option("--pool", pool_path, "policy pool file; default: the one compiled into strut-fw")
+      ->check(CLI::ExistingFile);
+  cmd.add_option("--goal,--targets", targets, "target(s) in metres: X,Y or X,Y;X,Y;...");
+  cmd.add_option("--duration", duration_s, "seconds of closed-loop control")
+      ->check(CLI::PositiveNumber);
+  cmd.add_option("--settle", settle_s, "seconds to settle before the boards start");
+  cmd.add_option("--reach-radius", reach_radius_m, "a target is reached this close (m)");
+  cmd.add_option("--seed", seed, "run seed");
+  cmd.add_option("--start-face", start_face, "face down at the start (0-19)")
+      ->check(CLI::Range(0, 19));
+  cmd.add_option("--yaw", yaw_rad, "start yaw about the vertical (rad)")->each([this](const std::string&) {
+    yaw_given = true;
+  });
+  cmd.add_option("--bus-drop", drop_probability, "probability that a bus frame is lost")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd.add_option("--kill", kills, "stop a board mid-run: STRUT@TIME_S[-RESTART_S]");
+}
+
+sim::RunOptions ClosedLoopOptions::resolve() const {
+  sim::RunOptions o;
+  o.sim = sim.resolve();
+  if (start_face >= 0) o.sim.start.face_down = start_face;
+  if (yaw_given) o.sim.start.yaw_rad = yaw_rad;
+  o.pool = pool_path.empty() ? policies::kBuiltinPool : policies::load_pool_file(pool_path);
+  o.targets = parse_targets(targets);
+  o.duration_s = duration_s;
+  o.settle_s = settle_s;
+  o.reach_radius_m = reach_radius_m;
+  o.seed = seed;
+  o.bus_faults.drop_probability = drop_probability;
+  for (const std::string& k : kills) {
+    sim::BoardKill kill;
+    char at = 0;
+    std::stringstream in(k);
+    if (!(in >> kill.strut >> at >> kill.time_s) || at != '@' || kill.strut < 0 || kill.strut > 5) {
+      throw std::runtime_error("--kill '" + k + "' is not STRUT@TIME_S with STRUT 0-5");
+    }
+    char dash = 0;
+    if (in >> dash) {
+      if (dash != '-' || !(in >> kill.restart_time_s)) {
+        throw std::runtime_error("--kill '" + k + "': restart must be written -RESTART_S");
+      }
+    }
+    o.kills.push_back(kill);
+  }
+  return o;
+}
+
+}  // namespace sb::cli

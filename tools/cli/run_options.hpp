@@ -1,0 +1,33 @@
+#pragma once
+// Options of the closed-loop verbs (run, experiments): pool, targets, start, faults, seed.
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+#include "sim_hal/lockstep/lockstep_runner.hpp"
+#include "tools/cli/sim_options.hpp"
+
+namespace sb::cli {
+
+// "X,Y" or "X,Y;X,Y;..." in metres. Throws std::runtime_error naming the bad part.
+std::vector<sim::Target> parse_targets(const std::string& text);
+
+struct ClosedLoopOptions {
+  SimOptions sim;
+  std::string pool_path;  // empty: the pool compiled into the firmware
+  std::string targets = "100,0";
+  double duration_s = 60.0;
+  double settle_s = 2.0;
+  double reach_radius_m = 1.0;
+  std::uint64_t seed = 1;
+  int start_face = -1;  // -1: the config's
+  double yaw_rad = 0.0;
+  bool yaw_given = false;
+  double drop_probability = 0.0;
+  std::vector<std::string> kills;  // "STRUT@TIME_S"
+
+  void add_to(CLI::App& cmd);
+  sim::RunOptions resolve() const;
+};
+
+}  // namespace sb::cli
