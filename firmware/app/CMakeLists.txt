@@ -2,6 +2,7 @@
 # beyond the firmware it links the Linux hal backends and the generated built-in pool table.
 add_library(sb_strut_fw_app STATIC
   args.cpp
+  batched_can_port.cpp
   run_stats.cpp
   shutdown_signal.cpp
   strut_fw.cpp

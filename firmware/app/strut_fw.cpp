@@ -5,7 +5,8 @@
 #include <cstring>
 #include <memory>
 
-#include "firmware/app/counting_port.hpp"
+#include "firmware/app/batched_can_port.hpp"
+#include "firmware/app/cycle_clock.hpp"
 #include "firmware/app/cycle_pacer.hpp"
 #include "firmware/app/null_policy_store.hpp"
 #include "firmware/app/run_stats.hpp"
@@ -25,6 +26,9 @@ namespace {
 constexpr int kExitOk = 0;
 constexpr int kExitRuntime = 1;
 constexpr int kExitSetup = 2;
+// How long a cycle's frames may wait for room in the transmit queue: a small share of the 10 ms
+// period, so a congested bus costs frames rather than the schedule.
+constexpr std::uint32_t kSendBudget_us = 1000;
 
 bool report(const StrutFwArgs& args, const RunStats& stats) {
   if (args.stats_json == nullptr) return write_stats_json(stderr, stats);
@@ -66,11 +70,14 @@ int run_strut_fw(const StrutFwArgs& args) {
 
   const FirmwareConfig config{};
   hal::MonotonicClock clock;
-  CountingCanPort port(*opened.port);
-  CanMuscleDriveBank drives(args.strut, clock, config.feedback_timeout_us);
-  CanEndcapSensorPair endcaps(args.strut, clock, config.status_timeout_us);
+  CycleClock cycle_clock;
+  cycle_clock.set(clock.now_us());
+  BatchedCanPort port(*opened.port);
+  CanMuscleDriveBank drives(args.strut, cycle_clock, config.feedback_timeout_us);
+  CanEndcapSensorPair endcaps(args.strut, cycle_clock, config.status_timeout_us);
   FrameFanout<2> sink({&drives, &endcaps});
-  const StrutHardware hw{port, clock, drives.drive_pointers(), endcaps.sensor_pointers(), *store};
+  const StrutHardware hw{port, cycle_clock, drives.drive_pointers(), endcaps.sensor_pointers(),
+                         *store};
   StrutNode node(args.strut, hw, policies::kBuiltinPool, config);
   node.set_frame_sink(&sink);  // before init(): it also sets the endcap frames' filter
   if (!node.init()) {
@@ -94,9 +101,13 @@ int run_strut_fw(const StrutFwArgs& args) {
       break;
     }
     if (shutdown_requested()) break;
-    pacer.on_cycle_start(clock.now_us());
+    const std::uint64_t now_us = clock.now_us();
+    pacer.on_cycle_start(now_us);
+    cycle_clock.set(now_us);
+    port.begin_cycle();
     node.step();  // drains the bus, hands feedback to the bank, commands it, sends the status
     drives.flush(port);
+    port.end_cycle(kSendBudget_us);
     ++stats.cycles;
   }
 
