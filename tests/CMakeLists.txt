@@ -9,3 +9,85 @@ endfunction()
 
 superball_test(test_topology unit/test_topology.cpp)
 target_link_libraries(test_topology PRIVATE sb_topology)
+
+# Strut firmware: protocol, state estimation, flop edge, pooling agents, safety, StrutNode.
+superball_test(test_protocol unit/test_protocol.cpp)
+target_link_libraries(test_protocol PRIVATE sb_firmware)
+superball_test(test_face_estimation unit/test_face_estimation.cpp)
+target_link_libraries(test_face_estimation PRIVATE sb_firmware)
+superball_test(test_flop_edge unit/test_flop_edge.cpp)
+target_link_libraries(test_flop_edge PRIVATE sb_firmware)
+superball_test(test_pool_agents unit/test_pool_agents.cpp)
+target_link_libraries(test_pool_agents PRIVATE sb_firmware)
+superball_test(test_safety unit/test_safety.cpp)
+target_link_libraries(test_safety PRIVATE sb_firmware)
+superball_test(test_strut_node unit/test_strut_node.cpp)
+target_link_libraries(test_strut_node PRIVATE sb_firmware)
+# Own binary: it replaces the global operator new/delete to count heap use.
+superball_test(test_strut_node_alloc unit/test_strut_node_alloc.cpp)
+target_link_libraries(test_strut_node_alloc PRIVATE sb_firmware)
+
+# ---- hal/linux backends ----------------------------------------------------------------------
+superball_test(test_file_policy_store hal/test_file_policy_store.cpp)
+target_link_libraries(test_file_policy_store PRIVATE sb_hal_linux)
+superball_test(test_monotonic_clock hal/test_monotonic_clock.cpp)
+target_link_libraries(test_monotonic_clock PRIVATE sb_hal_linux)
+
+# superball_vcan_test(name target [args...]): runs a test binary that needs a real vcan0 as ONE
+# ctest entry, through tools/vcan-sandbox (a user-mode-linux boot of ~5 s when the host kernel
+# has no CAN; the host itself when it has). One entry per binary, not per gtest case, because
+# every entry pays for a boot; RUN_SERIAL because the sandbox has one CPU. The binary's exit
+# status is the entry's, and its output streams into ctest's log (--output-on-failure shows it).
+set(SUPERBALL_VCAN_TIMEOUT_S 300 CACHE STRING "Wall-time limit of one vcan sandbox test")
+function(superball_vcan_test name target)
+  add_test(NAME ${name}
+           COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan-sandbox --timeout ${SUPERBALL_VCAN_TIMEOUT_S}
+                   -- $<TARGET_FILE:${target}> ${ARGN})
+  math(EXPR _ctest_timeout "${SUPERBALL_VCAN_TIMEOUT_S} + 30")
+  set_tests_properties(${name} PROPERTIES LABELS vcan RUN_SERIAL TRUE TIMEOUT ${_ctest_timeout})
+endfunction()
+
+# test_socketcan is not gtest-discovered: its cases need vcan0, which only the sandbox has.
+add_executable(test_socketcan hal/test_socketcan.cpp)
+superball_defaults(test_socketcan)
+target_link_libraries(test_socketcan PRIVATE sb_hal_linux GTest::gtest_main)
+superball_vcan_test(vcan.socketcan test_socketcan)
+# The one case that belongs on the host: a kernel without CAN gets a clear error.
+add_test(NAME hal.socketcan.no_kernel_can
+         COMMAND test_socketcan --gtest_filter=SocketCanNoKernelCan.*)
+
+# Frame rates through vcan0, single vs batched syscalls; run by hand (see the source), not a test.
+add_executable(bench_socketcan hal/bench_socketcan.cpp)
+superball_defaults(bench_socketcan)
+target_link_libraries(bench_socketcan PRIVATE sb_hal_linux)
+add_subdirectory(sim)
+
+# ---- policies: pool files, the table generator, the built-in pool -----------------------------
+superball_test(test_pool_file policies/test_pool_file.cpp)
+target_link_libraries(test_pool_file PRIVATE sb_policies_io sb_builtin_pool
+                                             nlohmann_json::nlohmann_json)
+add_dependencies(test_pool_file superball-poolgen superball-seedpool)
+target_compile_definitions(test_pool_file PRIVATE
+  SB_BUILTIN_POOL_FILE="$<TARGET_PROPERTY:sb_builtin_pool,SUPERBALL_POOL_FILE>"
+  SB_SEED_POOL_FILE="${PROJECT_SOURCE_DIR}/policies/pools/seed_handwritten.json"
+  SB_POOLGEN="$<TARGET_FILE:superball-poolgen>"
+  SB_SEEDPOOL="$<TARGET_FILE:superball-seedpool>")
+
+# ---- CAN protocol tools, CAN drives, strut-fw (tests in tests/protocol) -------------------------
+# tools/protocol is added here until tools/CMakeLists.txt adds it itself (then this is skipped).
+if(NOT TARGET superball-protocol-gen)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/tools/protocol ${PROJECT_BINARY_DIR}/tools/protocol)
+endif()
+add_subdirectory(protocol)
+
+# The firmware in closed loop with the virtual robot (in-process lockstep runner).
+superball_test(test_closed_loop lockstep/test_closed_loop.cpp)
+target_link_libraries(test_closed_loop PRIVATE sb_lockstep sb_builtin_pool)
+
+# ---- training: coevolution, sine baseline (tests in tests/train) --------------------------------
+add_subdirectory(train)
+
+# ---- HIL on vcan: the virtual robot and six strut-fw processes (tests/hil) ---------------------
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hil/CMakeLists.txt)
+  add_subdirectory(hil)
+endif()

@@ -1,1 +1,42 @@
-# see issue work
+# Host tools. The CLI composes the layers; every verb is one cmd_*.cpp.
+add_executable(superball_cli
+  cli/main.cpp
+  cli/commands.cpp
+  cli/progress.cpp
+  cli/sim_options.cpp
+  cli/cmd_sim.cpp
+  cli/cmd_run.cpp
+  cli/run_options.cpp
+  cli/run_summary_json.cpp
+)
+set_target_properties(superball_cli PROPERTIES OUTPUT_NAME superball)
+superball_defaults(superball_cli)
+target_include_directories(superball_cli PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(superball_cli PRIVATE sb_sim sb_lockstep sb_policies_io sb_builtin_pool CLI11::CLI11 nlohmann_json::nlohmann_json
+                                            Threads::Threads)
+
+foreach(part protocol train)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()
+
+# superball hil serve|run: the virtual robot on a real bus, and the six strut-fw processes.
+target_sources(superball_cli PRIVATE
+  cli/cmd_hil.cpp
+  cli/hil_children.cpp
+  cli/hil_json.cpp
+  cli/hil_monitor.cpp
+  cli/hil_options.cpp
+  cli/hil_run.cpp
+  cli/hil_serve.cpp
+  cli/hil_status_line.cpp
+  cli/hil_stop_signal.cpp
+  cli/hil_storm.cpp
+)
+target_link_libraries(superball_cli PRIVATE sb_hil)
+if(TARGET strut-fw)
+  # hil run starts the strut-fw built beside it (--strut-fw overrides).
+  target_compile_definitions(superball_cli PRIVATE SB_STRUT_FW_PATH="$<TARGET_FILE:strut-fw>")
+  add_dependencies(superball_cli strut-fw)
+endif()

@@ -1,0 +1,45 @@
+#include "sim_hal/hil/agreement_meter.hpp"
+
+#include <algorithm>
+
+namespace sb::sim::hil {
+
+void AgreementMeter::update(int rest_face, const std::array<int, topo::kRods>& faces,
+                            const std::array<bool, topo::kRods>& alive) {
+  if (rest_face == kUnknownFace || rest_face != rest_face_) rest_streak_ = 0;
+  rest_face_ = rest_face;
+  if (rest_face == kUnknownFace) {
+    wrong_run_ = 0;
+    return;
+  }
+  if (++rest_streak_ <= settle_cycles_) return;
+
+  bool any_alive = false;
+  bool wrong = false;
+  bool unknown = false;
+  for (int s = 0; s < topo::kRods; ++s) {
+    if (!alive[static_cast<std::size_t>(s)]) continue;
+    any_alive = true;
+    const int f = faces[static_cast<std::size_t>(s)];
+    if (f == kUnknownFace) {
+      unknown = true;
+    } else if (f != rest_face) {
+      wrong = true;
+    }
+  }
+  if (!any_alive) return;
+  ++stats_.counted_cycles;
+  if (wrong) {
+    ++stats_.wrong_cycles;
+    stats_.longest_wrong_run = std::max(stats_.longest_wrong_run, ++wrong_run_);
+    return;
+  }
+  wrong_run_ = 0;
+  if (unknown) {
+    ++stats_.unknown_cycles;
+  } else {
+    ++stats_.agreed_cycles;
+  }
+}
+
+}  // namespace sb::sim::hil

@@ -1,0 +1,50 @@
+#pragma once
+// Whether the boards' face estimates agree with the ground truth, measured only where the truth is
+// unambiguous: the robot on one face (the caller decides what that means: its contacts, or also at
+// rest), and there long enough for the boards to have seen it. The settle time covers the pipeline
+// a contact change travels through in HIL (the server's sample, a board's next cycle, the face
+// debounce, the status frame back), which the lockstep runner does not have; without it every
+// landing would count as a few wrong cycles.
+#include <array>
+#include <cstdint>
+
+#include "firmware/topology/geometry.hpp"
+
+namespace sb::sim::hil {
+
+struct AgreementStats {
+  std::uint64_t counted_cycles = 0;  // at rest on a face, settled, at least one board alive
+  std::uint64_t agreed_cycles = 0;   // every alive board's face is the truth
+  std::uint64_t wrong_cycles = 0;    // some alive board holds a known face that is not the truth
+  std::uint64_t unknown_cycles = 0;  // no board wrong, but some alive board's face is unknown
+  int longest_wrong_run = 0;         // consecutive counted cycles with a wrong face
+  double agreement() const {
+    return counted_cycles > 0
+               ? static_cast<double>(agreed_cycles) / static_cast<double>(counted_cycles)
+               : 1.0;
+  }
+};
+
+class AgreementMeter {
+ public:
+  static constexpr int kUnknownFace = -1;
+
+  explicit AgreementMeter(int settle_cycles) : settle_cycles_(settle_cycles) {}
+
+  // rest_face: the true face when the robot is at rest on a face this cycle, else kUnknownFace.
+  // faces[s]: strut s's latest estimate (kUnknownFace when unknown), used when alive[s].
+  void update(int rest_face, const std::array<int, topo::kRods>& faces,
+              const std::array<bool, topo::kRods>& alive);
+  void reset() { *this = AgreementMeter(settle_cycles_); }
+
+  const AgreementStats& stats() const { return stats_; }
+
+ private:
+  int settle_cycles_;
+  int rest_face_ = kUnknownFace;
+  int rest_streak_ = 0;
+  int wrong_run_ = 0;
+  AgreementStats stats_{};
+};
+
+}  // namespace sb::sim::hil

@@ -1,0 +1,18 @@
+# HIL on vcan: `superball hil run` (the virtual robot + six strut-fw processes) driven as a
+# subprocess, its JSON summary and candump log checked. Each ctest entry boots the vcan sandbox
+# once and runs one group of cases (see test_hil.cpp for the wall time of each).
+add_executable(test_hil test_hil.cpp)
+superball_defaults(test_hil)
+target_link_libraries(test_hil PRIVATE sb_firmware nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(test_hil PRIVATE SB_SUPERBALL="$<TARGET_FILE:superball_cli>")
+add_dependencies(test_hil superball_cli)
+if(TARGET sb_protocol_tools)
+  # The DBC-based candump decoder: the log is checked as other DBC tools would read it.
+  target_link_libraries(test_hil PRIVATE sb_protocol_tools)
+  target_compile_definitions(test_hil PRIVATE SB_HAVE_CANDUMP_DECODER=1)
+endif()
+
+superball_vcan_test(vcan.hil.nominal test_hil --gtest_filter=HilNominal.*)
+superball_vcan_test(vcan.hil.kill_restart test_hil --gtest_filter=HilKill.*)
+superball_vcan_test(vcan.hil.drop test_hil --gtest_filter=HilDrop.*)
+superball_vcan_test(vcan.hil.storm test_hil --gtest_filter=HilStorm.*)

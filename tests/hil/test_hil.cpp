@@ -1,0 +1,278 @@
+// HIL on vcan: runs `superball hil run` (the virtual robot server, six strut-fw processes, a bus
+// monitor) as a subprocess inside the vcan sandbox and checks its JSON summary and candump log.
+//
+// Wall time inside the sandbox: HilNominal ~70 s (a 60 s run and the in-process reference),
+// HilKill, HilDrop, HilStorm ~35 s each (30 s runs).
+//
+// The sandbox has one CPU for seven real-time processes, so the deadline bound is an environment
+// knob: SUPERBALL_HIL_MAX_MISSED (share of cycles, default 0.01).
+#include <gtest/gtest.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "firmware/protocol/message_table.hpp"
+#include "firmware/safety/fault_word.hpp"
+
+#ifdef SB_HAVE_CANDUMP_DECODER
+#include "tools/protocol/candump_decoder.hpp"
+#include "tools/protocol/dbc.hpp"
+#include "tools/protocol/dbc_writer.hpp"
+#endif
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr int kSeed = 1;
+
+// Progress a 60 s run must make toward the goal to count as rolling: several flops' worth.
+constexpr double kMinProgress_m = 0.5;
+
+double max_missed_share() {
+  const char* v = std::getenv("SUPERBALL_HIL_MAX_MISSED");
+  return v != nullptr ? std::atof(v) : 0.01;
+}
+
+fs::path make_temp_dir() {
+  std::string tmpl = (fs::temp_directory_path() / "superball-hil-test.XXXXXX").string();
+  if (mkdtemp(tmpl.data()) == nullptr) return {};
+  return fs::path(tmpl);
+}
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct Result {
+  int exit_status = -1;
+  json summary;
+  std::string stderr_text;
+};
+
+// Runs the superball CLI with args; the summary is its last stdout line.
+Result run_superball(const std::string& args, const fs::path& work) {
+  const fs::path out = work / "stdout.txt";
+  const fs::path err = work / "stderr.txt";
+  const std::string cmd =
+      std::string(SB_SUPERBALL) + " " + args + " >" + out.string() + " 2>" + err.string();
+  Result r;
+  const int rc = std::system(cmd.c_str());
+  r.exit_status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  r.stderr_text = read_file(err);
+  std::stringstream lines(read_file(out));
+  std::string line, last;
+  while (std::getline(lines, line)) {
+    if (!line.empty()) last = line;
+  }
+  try {
+    r.summary = json::parse(last);
+  } catch (const json::exception&) {
+    r.summary = nullptr;
+  }
+  return r;
+}
+
+std::string hil_args(const fs::path& log_dir, double duration_s, const std::string& extra) {
+  std::ostringstream a;
+  a << "hil run --bus vcan0 --seed " << kSeed << " --duration " << duration_s
+    << " --json --log-dir " << log_dir.string() << " " << extra;
+  return a.str();
+}
+
+// The figures every run is asked for, printed so the ctest log records them.
+void print_figures(const char* name, const json& s) {
+  std::printf(
+      "[%s] duration %.1fs progress %.3fm agreement %.4f (%s counted) alive %d (min %d) missed "
+      "%s of %s (%.4f; server %s, struts %s) frames %s bus load %.2f%%\n",
+      name, s["duration_s"].get<double>(), s["progress_toward_goal_m"].get<double>(),
+      s["state_agreement"].get<double>(), s["agreement"]["counted_cycles"].dump().c_str(),
+      s["struts_alive"].get<int>(), s["struts_alive_min"].get<int>(),
+      s["missed_deadlines"]["total"].dump().c_str(), s["missed_deadlines"]["cycles"].dump().c_str(),
+      s["missed_deadlines"]["fraction"].get<double>(),
+      s["missed_deadlines"]["server"].dump().c_str(),
+      s["missed_deadlines"]["struts"].dump().c_str(), s["frames"]["total"].dump().c_str(),
+      100.0 * s["bus_load"].get<double>());
+  std::printf("[%s] cpu %s\n", name, s["cpu"].dump().c_str());
+  std::fflush(stdout);
+}
+
+// Every board process ran to the end and stopped cleanly on SIGTERM (runs killed on purpose
+// excepted).
+void expect_clean_boards(const json& s) {
+  for (const json& p : s["processes"]) {
+    const json& last = p["runs"].back();
+    EXPECT_EQ(last["end"], "exit 0") << "strut " << p["strut"] << ": " << last.dump();
+    EXPECT_TRUE(last["stats"].is_object()) << "strut " << p["strut"] << " wrote no stats";
+  }
+}
+
+void expect_common(const Result& r, const char* name) {
+  ASSERT_TRUE(r.summary.is_object()) << "no JSON summary; stderr:\n" << r.stderr_text;
+  print_figures(name, r.summary);
+  EXPECT_EQ(r.exit_status, 0) << r.summary["errors"].dump() << "\n" << r.stderr_text;
+  EXPECT_TRUE(r.summary["all_alive_at_start"].get<bool>());
+  EXPECT_EQ(r.summary["frames"]["monitor_overruns"], 0);
+  const double load = r.summary["bus_load"].get<double>();
+  EXPECT_GT(load, 0.05);
+  EXPECT_LT(load, 0.5);  // the design's budget
+}
+
+void expect_deadlines(const json& s) {
+  EXPECT_LT(s["missed_deadlines"]["fraction"].get<double>(), max_missed_share())
+      << "missed deadlines: " << s["missed_deadlines"].dump();
+}
+
+#ifdef SB_HAVE_CANDUMP_DECODER
+// Every line of the log is a candump -L frame whose id the table (and the DBC made from it) knows.
+void expect_log_decodes(const fs::path& log, std::uint64_t frames_seen) {
+  const sb::protocol::DbcParseResult dbc = sb::protocol::parse_dbc(sb::protocol::make_dbc());
+  ASSERT_TRUE(dbc.dbc) << dbc.error;
+  const sb::protocol::CandumpDecoder decoder(*dbc.dbc);
+  std::ifstream in(log);
+  ASSERT_TRUE(in) << log;
+  std::string line;
+  std::uint64_t n = 0;
+  int bad = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    const sb::protocol::DecodedFrame d = decoder.decode_line(line);
+    const bool ok = d.message != nullptr && d.problem.empty() &&
+                    sb::fw::proto::find_message(static_cast<std::uint16_t>(d.frame.id)) != nullptr;
+    if (!ok && ++bad <= 5) ADD_FAILURE() << "line " << n << " '" << line << "': " << d.problem;
+  }
+  EXPECT_EQ(bad, 0);
+  EXPECT_EQ(n, frames_seen) << "the log should hold every frame the monitor counted";
+}
+#endif
+
+TEST(HilNominal, SixtySecondsAgreeKeepDeadlinesAndMatchInProcess) {
+  const fs::path dir = make_temp_dir();
+  ASSERT_FALSE(dir.empty());
+  const Result r = run_superball(hil_args(dir / "log", 60, ""), dir);
+  expect_common(r, "nominal");
+  const json& s = r.summary;
+  EXPECT_EQ(s["struts_alive"], 6);
+  EXPECT_EQ(s["struts_alive_min"], 6);
+  EXPECT_GE(s["state_agreement"].get<double>(), 0.99) << s["agreement"].dump();
+  EXPECT_GT(s["agreement"]["counted_cycles"].get<int>(), 1000) << "too few cycles on a face";
+  expect_deadlines(s);
+  expect_clean_boards(s);
+  EXPECT_TRUE(s["pool"]["boards_run_builtin"].get<bool>()) << s["pool"].dump();
+
+  // The same seed in process. Real-time scheduling is not bit-identical, and rolling is chaotic:
+  // a few milliseconds of timing decide whether a flop lands on a face from which the pool of the
+  // moment rolls on or one where it stalls, so two runs of the same pool can end metres apart.
+  // Both must make real progress toward the goal; the figures are printed for docs/RESULTS.md.
+  const Result ref =
+      run_superball("run --seed " + std::to_string(kSeed) + " --duration 60 --json --quiet", dir);
+  ASSERT_EQ(ref.exit_status, 0) << ref.stderr_text;
+  ASSERT_TRUE(ref.summary.is_object());
+  const double hil_m = s["progress_toward_goal_m"].get<double>();
+  const double inproc_m = ref.summary["progress_toward_goal_m"].get<double>();
+  std::printf("[nominal] progress HIL %.3f m, in-process %.3f m\n", hil_m, inproc_m);
+  EXPECT_GT(hil_m, kMinProgress_m);
+  EXPECT_GT(inproc_m, kMinProgress_m);
+
+#ifdef SB_HAVE_CANDUMP_DECODER
+  expect_log_decodes(dir / "log" / "bus.log", s["frames"]["total"].get<std::uint64_t>());
+#else
+  GTEST_SKIP() << "tools/protocol's candump decoder is not built: log not decoded";
+#endif
+  fs::remove_all(dir);
+}
+
+TEST(HilKill, KilledBoardIsReportedMissingAndRejoinsAfterRestart) {
+  constexpr double kKill_s = 8.0;
+  constexpr double kRestart_s = 18.0;
+  constexpr int kVictim = 2;
+  const fs::path dir = make_temp_dir();
+  ASSERT_FALSE(dir.empty());
+  const Result r = run_superball(hil_args(dir / "log", 30, "--kill 2@8-18"), dir);
+  expect_common(r, "kill");
+  const json& s = r.summary;
+  EXPECT_EQ(s["struts_alive_min"], 5);
+  EXPECT_EQ(s["struts_alive"], 6);
+  expect_clean_boards(s);
+  ASSERT_EQ(s["processes"][kVictim]["runs"].size(), 2u);
+
+  // The server saw it go and come back, and only it.
+  bool went = false;
+  bool back = false;
+  for (const json& e : s["alive_events"]) {
+    if (e["strut"] != kVictim) continue;
+    const double t = e["t_s"].get<double>();
+    if (!e["alive"].get<bool>() && t >= kKill_s && t < kKill_s + 0.5) went = true;
+    if (e["alive"].get<bool>() && t >= kRestart_s && t < kRestart_s + 2.0) back = true;
+  }
+  EXPECT_TRUE(went) << s["alive_events"].dump();
+  EXPECT_TRUE(back) << s["alive_events"].dump();
+
+  // The others kept running and said so: the stale-contacts bit in their status.
+  for (int i = 0; i < 6; ++i) {
+    const json& st = s["server"]["struts"][i];
+    if (i == kVictim) continue;
+    EXPECT_EQ(st["went_missing"], 0) << "strut " << i;
+    EXPECT_GT(st["stale_reports"].get<int>(), 0) << "strut " << i << " never reported the gap";
+    EXPECT_NE(st["fault_history"].get<int>() & sb::fw::kFaultStaleContacts, 0);
+  }
+  EXPECT_EQ(s["server"]["struts"][kVictim]["went_missing"], 1);
+  EXPECT_EQ(s["server"]["struts"][kVictim]["rejoined"], 1);
+  fs::remove_all(dir);
+}
+
+TEST(HilDrop, FivePercentDroppedFramesKeepTheStateAgreed) {
+  const fs::path dir = make_temp_dir();
+  ASSERT_FALSE(dir.empty());
+  const Result r = run_superball(hil_args(dir / "log", 30, "--drop 0.05"), dir);
+  expect_common(r, "drop");
+  const json& s = r.summary;
+  const double sent = s["server"]["frames"]["sent"].get<double>();
+  const double dropped = s["server"]["frames"]["dropped_by_fault_injection"].get<double>();
+  EXPECT_NEAR(dropped / (sent + dropped), 0.05, 0.01);
+  EXPECT_EQ(s["struts_alive_min"], 6);
+  EXPECT_GE(s["state_agreement"].get<double>(), 0.98) << s["agreement"].dump();
+  EXPECT_LE(s["agreement"]["longest_wrong_face_cycles"].get<int>(), 10);
+  expect_deadlines(s);
+  expect_clean_boards(s);
+  fs::remove_all(dir);
+}
+
+TEST(HilStorm, GarbageOnEveryIdCrashesNothingAndIsNotTakenForState) {
+  const fs::path dir = make_temp_dir();
+  ASSERT_FALSE(dir.empty());
+  const Result r = run_superball(hil_args(dir / "log", 30, "--storm --storm-rate 2000"), dir);
+  expect_common(r, "storm");
+  const json& s = r.summary;
+  EXPECT_GT(s["frames"]["storm_sent"].get<double>(), 0.9 * 2000 * 30);
+  EXPECT_GT(s["frames"]["not_in_table"].get<double>(), 0);
+  EXPECT_EQ(s["struts_alive"], 6);
+  EXPECT_EQ(s["struts_alive_min"], 6);
+  expect_clean_boards(s);
+  // A forged status or endcap frame changes one sample; the face debounce (3 samples) must keep
+  // it from becoming a face, so no board's estimate may stay wrong beyond debounce + pipeline.
+  EXPECT_LE(s["agreement"]["longest_wrong_face_cycles"].get<int>(), 10) << s["agreement"].dump();
+  EXPECT_LE(s["agreement"]["wrong_face_cycles"].get<double>(),
+            0.01 * s["agreement"]["counted_cycles"].get<double>() + 10);
+  // A garbage frame that is a well-formed e-stop is honoured by design (safety first): say so.
+  for (const json& st : s["server"]["struts"]) {
+    std::printf("[storm] strut %d fault history 0x%02x, status out of sequence %d\n",
+                st["strut"].get<int>(), st["fault_history"].get<int>(),
+                st["status_out_of_sequence"].get<int>());
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace

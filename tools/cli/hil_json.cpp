@@ -1,0 +1,80 @@
+#include "tools/cli/hil_json.hpp"
+
+namespace sb::cli {
+
+nlohmann::json to_json(const sim::hil::ServerSummary& s) {
+  nlohmann::json struts = nlohmann::json::array();
+  for (int i = 0; i < static_cast<int>(s.struts.size()); ++i) {
+    const sim::hil::StrutRecord& r = s.struts[static_cast<std::size_t>(i)];
+    struts.push_back({
+        {"strut", i},
+        {"heard", r.heard},
+        {"status_frames", r.frames},
+        {"status_out_of_sequence", r.rejected_sequence},
+        {"stale_reports", r.stale_reports},
+        {"fault_history", r.fault_history},
+        {"fault_word", r.last.fault_word},
+        {"face", r.last.face},
+        {"flop_state", r.last.flop_state},
+        {"pool_version", r.last.pool_version},
+        {"pool_crc8", r.last.pool_crc8},
+        {"went_missing", r.went_missing},
+        {"rejoined", r.rejoined},
+    });
+  }
+  nlohmann::json events = nlohmann::json::array();
+  for (const sim::hil::AliveEvent& e : s.alive_events) {
+    events.push_back({{"t_s", e.time_s}, {"strut", e.strut}, {"alive", e.alive}});
+  }
+  const sim::hil::ServerCounters& c = s.counters;
+  return {
+      {"armed", s.armed},
+      {"all_alive_at_arm", s.all_alive_at_arm},
+      {"wait_for_boards_s", s.wait_for_boards_s},
+      {"duration_s", s.run_time_s},
+      {"sim_time_s", s.sim_time_s},
+      {"cycles", s.cycles},
+      {"run_cycles", s.run_cycles},
+      {"missed_deadlines", s.deadlines.missed_deadlines},
+      {"skipped_cycles", s.deadlines.skipped_cycles},
+      {"max_late_us", s.deadlines.max_late_us},
+      {"progress_toward_goal_m", s.progress_toward_goal_m},
+      {"displacement_m", s.displacement_m},
+      {"distance_to_target_m", s.distance_to_target_m},
+      {"targets_reached", s.targets_reached},
+      {"flops", s.flops},
+      {"final_position_m", {s.final_com.x, s.final_com.y}},
+      {"state_agreement", s.agreement.agreement()},
+      {"state_agreement_at_rest", s.agreement_at_rest.agreement()},
+      {"agreement_at_rest",
+       {{"counted_cycles", s.agreement_at_rest.counted_cycles},
+        {"agreed_cycles", s.agreement_at_rest.agreed_cycles},
+        {"wrong_face_cycles", s.agreement_at_rest.wrong_cycles},
+        {"unknown_face_cycles", s.agreement_at_rest.unknown_cycles},
+        {"longest_wrong_face_cycles", s.agreement_at_rest.longest_wrong_run}}},
+      {"agreement",
+       {{"counted_cycles", s.agreement.counted_cycles},
+        {"agreed_cycles", s.agreement.agreed_cycles},
+        {"wrong_face_cycles", s.agreement.wrong_cycles},
+        {"unknown_face_cycles", s.agreement.unknown_cycles},
+        {"longest_wrong_face_cycles", s.agreement.longest_wrong_run}}},
+      {"frames",
+       {{"sent", c.frames_sent},
+        {"dropped_by_fault_injection", c.frames_dropped},
+        {"send_failures", c.send_failures},
+        {"received", c.frames_received},
+        {"setpoints_applied", c.setpoints_applied},
+        {"status_taken", c.status_taken},
+        {"status_not_taken", c.status_not_taken},
+        {"malformed", c.malformed}}},
+      {"bits_sent", c.bits_sent},
+      {"bits_received", c.bits_received},
+      {"bus_load_seen", s.bus_load_seen},
+      {"struts_alive", s.alive},
+      {"struts_alive_min", s.alive_min},
+      {"alive_events", events},
+      {"struts", struts},
+  };
+}
+
+}  // namespace sb::cli
