@@ -1,4 +1,5 @@
 // superball run: one closed-loop episode of the six firmware boards and the virtual robot.
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -24,6 +25,7 @@ struct RunArgs {
 void run_command(const RunArgs& a) {
   const sim::RunOptions options = a.loop.resolve();
   Progress progress("run", !a.quiet);
+  const auto start = std::chrono::steady_clock::now();
   std::unique_ptr<sim::TrajectoryLogger> trajectory;
   if (!a.trajectory_path.empty()) {
     trajectory = std::make_unique<sim::TrajectoryLogger>(a.trajectory_path, a.trajectory_rate_hz,
@@ -39,7 +41,12 @@ void run_command(const RunArgs& a) {
     progress.update(r.control_time_s() / options.duration_s, text);
   });
   progress.finish("");
-  const nlohmann::json j = to_json(s);
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  nlohmann::json j = to_json(s);
+  // Wall-clock figures are reported beside the summary, never inside it: the summary is a pure
+  // function of (options, seed).
+  j["wall_s"] = wall_s;
+  j["real_time_factor"] = wall_s > 0 ? (options.settle_s + s.duration_s) / wall_s : 0.0;
   std::printf("%s\n", a.json ? j.dump().c_str() : j.dump(2).c_str());
 }
 

@@ -8,6 +8,11 @@ int g_exit_code = 0;
 void set_exit_code(int code) { g_exit_code = code; }
 int exit_code() { return g_exit_code; }
 
-void register_all_commands(CLI::App& app) { register_sim_commands(app); }
+void register_all_commands(CLI::App& app) {
+  register_sim_commands(app);
+  register_run_command(app);
+  register_hil_command(app);
+  register_train_command(app);
+}
 
 }  // namespace sb::cli

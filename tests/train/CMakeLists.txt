@@ -1,0 +1,9 @@
+# sb_train: coevolution bookkeeping (no physics), the sine driver, and ctest-sized trainings.
+superball_test(test_train_coevolution test_coevolution.cpp)
+target_link_libraries(test_train_coevolution PRIVATE sb_train)
+
+superball_test(test_train_sine_driver test_sine_driver.cpp)
+target_link_libraries(test_train_sine_driver PRIVATE sb_train)
+
+superball_test(test_training test_training.cpp)
+target_link_libraries(test_training PRIVATE sb_train sb_policies_io)

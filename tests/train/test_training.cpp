@@ -1,0 +1,195 @@
+// Training with the physics in the loop, on ctest-sized runs: fitness improves, the result does
+// not depend on the thread count, a resumed run equals an uninterrupted one, an episode is a pure
+// function of (pool, config, seed), and the output directory holds what it promises.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "policies/pool_file.hpp"
+#include "tools/train/checkpoint.hpp"
+#include "tools/train/flop_team.hpp"
+#include "tools/train/train_run.hpp"
+#include "tools/train/trainer.hpp"
+
+namespace sb::train {
+namespace {
+
+TrainOptions tiny(ControllerKind kind, int generations, int teams, int population,
+                  double episode_s) {
+  TrainOptions o;
+  o.controller = kind;
+  o.generations = generations;
+  o.teams = teams;
+  o.population = population;
+  o.episode.duration_s = episode_s;
+  o.episode.settle_s = 1.0;
+  o.validation_episodes = 2;
+  o.seed = 3;
+  return o;
+}
+
+std::array<std::uint8_t, fw::kPoolRecordBytes> pool_bytes(const fw::Pool& pool) {
+  std::array<std::uint8_t, fw::kPoolRecordBytes> out{};
+  EXPECT_EQ(fw::serialize_pool(pool, out), out.size());
+  return out;
+}
+
+std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::filesystem::path scratch(const std::string& name) {
+  const std::filesystem::path dir =
+      std::filesystem::path(testing::TempDir()) / ("sb_train_" + name);
+  std::filesystem::remove_all(dir);
+  return dir;
+}
+
+// A real check: the population as a whole must get better, not only its luckiest team. With this
+// seed (ci build) generation 0's mean is -0.01 m and generations 3-4 average 0.88 m; the best
+// team goes from 1.4 m to 3.9 m (10 s episodes).
+TEST(Training, FitnessImprovesOverAFewGenerations) {
+  Trainer trainer(tiny(ControllerKind::kFlop, 5, 12, 6, 10.0));
+  std::vector<GenerationStats> curve;
+  while (!trainer.finished()) curve.push_back(trainer.run_generation(2));
+  ASSERT_EQ(curve.size(), 5u);
+  double best_later = -1e9;
+  for (std::size_t g = 1; g < curve.size(); ++g) {
+    best_later = std::max(best_later, curve[g].best_fitness_m);
+  }
+  EXPECT_GT(best_later, curve[0].mean_fitness_m);
+  EXPECT_GT(best_later, curve[0].best_fitness_m) << "a later generation must beat generation 0";
+  const double late_mean_m = 0.5 * (curve[3].mean_fitness_m + curve[4].mean_fitness_m);
+  EXPECT_GT(late_mean_m, curve[0].mean_fitness_m + 0.4)
+      << "generation 0 mean " << curve[0].mean_fitness_m << ", generations 3-4 " << late_mean_m;
+  const Validation v = trainer.validate(2);
+  EXPECT_GT(v.chosen.fitness_m, curve[0].mean_fitness_m);
+  EXPECT_GE(v.chosen.fitness_m, v.other.fitness_m);
+}
+
+TEST(Training, OneOrTwoThreadsGiveTheBitIdenticalPool) {
+  auto run = [](int threads) {
+    Trainer t(tiny(ControllerKind::kFlop, 2, 6, 4, 3.0));
+    while (!t.finished()) t.run_generation(threads);
+    const Validation v = t.validate(threads);
+    return std::make_pair(checkpoint_json(t.options(), t.state()),
+                          pool_bytes(pool_from_team(v.chosen.genes)));
+  };
+  const auto one = run(1);
+  const auto two = run(2);
+  EXPECT_EQ(one.second, two.second);
+  EXPECT_EQ(one.first, two.first) << "populations, histories and RNG state must match too";
+}
+
+TEST(Training, ResumeContinuesBitIdentically) {
+  const TrainOptions o = tiny(ControllerKind::kFlop, 3, 6, 4, 3.0);
+  const std::filesystem::path straight_dir = scratch("straight");
+  const std::filesystem::path split_dir = scratch("split");
+
+  Trainer straight(o);
+  const RunReport a = train_into(straight, straight_dir, 2);
+
+  TrainOptions first = o;
+  first.generations = 1;
+  Trainer part(first);
+  train_into(part, split_dir, 2);
+  Checkpoint c = load_checkpoint(split_dir / "checkpoint.json");
+  EXPECT_EQ(c.state.generations_done, 1);
+  c.options.generations = 3;
+  Trainer resumed(c.options, c.state);
+  const RunReport b = train_into(resumed, split_dir, 2);
+
+  EXPECT_EQ(read_text(straight_dir / "checkpoint.json"), read_text(split_dir / "checkpoint.json"));
+  EXPECT_EQ(read_text(straight_dir / "curve.csv"), read_text(split_dir / "curve.csv"));
+  const policies::PoolFile pa = policies::read_pool_file(straight_dir / "pool.json");
+  const policies::PoolFile pb = policies::read_pool_file(split_dir / "pool.json");
+  EXPECT_EQ(pool_bytes(pa.pool), pool_bytes(pb.pool));
+  EXPECT_EQ(a.validation.chosen.fitness_m, b.validation.chosen.fitness_m);
+}
+
+TEST(Training, CheckpointTextRoundTrips) {
+  Trainer t(tiny(ControllerKind::kSine, 1, 4, 3, 2.0));
+  t.run_generation(2);
+  const std::string text = checkpoint_json(t.options(), t.state());
+  const Checkpoint c = parse_checkpoint(text, "memory");
+  EXPECT_EQ(checkpoint_json(c.options, c.state), text);
+  EXPECT_THROW(parse_checkpoint("{\"format\": 1}", "memory"), std::runtime_error);
+}
+
+TEST(Training, AnEpisodeIsAPureFunctionOfPoolConfigAndSeed) {
+  EpisodeConfig config;
+  config.duration_s = 3.0;
+  config.settle_s = 1.0;
+  std::vector<std::vector<double>> genes(24, {0.85, 0.95});
+  genes[3] = {0.7, 1.05};
+  const fw::Pool pool = pool_from_team(genes);
+  const TeamResult a = evaluate_flop_team(pool, config, 99);
+  const TeamResult b = evaluate_flop_team(pool, config, 99);
+  EXPECT_EQ(a.fitness_m, b.fitness_m);
+  EXPECT_EQ(a.displacement_m, b.displacement_m);
+  EXPECT_EQ(a.max_tension_N, b.max_tension_N);
+  const EpisodeSpec s1 = draw_episode(config, 99);
+  const EpisodeSpec s2 = draw_episode(config, 100);
+  EXPECT_TRUE(s1.start_face != s2.start_face || s1.goal_angle_rad != s2.goal_angle_rad);
+}
+
+TEST(Training, EpisodesRandomiseStartGoalAndOptionalFaults) {
+  EpisodeConfig config;
+  std::vector<int> faces(20, 0);
+  for (std::uint64_t s = 0; s < 400; ++s) {
+    const EpisodeSpec e = draw_episode(config, s);
+    ASSERT_GE(e.start_face, 0);
+    ASSERT_LT(e.start_face, 20);
+    ++faces[static_cast<std::size_t>(e.start_face)];
+    EXPECT_EQ(e.broken_cable, -1);
+  }
+  for (int n : faces) EXPECT_GT(n, 5) << "every start face is drawn";
+  config.broken_muscle_random = true;
+  config.sim.terrain.kind = sim::TerrainKind::kHills;
+  const EpisodeSpec e = draw_episode(config, 7);
+  EXPECT_GE(e.broken_cable, 0);
+  EXPECT_LT(e.broken_cable, 24);
+  const sim::SimConfig sc = episode_sim_config(config, e);
+  ASSERT_EQ(sc.faults.broken_cables.size(), 1u);
+  EXPECT_EQ(sc.faults.broken_cables[0].time_s, 0.0);
+  EXPECT_NE(sc.terrain.hills.seed, draw_episode(config, 8).hills_seed) << "a new hill field";
+  EXPECT_EQ(draw_episode(config, 7).start_face, e.start_face)
+      << "options do not reshuffle the rest of the spec";
+
+  const std::vector<EpisodeSpec> v = validation_episodes(config, 8);
+  ASSERT_EQ(v.size(), 8u);
+  EXPECT_NE(v[0].start_face, v[1].start_face);
+}
+
+TEST(Training, OutputDirectoryHoldsPoolCurvePlotAndCheckpoint) {
+  TrainOptions o = tiny(ControllerKind::kFlop, 2, 4, 3, 2.0);
+  o.command = "superball train --test";
+  const std::filesystem::path dir = scratch("outputs");
+  Trainer t(o);
+  const RunReport r = train_into(t, dir, 2);
+  const policies::PoolFile f = policies::read_pool_file(dir / "pool.json");
+  EXPECT_EQ(f.metadata.origin.kind, "evolved");
+  EXPECT_EQ(f.metadata.origin.command, "superball train --test");
+  EXPECT_EQ(f.metadata.origin.seed, 3u);
+  EXPECT_NE(f.metadata.origin.fitness_json.find("validation_fitness_m"), std::string::npos);
+  EXPECT_EQ(pool_bytes(f.pool), pool_bytes(pool_from_team(r.validation.chosen.genes)));
+  const std::string csv = read_text(dir / "curve.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 3) << csv;
+  EXPECT_TRUE(std::filesystem::exists(dir / "checkpoint.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "result.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "curve.png")) << "gnuplot is a build dependency";
+
+  TrainOptions s = tiny(ControllerKind::kSine, 1, 3, 2, 2.0);
+  Trainer sine(s);
+  train_into(sine, dir / "sine", 2);
+  EXPECT_TRUE(std::filesystem::exists(dir / "sine" / "sine.json"));
+}
+
+}  // namespace
+}  // namespace sb::train

@@ -1,0 +1,41 @@
+#pragma once
+// What one training episode randomises, so that a pool learns to generalise over it: the start
+// face and yaw, the goal direction, and optionally a broken cable and the hill field. An episode
+// is fully described by (EpisodeConfig, EpisodeSpec); the spec is drawn from one episode seed.
+#include <cstdint>
+#include <vector>
+
+#include "sim_hal/config/sim_config.hpp"
+
+namespace sb::train {
+
+struct EpisodeConfig {
+  sim::SimConfig sim;        // terrain kind, motor speed, ... (start and faults are overwritten)
+  double duration_s = 60.0;  // paper §V: 60 s episodes
+  double settle_s = 2.0;     // before the clock starts, as the lockstep runner does
+  double goal_distance_m = 100.0;  // far enough that no 60 s episode reaches it
+  bool broken_muscle_random = false;
+};
+
+struct EpisodeSpec {
+  std::uint64_t seed = 1;  // the simulation's own seed (contact noise, ...)
+  int start_face = 0;
+  double yaw_rad = 0.0;
+  double goal_angle_rad = 0.0;  // azimuth of the goal seen from the start, from +x
+  int broken_cable = -1;        // -1: none
+  std::uint64_t hills_seed = 1;
+};
+
+// Uniform start face (0-19), yaw and goal direction in [0, 2 pi), a uniform broken cable when
+// config.broken_muscle_random, a fresh hill field when the terrain is hills.
+EpisodeSpec draw_episode(const EpisodeConfig& config, std::uint64_t episode_seed);
+
+// The fixed validation set: `count` episodes cycling closed and open start faces, spreading
+// goal directions evenly round the circle and yaws by the golden angle (independent of the run
+// seed, so validation figures of different runs compare).
+std::vector<EpisodeSpec> validation_episodes(const EpisodeConfig& config, int count);
+
+// The simulator config of one episode: config.sim with the spec's start, fault and hill seed.
+sim::SimConfig episode_sim_config(const EpisodeConfig& config, const EpisodeSpec& spec);
+
+}  // namespace sb::train

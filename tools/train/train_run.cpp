@@ -1,0 +1,182 @@
+#include "tools/train/train_run.hpp"
+
+#include <chrono>
+#include <nlohmann/json.hpp>
+
+#include "policies/pool_file.hpp"
+#include "tools/train/checkpoint.hpp"
+#include "tools/train/flop_team.hpp"
+#include "tools/train/learning_curve.hpp"
+#include "tools/train/sine_team.hpp"
+
+namespace sb::train {
+namespace {
+
+using json = nlohmann::ordered_json;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+json episode_json(const TeamResult& r) {
+  return {{"fitness_m", r.fitness_m},
+          {"speed_m_per_min", r.speed_m_per_min},
+          {"progress_toward_goal_m", r.progress_toward_goal_m},
+          {"displacement_m", r.displacement_m},
+          {"flops", r.flops},
+          {"max_tension_N", r.max_tension_N}};
+}
+
+json candidate_json(const Candidate& c) {
+  json episodes = json::array();
+  for (const TeamResult& r : c.episodes) episodes.push_back(episode_json(r));
+  return {{"team", c.name},
+          {"validation_fitness_m", c.fitness_m},
+          {"validation_speed_m_per_min", c.speed_m_per_min},
+          {"episodes", std::move(episodes)}};
+}
+
+// What the pool file's origin.fitness records: the validation of the chosen pool and how the
+// training ended.
+json fitness_json(const TrainOptions& o, const TrainState& s, const Validation& v) {
+  json j{{"measure", o.controller == ControllerKind::kFlop
+                         ? "progress toward the goal (m) per episode"
+                         : "horizontal distance in any direction (m) per episode"},
+         {"validation_episodes", o.validation_episodes},
+         {"chosen", v.chosen.name},
+         {"validation_fitness_m", v.chosen.fitness_m},
+         {"validation_speed_m_per_min", v.chosen.speed_m_per_min},
+         {"other", v.other.name},
+         {"other_validation_fitness_m", v.other.fitness_m},
+         {"generations", s.generations_done},
+         {"episodes", s.curve.empty() ? 0 : s.curve.back().episodes}};
+  if (!s.curve.empty()) {
+    j["last_generation_best_fitness_m"] = s.curve.back().best_fitness_m;
+    j["last_generation_mean_fitness_m"] = s.curve.back().mean_fitness_m;
+  }
+  if (s.best_seen.generation >= 0) {
+    j["best_seen_training_fitness_m"] = s.best_seen.fitness_m;
+    j["best_seen_generation"] = s.best_seen.generation;
+  }
+  return j;
+}
+
+std::filesystem::path write_flop_pool(const std::filesystem::path& dir, const TrainOptions& o,
+                                      const TrainState& s, const Validation& v) {
+  policies::PoolMetadata meta;
+  char description[320];
+  std::snprintf(description, sizeof description,
+                "Evolved by flop-and-roll coevolution: %d generations x %d teams x %g s "
+                "episodes, seed %llu; validation %.2f m toward the goal (%.1f m/min) over %d "
+                "episodes.",
+                s.generations_done, o.teams, o.episode.duration_s,
+                static_cast<unsigned long long>(o.seed), v.chosen.fitness_m,
+                v.chosen.speed_m_per_min, o.validation_episodes);
+  meta.description = description;
+  meta.origin.kind = "evolved";
+  meta.origin.command = o.command;
+  meta.origin.seed = o.seed;
+  meta.origin.config_json = to_json_text(o);
+  meta.origin.fitness_json = fitness_json(o, s, v).dump();
+  const std::filesystem::path path = dir / "pool.json";
+  policies::save_pool_file(path, pool_from_team(v.chosen.genes), meta);
+  return path;
+}
+
+std::filesystem::path write_sine(const std::filesystem::path& dir, const TrainOptions& o,
+                                 const TrainState& s, const Validation& v) {
+  json muscles = json::array();
+  for (const SineMuscle& m : sine_from_team(v.chosen.genes, o.sine)) {
+    muscles.push_back({{"offset_m", m.offset_m},
+                       {"amplitude_m", m.amplitude_m},
+                       {"phase_rad", m.phase_rad},
+                       {"frequency_hz", m.frequency_hz}});
+  }
+  const json j{{"format", "superball-sine/1"},
+               {"description",
+                "Open-loop sine baseline: rest length of muscle i = offset + "
+                "amplitude * sin(2 pi frequency t + phase)"},
+               {"command", o.command},
+               {"seed", o.seed},
+               {"config", json::parse(to_json_text(o))},
+               {"fitness", fitness_json(o, s, v)},
+               {"muscles", std::move(muscles)}};
+  const std::filesystem::path path = dir / "sine.json";
+  write_file_atomically(path, j.dump(2) + "\n");
+  return path;
+}
+
+}  // namespace
+
+std::string speed_label(ControllerKind kind) {
+  return kind == ControllerKind::kFlop ? "flop and roll: best team's speed toward the goal"
+                                       : "sine waves: best team's speed in any direction";
+}
+
+RunReport train_into(Trainer& trainer, const std::filesystem::path& out_dir, int threads,
+                     const RunHooks& hooks) {
+  std::filesystem::create_directories(out_dir);
+  const TrainOptions& o = trainer.options();
+  const auto run_start = Clock::now();
+  RunReport report;
+  auto warn = [&](const std::string& w) {
+    if (!w.empty() && hooks.on_warning) hooks.on_warning(w);
+  };
+  bool plot_ok = true;
+  auto write_curve = [&](const TrainState& s) {
+    write_file_atomically(out_dir / "curve.csv", curve_csv(s.curve));
+    if (!plot_ok) return;
+    const std::string why = plot_speed_curves(
+        {{out_dir / "curve.csv", speed_label(o.controller)}}, out_dir / "curve.gp",
+        out_dir / "curve.png", "SUPERball " + controller_name(o.controller) + " training", "m/min");
+    if (!why.empty()) {
+      plot_ok = false;  // said once, not every generation
+      warn("no plot: " + why);
+    }
+  };
+  // A run resumed at its end still rewrites its outputs.
+  save_checkpoint(out_dir / "checkpoint.json", o, trainer.state());
+  while (!trainer.finished()) {
+    const auto t0 = Clock::now();
+    const GenerationStats g = trainer.run_generation(threads, hooks.on_episode);
+    const TrainState s = trainer.state();
+    save_checkpoint(out_dir / "checkpoint.json", o, s);
+    write_curve(s);
+    GenerationTiming timing;
+    timing.wall_s = seconds_since(t0);
+    timing.episodes_per_s = timing.wall_s > 0 ? o.teams / timing.wall_s : 0.0;
+    timing.eta_s = timing.wall_s * (o.generations - s.generations_done);
+    report.episodes_run += o.teams;
+    if (hooks.on_generation) hooks.on_generation(g, timing);
+  }
+  const double train_wall_s = seconds_since(run_start);
+  report.training_wall_s = train_wall_s;
+  report.episodes_per_s =
+      train_wall_s > 0 ? static_cast<double>(report.episodes_run) / train_wall_s : 0.0;
+  const TrainState s = trainer.state();
+  write_curve(s);
+  report.validation = trainer.validate(threads, hooks.on_validation);
+  report.curve = s.curve;
+  report.result = o.controller == ControllerKind::kFlop
+                      ? write_flop_pool(out_dir, o, s, report.validation)
+                      : write_sine(out_dir, o, s, report.validation);
+  report.wall_s = seconds_since(run_start);
+  const json result{{"controller", controller_name(o.controller)},
+                    {"command", o.command},
+                    {"result_file", report.result.filename().string()},
+                    {"chosen", candidate_json(report.validation.chosen)},
+                    {"other", candidate_json(report.validation.other)},
+                    {"generations_done", s.generations_done},
+                    {"episodes_total", s.curve.empty() ? 0 : s.curve.back().episodes},
+                    {"this_invocation",
+                     {{"threads", threads},
+                      {"episodes", report.episodes_run},
+                      {"training_wall_s", train_wall_s},
+                      {"episodes_per_s", report.episodes_per_s},
+                      {"wall_s_with_validation", report.wall_s}}}};
+  write_file_atomically(out_dir / "result.json", result.dump(2) + "\n");
+  return report;
+}
+
+}  // namespace sb::train
