@@ -4,7 +4,7 @@ superball_packages=(
   cmake ninja-build g++ pkg-config
   libbullet-dev libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev libtbb-dev
-  gnuplot-nox python3-canmatrix
+  gnuplot-nox python3-canmatrix jq
   user-mode-linux kmod can-utils iproute2 procps
   clang-format clang-tidy
 )
