@@ -1,5 +1,6 @@
 #include "firmware/strut_node.hpp"
 
+#include <bit>
 #include <span>
 
 namespace sb::fw {
@@ -108,6 +109,10 @@ void StrutNode::handle_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
       ok = proto::decode(frame, msg);
       if (ok) {
         contacts_.on_status(msg.strut, msg.contact_lo, msg.contact_hi, msg.contact_valid, now_us);
+        if (msg.strut >= 0 && msg.strut < topo::kRods) {
+          reported_face_[msg.strut] = msg.face == proto::kUnknown8 ? kNoFace : msg.face;
+          reported_rx_us_[msg.strut] = now_us;
+        }
       }
       break;
     }
@@ -182,6 +187,25 @@ bool StrutNode::read_feedback(std::uint64_t now_us,
   return all_ok;
 }
 
+// Where the contacts leave a choice (a flop pivoting on an edge, a strut missing), a board keeps
+// its own last face, and boards whose histories differ by one lost frame could stay apart for as
+// long as the choice lasts. So the lowest-numbered board that reports fresh leads: a board takes
+// the face it reports whenever the shared contacts support that face just as well. The leader's
+// own choice is never overridden, and a face the contacts contradict is never taken.
+FaceEstimate StrutNode::follow_leader(FaceEstimate mine, std::uint64_t now_us) {
+  for (int s = 0; s < strut_; ++s) {
+    if (reported_rx_us_[s] == 0 ||
+        older_than(reported_rx_us_[s], now_us, config_.status_timeout_us)) {
+      continue;
+    }
+    if (reported_face_[s] != mine.face && faces_.follow(reported_face_[s], now_us)) {
+      return faces_.estimate();
+    }
+    return mine;
+  }
+  return mine;
+}
+
 void StrutNode::send_status() {
   proto::StrutStatusMsg msg;
   msg.strut = strut_;
@@ -226,7 +250,11 @@ void StrutNode::step() {
   published_us_ = now_us;
   const ContactSnapshot snap = contacts_.snapshot(now_us);
   const std::uint8_t unknown = contacts_.unknown_struts(now_us);
-  const FaceEstimate face = faces_.update(snap, now_us);
+  FaceEstimate face = follow_leader(faces_.update(snap, now_us), now_us);
+  // With one strut missing the known bits still name the face (face_rule.hpp). With two, a flop
+  // across a cable edge whose two apexes are both unknown changes no known bit, so the estimate
+  // could be stale while looking right: the board claims no state (kFaultUnknownState holds).
+  if (std::popcount(static_cast<unsigned>(unknown)) >= 2) face = FaceEstimate{};
 
   const bool goal_fresh =
       have_goal_ && goal_.valid && !older_than(goal_rx_us_, now_us, config_.goal_timeout_us);

@@ -90,6 +90,7 @@ class StrutNode {
   bool read_endcaps();
   bool read_feedback(std::uint64_t now_us,
                      std::array<hal::MuscleFeedback, topo::kMusclesPerStrut>& feedback);
+  FaceEstimate follow_leader(FaceEstimate mine, std::uint64_t now_us);
   void send_status();
   void load_pool();
   void note_bus_counters();
@@ -115,6 +116,9 @@ class StrutNode {
   bool own_lo_ = false;
   bool own_hi_ = false;
   bool own_valid_ = false;
+  // The face each strut last reported in its status frame, and when it arrived.
+  std::array<int, topo::kRods> reported_face_{kNoFace, kNoFace, kNoFace, kNoFace, kNoFace, kNoFace};
+  std::array<std::uint64_t, topo::kRods> reported_rx_us_{};
   bool published_ = false;  // own_* have been sent in a status frame
   std::uint64_t published_us_ = 0;
   bool bus_error_ = false;

@@ -1,6 +1,7 @@
 #pragma once
-// The base-face estimate over time: debounces the contact word, applies decide_face, and holds the
-// last face for a bounded time when the data says nothing (airborne, incomplete, bouncing).
+// The base-face estimate over time: debounces the known contact bits, applies decide_face, and
+// holds the last face for a bounded time when the data says nothing (airborne, bouncing, or too
+// little known to name a face).
 #include <cstdint>
 
 #include "firmware/state/contact_assembler.hpp"
@@ -32,8 +33,13 @@ class FaceEstimator {
 
   FaceEstimate update(const ContactSnapshot& snapshot, std::uint64_t now_us);
   FaceEstimate estimate() const { return {face_, status_}; }
-  // The contact word last accepted by the debouncer, and whether there is one.
+  // Takes `face` as the estimate when the accepted contact word supports it just as well as the
+  // current one (decide_face with `face` as the last face keeps it). Returns whether it did.
+  bool follow(int face, std::uint64_t now_us);
+  // The contact word (known bits only) and known mask last accepted by the debouncer, and whether
+  // there is one.
   std::uint16_t accepted_contacts() const { return pending_word_; }
+  std::uint16_t accepted_known() const { return pending_known_; }
   bool has_accepted() const { return pending_count_ >= debounce_samples_; }
 
  private:
@@ -42,6 +48,7 @@ class FaceEstimator {
   int debounce_samples_;
   std::uint32_t hold_timeout_us_;
   std::uint16_t pending_word_ = 0;
+  std::uint16_t pending_known_ = 0;
   int pending_count_ = 0;
   int face_ = kNoFace;
   FaceStatus status_ = FaceStatus::kUnknown;

@@ -1,10 +1,14 @@
 // Proves the contact assembly (own bits local, others fresh from the bus) and the face estimate:
 // a defined answer for all 4096 contact patterns from every previous face, checked as properties,
 // and the flop behaviour of the paper (the old face holds until the robot lands on the new one).
+// With partial data (a strut stale): exactly the complete rule when every bit is known; with one
+// strut unknown never a face the known bits contradict, and always the face the robot rests on.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
+#include <set>
 #include <vector>
 
 #include "firmware/state/contact_assembler.hpp"
@@ -39,6 +43,100 @@ std::vector<int> consistent_faces(unsigned c) {
 
 ContactSnapshot complete(unsigned contacts) {
   return {static_cast<std::uint16_t>(contacts), kAllNodesMask};
+}
+
+ContactSnapshot partial(unsigned contacts, unsigned known) {
+  return {static_cast<std::uint16_t>(contacts), static_cast<std::uint16_t>(known)};
+}
+
+unsigned known_without(int strut) {
+  return kAllNodesMask & ~static_cast<unsigned>(strut_node_mask(strut));
+}
+
+// The low bits of p, placed on the set bits of mask in order (bit-deposit).
+unsigned spread(unsigned p, unsigned mask) {
+  unsigned out = 0;
+  for (int b = 0; b < topo::kNodes; ++b) {
+    if (((mask >> b) & 1u) == 0) continue;
+    if ((p & 1u) != 0) out |= 1u << b;
+    p >>= 1;
+  }
+  return out;
+}
+
+// Face node masks from node triples, independently of topo::face_node_mask.
+std::array<unsigned, topo::kFaces> triple_masks() {
+  std::array<unsigned, topo::kFaces> out{};
+  for (int a = 0; a < topo::kNodes; ++a) {
+    for (int b = a + 1; b < topo::kNodes; ++b) {
+      for (int d = b + 1; d < topo::kNodes; ++d) {
+        const int f = topo::face_index_of(a, b, d);
+        if (f >= 0) out[f] = (1u << a) | (1u << b) | (1u << d);
+      }
+    }
+  }
+  return out;
+}
+const std::array<unsigned, topo::kFaces> kTripleMask = triple_masks();
+
+// The partial-data rule's inputs, by brute force: does some face contain every known contact, and
+// which faces have every known node touching, every known contact inside, and >= 2 known contacts.
+// And which faces have every known node touching, >= 2 of them (whatever else touches).
+struct PartialEvidence {
+  bool covered = false;
+  std::vector<int> supported;
+  std::vector<int> touching;
+};
+PartialEvidence partial_evidence(unsigned c, unsigned known) {
+  PartialEvidence e;
+  for (int f = 0; f < topo::kFaces; ++f) {
+    const unsigned m = kTripleMask[f];
+    if ((c & m) == (known & m) && std::popcount(c & m) >= 2) e.touching.push_back(f);
+    if ((c & ~m) != 0) continue;
+    e.covered = true;
+    if ((c & m) == (known & m) && std::popcount(c & m) >= 2) e.supported.push_back(f);
+  }
+  return e;
+}
+
+// True when some value of the unknown bits makes the complete rule answer `face` from `last`.
+bool complete_rule_allows(int face, unsigned c, unsigned known, int last) {
+  const unsigned unknown = kAllNodesMask & ~known;
+  for (unsigned u = 0; u < (1u << std::popcount(unknown)); ++u) {
+    if (decide_face(c | spread(u, unknown), last).face == face) return true;
+  }
+  return false;
+}
+
+bool contains(const std::vector<int>& v, int x) {
+  return std::find(v.begin(), v.end(), x) != v.end();
+}
+
+bool share_an_edge(int f, int g) {
+  return f != g && std::popcount(kTripleMask[f] & kTripleMask[g]) == 2;
+}
+
+// The only face of `faces` that shares an edge with `last`, or kNoFace.
+int neighbour_of(const std::vector<int>& faces, int last) {
+  if (last < 0) return kNoFace;
+  int found = kNoFace;
+  int n = 0;
+  for (int f : faces) {
+    if (share_an_edge(f, last)) {
+      found = f;
+      ++n;
+    }
+  }
+  return n == 1 ? found : kNoFace;
+}
+
+// Faces other than f that leave the same known bits as f.
+std::vector<int> twins_of(int f, unsigned known) {
+  std::vector<int> out;
+  for (int g = 0; g < topo::kFaces; ++g) {
+    if (g != f && (kTripleMask[g] & known) == (kTripleMask[f] & known)) out.push_back(g);
+  }
+  return out;
 }
 
 TEST(ContactAssembler, OwnBitsLocalOthersFromTheBusWhileFresh) {
@@ -129,6 +227,161 @@ TEST(FaceRule, PatternsWithFourOrMoreContactsPickFacesFullyInContact) {
       EXPECT_EQ(c & mask_of(d.face), mask_of(d.face));
     }
   }
+}
+
+TEST(FaceRulePartial, WithEveryBitKnownItIsExactlyTheCompleteRule) {
+  for (int last = kNoFace; last < topo::kFaces; ++last) {
+    for (unsigned c = 0; c < kPatterns; ++c) {
+      ASSERT_EQ(decide_face(c, kAllNodesMask, last), decide_face(c, last))
+          << "last " << last << " pattern " << c;
+    }
+  }
+}
+
+// 6 unknown struts x 2^10 known patterns x 21 previous faces, against a brute-force oracle.
+TEST(FaceRulePartial, OneStrutUnknownAnswersOnlyFacesTheKnownBitsAllow) {
+  for (int s = 0; s < topo::kRods; ++s) {
+    const unsigned known = known_without(s);
+    const unsigned unknown = kAllNodesMask & ~known;
+    for (unsigned p = 0; p < (1u << std::popcount(known)); ++p) {
+      const unsigned c = spread(p, known);
+      for (int last = kNoFace; last < topo::kFaces; ++last) {
+        SCOPED_TRACE(testing::Message() << "strut " << s << " pattern " << c << " last " << last);
+        const FaceDecision d = decide_face(c, known, last);
+        for (unsigned junk = 1; junk < 4; ++junk) {
+          ASSERT_EQ(decide_face(c | spread(junk, unknown), known, last), d)
+              << "bits outside the known mask are ignored";
+        }
+        if (c == 0) {
+          ASSERT_EQ(d, (FaceDecision{FaceEvidence::kNone, last})) << "no known contact: hold";
+          continue;
+        }
+        const PartialEvidence e = partial_evidence(c, known);
+        if (!e.covered) {
+          // Extra contacts: faces whose known nodes all touch, >= 2 of them, stand for the
+          // complete rule's faces fully in contact.
+          if (last >= 0 && contains(e.touching, last)) {
+            ASSERT_EQ(d, (FaceDecision{FaceEvidence::kFace, last}));
+          } else if (e.touching.size() == 1) {
+            ASSERT_EQ(d, (FaceDecision{FaceEvidence::kFace, e.touching[0]}));
+          } else {
+            ASSERT_EQ(d, decide_face(c, last)) << "else the complete rule, unknown bits as 0";
+          }
+        } else if (last >= 0 && contains(e.supported, last)) {
+          ASSERT_EQ(d, (FaceDecision{FaceEvidence::kFace, last})) << "the last face still fits";
+        } else if (e.supported.size() == 1) {
+          ASSERT_EQ(d, (FaceDecision{FaceEvidence::kFace, e.supported[0]})) << "the only fit";
+        } else if (const int n = neighbour_of(e.supported, last); n != kNoFace) {
+          ASSERT_EQ(d, (FaceDecision{FaceEvidence::kFace, n})) << "the only fit next to the last";
+        } else {
+          ASSERT_EQ(d, (FaceDecision{FaceEvidence::kNone, last})) << "not determined: hold";
+        }
+        if (d.evidence == FaceEvidence::kFace) {
+          ASSERT_TRUE(complete_rule_allows(d.face, c, known, last))
+              << "never a face the known bits contradict: the complete rule's answer for some "
+                 "value of the missing bits";
+        }
+        if (std::popcount(c) == 3) {
+          for (int f = 0; f < topo::kFaces; ++f) {
+            if (kTripleMask[f] == c) {
+              ASSERT_EQ(d, (FaceDecision{FaceEvidence::kFace, f}))
+                  << "a face whose three nodes are known and touch is the face";
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+// No face holds both ends of a rod, so one missing strut hides at most one node of each face. The
+// 20 faces then leave 19 known patterns: the two faces across the non-cable side whose apexes are
+// the missing strut's ends look the same (a non-cable side is never a flop edge). Resting on any
+// other face names it from every previous face -- in particular every face whose three nodes are
+// known. Resting on one of the twins names it when the robot flopped onto it from a face sharing a
+// cable edge with it, or was on it already.
+TEST(FaceRulePartial, OneStrutUnknownStillNamesTheFaceTheRobotRestsOn) {
+  for (int s = 0; s < topo::kRods; ++s) {
+    const unsigned known = known_without(s);
+    std::set<unsigned> seen;
+    int with_hidden_node = 0;
+    int twinned = 0;
+    for (int f = 0; f < topo::kFaces; ++f) {
+      SCOPED_TRACE(testing::Message() << "strut " << s << " face " << f);
+      const unsigned hidden = mask_of(f) & ~known;
+      ASSERT_LE(std::popcount(hidden), 1);
+      with_hidden_node += hidden != 0 ? 1 : 0;
+      const unsigned visible = mask_of(f) & known;
+      seen.insert(visible);
+      const std::vector<int> twins = twins_of(f, known);
+      ASSERT_LE(twins.size(), 1u);
+      if (!twins.empty()) {
+        ++twinned;
+        const int t = twins[0];
+        ASSERT_NE(hidden, 0u);
+        ASSERT_EQ(hidden | (mask_of(t) & ~known), static_cast<unsigned>(strut_node_mask(s)))
+            << "the twins' apexes are the two ends of the missing strut";
+        const int a = std::countr_zero(visible);
+        const int b = 31 - std::countl_zero(visible);
+        EXPECT_TRUE(topo::is_non_cable_edge(a, b)) << "twins share a non-cable side";
+      }
+      for (int last = kNoFace; last < topo::kFaces; ++last) {
+        const FaceDecision d = decide_face(visible, known, last);
+        if (twins.empty()) {
+          EXPECT_EQ(d, (FaceDecision{FaceEvidence::kFace, f})) << "last " << last;
+        } else if (last == twins[0]) {
+          EXPECT_EQ(d, (FaceDecision{FaceEvidence::kFace, twins[0]}))
+              << "from its twin (across the non-cable side) it cannot be told apart";
+        } else if (last == f || share_an_edge(f, last)) {
+          EXPECT_EQ(d, (FaceDecision{FaceEvidence::kFace, f})) << "last " << last;
+        } else if (share_an_edge(twins[0], last)) {
+          EXPECT_EQ(d, (FaceDecision{FaceEvidence::kFace, twins[0]}))
+              << "last " << last << ": next to the twin, not to this face";
+        } else {
+          EXPECT_EQ(d, (FaceDecision{FaceEvidence::kNone, last})) << "last " << last;
+        }
+      }
+    }
+    EXPECT_EQ(with_hidden_node, 10) << "each endcap is on 5 faces";
+    EXPECT_EQ(twinned, 2) << "one pair of twins per missing strut";
+    EXPECT_EQ(seen.size(), static_cast<std::size_t>(topo::kFaces - 1));
+  }
+}
+
+// With two struts unknown, two faces across a cable edge -- a real flop -- can leave the same known
+// bits: the flop is invisible, which is why the board claims no state then. The rule itself still
+// never answers a face the known bits contradict (15 pairs x 2^8 x 21).
+TEST(FaceRulePartial, TwoStrutsUnknownCanHideAFlopButNeverContradictTheKnownBits) {
+  int hidden_flops = 0;
+  for (int s1 = 0; s1 < topo::kRods; ++s1) {
+    for (int s2 = s1; s2 < topo::kRods; ++s2) {
+      const unsigned known = known_without(s1) & known_without(s2);
+      int here = 0;
+      for (int f = 0; f < topo::kFaces; ++f) {
+        for (int g : twins_of(f, known)) {
+          const unsigned v = mask_of(f) & known;
+          if (g > f && std::popcount(v) == 2 &&
+              topo::is_cable(std::countr_zero(v), 31 - std::countl_zero(v)))
+            ++here;
+        }
+      }
+      if (s1 == s2) {
+        EXPECT_EQ(here, 0) << "one strut missing never hides a flop across a cable edge";
+        continue;
+      }
+      hidden_flops += here;
+      for (unsigned p = 0; p < (1u << std::popcount(known)); ++p) {
+        const unsigned c = spread(p, known);
+        for (int last = kNoFace; last < topo::kFaces; ++last) {
+          const FaceDecision d = decide_face(c, known, last);
+          if (d.evidence != FaceEvidence::kFace) continue;
+          ASSERT_TRUE(complete_rule_allows(d.face, c, known, last))
+              << "struts " << s1 << "," << s2 << " pattern " << c << " last " << last;
+        }
+      }
+    }
+  }
+  EXPECT_GT(hidden_flops, 0);
 }
 
 class FaceEstimatorTest : public testing::Test {
@@ -222,19 +475,140 @@ TEST_F(FaceEstimatorTest, AirborneHoldsForABoundedTimeThenUnknown) {
       << "after the hold, an edge alone does not bring the old face back";
 }
 
-TEST_F(FaceEstimatorTest, StaleDataHoldsThenUnknownAndRestartsTheDebounce) {
-  ASSERT_EQ(feed(mask_of(3)).face, 3);
-  const ContactSnapshot stale{static_cast<std::uint16_t>(mask_of(3)),
-                              static_cast<std::uint16_t>(kAllNodesMask & ~strut_node_mask(1))};
-  EXPECT_EQ(feed_snapshot(stale), (FaceEstimate{3, FaceStatus::kHolding}));
+// The estimator's answer after a steady partial pattern is the partial rule's, for every missing
+// strut, known pattern and previous face.
+TEST_F(FaceEstimatorTest, SteadyPartialPatternGivesThePartialRulesAnswer) {
+  for (int s = 0; s < topo::kRods; ++s) {
+    const unsigned known = known_without(s);
+    for (unsigned p = 0; p < (1u << std::popcount(known)); ++p) {
+      const unsigned c = spread(p, known);
+      for (int last = kNoFace; last < topo::kFaces; ++last) {
+        est = FaceEstimator{FaceEstimatorConfig{kDebounce, kHold_us}};
+        if (last >= 0) {
+          ASSERT_EQ(feed(mask_of(last)).face, last);
+        }
+        FaceEstimate e;
+        for (int i = 0; i < kDebounce; ++i) e = feed_snapshot(partial(c, known));
+        const FaceDecision d = decide_face(c, known, last);
+        const FaceStatus expected = d.evidence == FaceEvidence::kFace ? FaceStatus::kOnFace
+                                    : d.face == kNoFace               ? FaceStatus::kUnknown
+                                                                      : FaceStatus::kHolding;
+        ASSERT_EQ(e, (FaceEstimate{d.face, expected}))
+            << "strut " << s << " pattern " << c << " last " << last;
+      }
+    }
+  }
+}
+
+// A strut that stays missing does not restart the debounce: its bits are not part of the sample,
+// whatever they were left at. The face is named and stays supported past the hold timeout.
+TEST_F(FaceEstimatorTest, AMissingStrutDoesNotResetTheDebounce) {
+  for (int s = 0; s < topo::kRods; ++s) {
+    const unsigned known = known_without(s);
+    const unsigned unknown = kAllNodesMask & ~known;
+    for (int f = 0; f < topo::kFaces; ++f) {
+      SCOPED_TRACE(testing::Message() << "strut " << s << " face " << f);
+      est = FaceEstimator{FaceEstimatorConfig{kDebounce, kHold_us}};
+      ASSERT_EQ(feed(mask_of(f)).face, f);
+      // The strut goes missing: a new sample, debounced afresh, while the face is held.
+      for (int i = 0; i < kDebounce - 1; ++i) {
+        ASSERT_EQ(feed_snapshot(partial(mask_of(f) | spread(i, unknown), known)),
+                  (FaceEstimate{f, FaceStatus::kHolding}));
+      }
+      for (int i = 0; i < 2 * static_cast<int>(kHold_us / kCycle_us); ++i) {
+        ASSERT_EQ(feed_snapshot(partial(mask_of(f) | spread(i + 1, unknown), known)),
+                  (FaceEstimate{f, FaceStatus::kOnFace}))
+            << "cycle " << i;
+      }
+      if (!twins_of(f, known).empty()) continue;
+      est = FaceEstimator{FaceEstimatorConfig{kDebounce, kHold_us}};
+      for (int i = 0; i < kDebounce - 1; ++i) {
+        ASSERT_EQ(feed_snapshot(partial(mask_of(f) | spread(i, unknown), known)).face, kNoFace);
+      }
+      ASSERT_EQ(feed_snapshot(partial(mask_of(f), known)), (FaceEstimate{f, FaceStatus::kOnFace}))
+          << "from nothing, after the debounce";
+    }
+  }
+}
+
+// A flop with one strut missing, every face, edge and missing strut: the estimate is only ever the
+// old or the new face, and the new one once it has landed (pivoting shorter than the hold time).
+// Pivoting on an edge whose far apex is on the missing strut already looks like having landed, so
+// the new face may come early. The one flop it cannot see is between the twins (across their
+// non-cable side, never a flop edge).
+TEST_F(FaceEstimatorTest, FlopWithAStrutMissingEndsOnTheNewFace) {
+  int invisible = 0;
+  for (int s = 0; s < topo::kRods; ++s) {
+    const unsigned known = known_without(s);
+    for (int from = 0; from < topo::kFaces; ++from) {
+      for (int slot = 0; slot < 3; ++slot) {
+        est = FaceEstimator{FaceEstimatorConfig{kDebounce, kHold_us}};
+        const topo::Edge e = topo::kFaceList[from].edge(slot);
+        int to = kNoFace;
+        for (int f = 0; f < topo::kFaces; ++f) {
+          if (f != from && topo::kFaceList[f].has(e.a) && topo::kFaceList[f].has(e.b)) to = f;
+        }
+        SCOPED_TRACE(testing::Message() << "strut " << s << " from " << from << " to " << to);
+        ASSERT_EQ(feed(mask_of(from)).face, from);
+        const auto step = [&](unsigned contacts, int n) {
+          FaceEstimate now;
+          for (int i = 0; i < n; ++i) {
+            now = feed_snapshot(partial(contacts, known));
+            EXPECT_TRUE(now.face == from || now.face == to) << now.face;
+          }
+          return now;
+        };
+        ASSERT_EQ(step(mask_of(from), kDebounce).face, from);
+        // Within the hold time: a pivot the known bits cannot tell from "neither face" is held.
+        step((1u << e.a) | (1u << e.b), 12);
+        step(1u << e.a, 3);
+        const FaceEstimate landed = step(mask_of(to), kDebounce);
+        if ((mask_of(from) & known) == (mask_of(to) & known)) {
+          ++invisible;
+          EXPECT_FALSE(topo::is_cable(e.a, e.b));
+          EXPECT_EQ(landed, (FaceEstimate{from, FaceStatus::kOnFace}));
+          continue;
+        }
+        EXPECT_EQ(landed, (FaceEstimate{to, FaceStatus::kOnFace}));
+      }
+    }
+  }
+  EXPECT_EQ(invisible, 2 * topo::kRods) << "the twins, both ways, for each missing strut";
+}
+
+// Stale data that names no face (pivoting on an edge of face 3 whose two apexes are known and up,
+// a strut elsewhere missing) holds the face for the hold time, then unknown; a strut going missing
+// restarts the debounce.
+TEST_F(FaceEstimatorTest, UndeterminedStaleDataHoldsThenUnknownAndRestartsTheDebounce) {
+  const int face = 3;
+  const topo::Edge e = topo::kFaceList[face].edge(0);
+  unsigned apexes = mask_of(face);
+  for (int f = 0; f < topo::kFaces; ++f) {
+    if (topo::kFaceList[f].has(e.a) && topo::kFaceList[f].has(e.b)) apexes |= mask_of(f);
+  }
+  int missing = -1;
+  for (int r = 0; r < topo::kRods && missing < 0; ++r) {
+    if ((apexes & strut_node_mask(r)) == 0) missing = r;
+  }
+  ASSERT_GE(missing, 0);
+  const ContactSnapshot stale = partial((1u << e.a) | (1u << e.b), known_without(missing));
+  ASSERT_EQ(decide_face(stale.contacts, stale.known, face).evidence, FaceEvidence::kNone);
+
+  ASSERT_EQ(feed(mask_of(face)).face, face);
+  EXPECT_EQ(feed_snapshot(stale), (FaceEstimate{face, FaceStatus::kHolding}));
   // A new face seen twice, then a stale sample, then once more: the count restarted.
   const int other = 12;
   feed(mask_of(other), 2);
   feed_snapshot(stale);
-  EXPECT_EQ(feed(mask_of(other), 1).face, 3);
+  EXPECT_EQ(feed(mask_of(other), 1).face, face);
   EXPECT_EQ(feed(mask_of(other), 2).face, other);
-  for (std::uint64_t t = 0; t <= kHold_us; t += kCycle_us) feed_snapshot(stale);
-  EXPECT_EQ(est.estimate(), (FaceEstimate{kNoFace, FaceStatus::kUnknown}));
+  const std::uint64_t supported = now_us;
+  while (now_us + kCycle_us - supported <= kHold_us) {
+    ASSERT_EQ(feed_snapshot(stale), (FaceEstimate{other, FaceStatus::kHolding}));
+  }
+  EXPECT_EQ(feed_snapshot(stale), (FaceEstimate{kNoFace, FaceStatus::kUnknown}));
+  EXPECT_EQ(feed_snapshot(partial(0, 0)), (FaceEstimate{kNoFace, FaceStatus::kUnknown}))
+      << "nothing known is no evidence";
 }
 
 }  // namespace

@@ -115,8 +115,11 @@ TEST(EstopLatch, LatchesUntilAKeyedClearForThisBoard) {
 TEST(FaultWord, ReportBitsDoNotStopRolling) {
   EXPECT_TRUE(may_roll(0));
   EXPECT_TRUE(may_roll(kFaultPoolInvalid | kFaultBusError));
-  for (std::uint8_t bit : {kFaultEstop, kFaultStaleContacts, kFaultUnknownState, kFaultNoGoal,
-                           kFaultDriveFeedback, kFaultSensorInvalid}) {
+  // One strut's stale contacts degrade the estimate but the other five still name the face; two
+  // stale struts make the face unknown, and that bit stops the board.
+  EXPECT_TRUE(may_roll(kFaultStaleContacts));
+  for (std::uint8_t bit : {kFaultEstop, kFaultUnknownState, kFaultNoGoal, kFaultDriveFeedback,
+                           kFaultSensorInvalid}) {
     EXPECT_FALSE(may_roll(bit)) << int(bit);
   }
 }

@@ -1,6 +1,8 @@
 // Proves one StrutNode on fakes: from the bus's contact bits and goal it commands the pooled
-// targets of its own muscles; it holds on stale data, unknown state, missing goal or feedback and
-// e-stop, says why in its status frame, and falls back to the built-in pool on a corrupt store.
+// targets of its own muscles; it rolls on with one strut's contacts stale while the known bits
+// name the face (and says so); it holds when they do not, on two stale struts, unknown state,
+// missing goal or feedback and e-stop, says why in its status frame, and falls back to the
+// built-in pool on a corrupt store.
 #include <gtest/gtest.h>
 
 #include <set>
@@ -114,19 +116,91 @@ class RollingNode : public testing::Test {
   StrutBench b{kStrut};
 };
 
-TEST_F(RollingNode, StaleContactsHoldThenRollingResumes) {
+// One strut silent, every other strut in turn (some hold a node of the face, some do not): the
+// known bits still name the face, so the board keeps rolling and reports the stale bit.
+TEST(StrutNode, OneStaleStrutIsReportedAndRollingContinues) {
+  constexpr int kStrut = 1;
+  constexpr int kFace = 4;
+  for (int silent = 0; silent < topo::kRods; ++silent) {
+    if (silent == kStrut) continue;
+    SCOPED_TRACE(testing::Message() << "silent strut " << silent);
+    StrutBench b(kStrut);
+    ASSERT_TRUE(b.node.init());
+    b.set_contacts(topo::face_node_mask(kFace));
+    b.set_goal(edge_goal(kFace, 0));
+    b.cycle(10);
+    ASSERT_EQ(b.node.telemetry().fault_word, 0);
+    b.silence(silent);
+    b.cycle(5);  // 50 ms: still fresh
+    EXPECT_EQ(b.node.telemetry().fault_word, 0);
+    b.cycle();
+    EXPECT_EQ(b.node.telemetry().fault_word, kFaultStaleContacts) << "reported, not inhibiting";
+    EXPECT_EQ(b.node.telemetry().unknown_struts, 1u << silent);
+    EXPECT_EQ(last_status(b).fault_word, kFaultStaleContacts);
+    const StrutTargets target = strut_targets_m(b.node.active_pool(), b.node.telemetry().flop_state,
+                                                kStrut, RestLengthLimits{});
+    b.cycle(kSettleCycles);
+    const StrutTelemetry& t = b.node.telemetry();
+    EXPECT_EQ(t.face, (FaceEstimate{kFace, FaceStatus::kOnFace})) << "named from the known bits";
+    EXPECT_EQ(t.flop_state, pool::flop_state_index(kFace, 0));
+    EXPECT_EQ(t.fault_word, kFaultStaleContacts);
+    expect_commands_near(b.commanded(), target);
+    EXPECT_TRUE(t.fault_history & kFaultStaleContacts);
+    b.silence(silent, false);
+    b.cycle();
+    EXPECT_EQ(b.node.telemetry().fault_word, 0);
+  }
+}
+
+// Two struts silent: a flop could hide in the unknown bits, so the board claims no state and holds.
+TEST_F(RollingNode, TwoStaleStrutsHoldThenRollingResumes) {
   b.silence(5);
-  b.cycle(5);  // 50 ms: still fresh
-  EXPECT_EQ(b.node.telemetry().fault_word, 0);
-  b.cycle();
-  EXPECT_TRUE(b.node.telemetry().fault_word & kFaultStaleContacts);
-  EXPECT_EQ(b.node.telemetry().unknown_struts, 1u << 5);
-  expect_held(30, kFaultStaleContacts);
-  EXPECT_EQ(b.node.telemetry().face.face, kFace) << "the face is held meanwhile";
+  b.silence(0);
+  b.cycle(6);
+  EXPECT_EQ(b.node.telemetry().unknown_struts, (1u << 5) | (1u << 0));
+  EXPECT_EQ(b.node.telemetry().face.face, kNoFace);
+  expect_held(30, kFaultStaleContacts | kFaultUnknownState);
+  EXPECT_EQ(last_status(b).face, proto::kUnknown8);
+  b.silence(0, false);
   b.silence(5, false);
-  b.cycle();
+  b.cycle(3);  // debounced again
   EXPECT_EQ(b.node.telemetry().fault_word, 0);
+  EXPECT_EQ(b.node.telemetry().face.face, kFace);
   expect_moving();
+}
+
+// One strut silent while the known bits name no face (pivoting on an edge whose two apexes are
+// known and up): the face is held for face_hold_timeout_us, as when airborne, then unknown, and
+// the board holds its muscles until the data names a face again.
+TEST_F(RollingNode, StaleContactsThatNameNoFaceHoldTheFaceThenTheMuscles) {
+  const topo::Edge e = topo::kFaceList[kFace].edge(0);
+  unsigned apexes = topo::face_node_mask(kFace);
+  for (int f = 0; f < topo::kFaces; ++f) {
+    if (topo::kFaceList[f].has(e.a) && topo::kFaceList[f].has(e.b)) {
+      apexes |= topo::face_node_mask(f);
+    }
+  }
+  int silent = -1;
+  for (int r = 0; r < topo::kRods && silent < 0; ++r) {
+    if (r != kStrut && (apexes & strut_node_mask(r)) == 0) silent = r;
+  }
+  ASSERT_GE(silent, 0);
+  b.silence(silent);
+  b.set_contacts((1u << e.a) | (1u << e.b));
+  b.cycle(6);
+  EXPECT_EQ(b.node.telemetry().face, (FaceEstimate{kFace, FaceStatus::kHolding}));
+  EXPECT_EQ(b.node.telemetry().fault_word, kFaultStaleContacts);
+  expect_moving();  // the held face still rolls, as when airborne
+  const int hold_cycles = static_cast<int>(FirmwareConfig{}.face_hold_timeout_us / 10'000);
+  b.cycle(hold_cycles);
+  EXPECT_EQ(b.node.telemetry().face.face, kNoFace);
+  expect_held(20, kFaultStaleContacts | kFaultUnknownState);
+  b.set_contacts(topo::face_node_mask(kFace));
+  b.cycle(3);
+  EXPECT_EQ(b.node.telemetry().face, (FaceEstimate{kFace, FaceStatus::kOnFace}));
+  EXPECT_EQ(b.node.telemetry().fault_word, kFaultStaleContacts);
+  b.cycle(kSettleCycles);
+  expect_commands_near(b.commanded(), moved_to_target());
 }
 
 TEST_F(RollingNode, EstopHoldsLatchedUntilAKeyedClear) {
