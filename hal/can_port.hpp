@@ -23,8 +23,8 @@ enum class CanStatus : std::uint8_t {
 };
 
 struct CanErrorCounters {
-  std::uint32_t tx_dropped = 0;   // frames the port could not send in time
-  std::uint32_t rx_overruns = 0;  // frames lost because the receiver fell behind
+  std::uint32_t tx_dropped = 0;    // frames the port could not send in time
+  std::uint32_t rx_overruns = 0;   // frames lost because the receiver fell behind
   std::uint32_t error_frames = 0;  // error frames reported by the controller
   std::uint32_t bus_off = 0;       // times the controller went bus-off
 };

@@ -40,7 +40,9 @@ constexpr int flop_state_index(int face, int edge_slot) {
   return -1;
 }
 
-constexpr FaceKind kind_of_state(int s) { return topo::kFaceList[kFlopStateList[s].face].kind; }
+constexpr FaceKind kind_of_state(int s) {
+  return topo::kFaceList[kFlopStateList[s].face].kind;
+}
 
 constexpr int first_face_of_kind(FaceKind kind) {
   for (int f = 0; f < topo::kFaces; ++f) {
@@ -49,6 +51,8 @@ constexpr int first_face_of_kind(FaceKind kind) {
   return -1;
 }
 
-constexpr int canonical_state(FaceKind kind) { return flop_state_index(first_face_of_kind(kind), 0); }
+constexpr int canonical_state(FaceKind kind) {
+  return flop_state_index(first_face_of_kind(kind), 0);
+}
 
 }  // namespace sb::pool

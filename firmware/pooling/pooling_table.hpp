@@ -63,6 +63,8 @@ constexpr RoleTable make_role_table() {
 // F(s, i) = kRoleOf[s][i].
 inline constexpr RoleTable kRoleOf = make_role_table();
 
-constexpr int role_of(int state, int muscle) { return kRoleOf[state][muscle]; }
+constexpr int role_of(int state, int muscle) {
+  return kRoleOf[state][muscle];
+}
 
 }  // namespace sb::pool

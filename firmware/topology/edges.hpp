@@ -13,7 +13,9 @@ struct Edge {
   constexpr bool has(int node) const { return a == node || b == node; }
 };
 
-constexpr Edge make_edge(int n0, int n1) { return n0 < n1 ? Edge{n0, n1} : Edge{n1, n0}; }
+constexpr Edge make_edge(int n0, int n1) {
+  return n0 < n1 ? Edge{n0, n1} : Edge{n1, n0};
+}
 
 template <int N>
 constexpr std::array<Edge, N> edges_at_distance2(int d2) {
@@ -31,7 +33,8 @@ constexpr std::array<Edge, N> edges_at_distance2(int d2) {
   return out;
 }
 
-inline constexpr std::array<Edge, kCables> kCableEdges = edges_at_distance2<kCables>(kCableLength2Q);
+inline constexpr std::array<Edge, kCables> kCableEdges =
+    edges_at_distance2<kCables>(kCableLength2Q);
 inline constexpr std::array<Edge, kNonCableEdges> kNonCableEdgeList =
     edges_at_distance2<kNonCableEdges>(kNonCableLength2Q);
 
@@ -42,11 +45,15 @@ constexpr int cable_index(int n0, int n1) {
   }
   return -1;
 }
-constexpr bool is_cable(int n0, int n1) { return cable_index(n0, n1) >= 0; }
+constexpr bool is_cable(int n0, int n1) {
+  return cable_index(n0, n1) >= 0;
+}
 constexpr bool is_non_cable_edge(int n0, int n1) {
   return n0 != n1 && distance2_q(n0, n1) == kNonCableLength2Q;
 }
 // An edge of the icosahedron's surface: a cable or the gap between two parallel rod ends.
-constexpr bool is_surface_edge(int n0, int n1) { return is_cable(n0, n1) || is_non_cable_edge(n0, n1); }
+constexpr bool is_surface_edge(int n0, int n1) {
+  return is_cable(n0, n1) || is_non_cable_edge(n0, n1);
+}
 
 }  // namespace sb::topo

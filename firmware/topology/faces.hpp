@@ -1,9 +1,9 @@
 #pragma once
 // The 20 faces of the icosahedron: the triangles of its surface-edge graph.
 //
-// A closed face has three cable sides (the paper's equilateral ABC). An open face has two cables and
-// one non-cable side (the paper's isosceles DEF); its nodes are stored as D, E, F with E the apex,
-// so DF is the non-cable side and never a flop edge.
+// A closed face has three cable sides (the paper's equilateral ABC). An open face has two cables
+// and one non-cable side (the paper's isosceles DEF); its nodes are stored as D, E, F with E the
+// apex, so DF is the non-cable side and never a flop edge.
 #include <array>
 
 #include "firmware/topology/edges.hpp"

@@ -27,14 +27,24 @@ struct IVec3 {
   constexpr bool operator==(const IVec3&) const = default;
 };
 
-constexpr IVec3 operator+(IVec3 a, IVec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-constexpr IVec3 operator-(IVec3 a, IVec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-constexpr IVec3 operator*(int k, IVec3 a) { return {k * a.x, k * a.y, k * a.z}; }
-constexpr int dot(IVec3 a, IVec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+constexpr IVec3 operator+(IVec3 a, IVec3 b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+constexpr IVec3 operator-(IVec3 a, IVec3 b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+constexpr IVec3 operator*(int k, IVec3 a) {
+  return {k * a.x, k * a.y, k * a.z};
+}
+constexpr int dot(IVec3 a, IVec3 b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
 constexpr IVec3 cross(IVec3 a, IVec3 b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
-constexpr int norm2(IVec3 a) { return dot(a, a); }
+constexpr int norm2(IVec3 a) {
+  return dot(a, a);
+}
 
 constexpr IVec3 with_axis(int axis, int value, IVec3 v) {
   if (axis == 0) v.x = value;
@@ -45,12 +55,21 @@ constexpr IVec3 with_axis(int axis, int value, IVec3 v) {
 
 // Rod r lies along axis r/2; its pair is offset along axis (r/2 + 2) % 3, by +L/4 for even r and
 // -L/4 for odd r. Node 2r is the rod's negative end, node 2r+1 its positive end.
-constexpr int rod_axis(int rod) { return rod / 2; }
-constexpr int rod_offset_axis(int rod) { return (rod / 2 + 2) % 3; }
-constexpr int rod_of_node(int node) { return node / 2; }
-constexpr int other_end(int node) { return node ^ 1; }
+constexpr int rod_axis(int rod) {
+  return rod / 2;
+}
+constexpr int rod_offset_axis(int rod) {
+  return (rod / 2 + 2) % 3;
+}
+constexpr int rod_of_node(int node) {
+  return node / 2;
+}
+constexpr int other_end(int node) {
+  return node ^ 1;
+}
 
-// Node position in quarter rod lengths: the rod ends are at ±2 along the rod axis, the offset is ±1.
+// Node position in quarter rod lengths: the rod ends are at ±2 along the rod axis, the offset is
+// ±1.
 constexpr IVec3 node_position_q(int node) {
   const int rod = rod_of_node(node);
   IVec3 p{};
@@ -72,7 +91,9 @@ inline constexpr int kCableLength2Q = 6;
 inline constexpr int kNonCableLength2Q = 4;
 inline constexpr int kRodLength2Q = 16;
 
-constexpr int distance2_q(int a, int b) { return norm2(kNodePositionsQ[a] - kNodePositionsQ[b]); }
+constexpr int distance2_q(int a, int b) {
+  return norm2(kNodePositionsQ[a] - kNodePositionsQ[b]);
+}
 
 constexpr int node_index_of(IVec3 p) {
   for (int n = 0; n < kNodes; ++n) {

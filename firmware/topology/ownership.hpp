@@ -54,7 +54,9 @@ constexpr std::array<int, kCables> make_cable_owner_node() {
 // Cable -> the endcap (node) whose motor drives it.
 inline constexpr std::array<int, kCables> kCableOwnerNode = make_cable_owner_node();
 
-constexpr int strut_of_cable(int cable) { return rod_of_node(kCableOwnerNode[cable]); }
+constexpr int strut_of_cable(int cable) {
+  return rod_of_node(kCableOwnerNode[cable]);
+}
 
 // Strut -> its four muscles (global cable indices), in increasing cable order.
 constexpr std::array<std::array<int, kMusclesPerStrut>, kRods> make_strut_muscles() {

@@ -73,7 +73,8 @@ constexpr int identity_symmetry() {
 constexpr int inverse_symmetry(int k) {
   for (int j = 0; j < kSymmetries; ++j) {
     bool inverse = true;
-    for (int n = 0; n < kNodes; ++n) inverse = inverse && kSymmetryList[j].node[kSymmetryList[k].node[n]] == n;
+    for (int n = 0; n < kNodes; ++n)
+      inverse = inverse && kSymmetryList[j].node[kSymmetryList[k].node[n]] == n;
     if (inverse) return j;
   }
   return -1;

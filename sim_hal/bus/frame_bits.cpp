@@ -11,7 +11,8 @@ struct BitString {
   std::array<std::uint8_t, kMaxStuffableBits> bits{};
   int size = 0;
   void push(std::uint32_t value, int width) {
-    for (int i = width - 1; i >= 0; --i) bits[size++] = static_cast<std::uint8_t>((value >> i) & 1u);
+    for (int i = width - 1; i >= 0; --i)
+      bits[size++] = static_cast<std::uint8_t>((value >> i) & 1u);
   }
 };
 
@@ -30,11 +31,11 @@ std::uint32_t crc15(const BitString& s) {
 
 int can_frame_bits_on_wire(const hal::CanFrame& frame) {
   BitString s;
-  s.push(0, 1);                  // SOF (dominant)
+  s.push(0, 1);                   // SOF (dominant)
   s.push(frame.id & 0x7FFu, 11);  // identifier
-  s.push(0, 1);                  // RTR: data frame
-  s.push(0, 1);                  // IDE: standard id
-  s.push(0, 1);                  // r0
+  s.push(0, 1);                   // RTR: data frame
+  s.push(0, 1);                   // IDE: standard id
+  s.push(0, 1);                   // r0
   const int dlc = frame.dlc > 8 ? 8 : frame.dlc;
   s.push(static_cast<std::uint32_t>(dlc), 4);
   for (int i = 0; i < dlc; ++i) s.push(frame.data[i], 8);

@@ -7,8 +7,8 @@
 
 namespace sb::sim {
 
-// Bits from start-of-frame to the end of intermission: SOF..CRC (stuffed) + CRC delimiter, ACK slot,
-// ACK delimiter, 7 EOF bits and 3 intermission bits.
+// Bits from start-of-frame to the end of intermission: SOF..CRC (stuffed) + CRC delimiter, ACK
+// slot, ACK delimiter, 7 EOF bits and 3 intermission bits.
 int can_frame_bits_on_wire(const hal::CanFrame& frame);
 
 inline constexpr double kCanBitrate_bps = 1'000'000.0;

@@ -39,9 +39,8 @@ struct LockstepRunner::Impl {
     const double period_s = 1.0 / o.sim.control_rate_hz;
     total_cycles = static_cast<std::uint64_t>(std::llround(o.duration_s / period_s));
     goal_every_cycles = std::max<std::uint64_t>(
-        1, static_cast<std::uint64_t>(
-               std::llround(fw::proto::message(fw::proto::MsgId::kGoal).period_ms * 1e-3 /
-                            period_s)));
+        1, static_cast<std::uint64_t>(std::llround(
+               fw::proto::message(fw::proto::MsgId::kGoal).period_ms * 1e-3 / period_s)));
   }
 
   void boot(int strut) {
@@ -201,14 +200,24 @@ LockstepRunner::LockstepRunner(const RunOptions& options)
     : impl_(std::make_unique<Impl>(options)) {}
 LockstepRunner::~LockstepRunner() = default;
 
-void LockstepRunner::step_cycle() { impl_->step_cycle(); }
-bool LockstepRunner::done() const { return impl_->cycle >= impl_->total_cycles; }
+void LockstepRunner::step_cycle() {
+  impl_->step_cycle();
+}
+bool LockstepRunner::done() const {
+  return impl_->cycle >= impl_->total_cycles;
+}
 double LockstepRunner::control_time_s() const {
   return static_cast<double>(impl_->cycle) / impl_->options.sim.control_rate_hz;
 }
-RunSummary LockstepRunner::summary() const { return impl_->summary(); }
-const VirtualRobot& LockstepRunner::robot() const { return impl_->robot; }
-VirtualRobot& LockstepRunner::robot() { return impl_->robot; }
+RunSummary LockstepRunner::summary() const {
+  return impl_->summary();
+}
+const VirtualRobot& LockstepRunner::robot() const {
+  return impl_->robot;
+}
+VirtualRobot& LockstepRunner::robot() {
+  return impl_->robot;
+}
 const fw::StrutNode& LockstepRunner::node(int strut) const {
   const auto& n = impl_->nodes.at(static_cast<std::size_t>(strut));
   if (!n) throw std::logic_error("board " + std::to_string(strut) + " is not running");
@@ -217,8 +226,12 @@ const fw::StrutNode& LockstepRunner::node(int strut) const {
 bool LockstepRunner::board_running(int strut) const {
   return impl_->nodes.at(static_cast<std::size_t>(strut)).has_value();
 }
-const Navigator& LockstepRunner::navigator() const { return impl_->navigator; }
-InProcessBus& LockstepRunner::bus() { return impl_->bus; }
+const Navigator& LockstepRunner::navigator() const {
+  return impl_->navigator;
+}
+InProcessBus& LockstepRunner::bus() {
+  return impl_->bus;
+}
 
 RunSummary run_closed_loop(const RunOptions& options,
                            const std::function<void(const LockstepRunner&)>& on_cycle) {

@@ -24,7 +24,7 @@ class VirtualRobot;
 
 struct BoardKill {
   int strut = 0;
-  double time_s = 0.0;          // the board stops and leaves the bus
+  double time_s = 0.0;           // the board stops and leaves the bus
   double restart_time_s = -1.0;  // < 0: it stays dead
 };
 

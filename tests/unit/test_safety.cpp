@@ -118,8 +118,8 @@ TEST(FaultWord, ReportBitsDoNotStopRolling) {
   // One strut's stale contacts degrade the estimate but the other five still name the face; two
   // stale struts make the face unknown, and that bit stops the board.
   EXPECT_TRUE(may_roll(kFaultStaleContacts));
-  for (std::uint8_t bit : {kFaultEstop, kFaultUnknownState, kFaultNoGoal, kFaultDriveFeedback,
-                           kFaultSensorInvalid}) {
+  for (std::uint8_t bit :
+       {kFaultEstop, kFaultUnknownState, kFaultNoGoal, kFaultDriveFeedback, kFaultSensorInvalid}) {
     EXPECT_FALSE(may_roll(bit)) << int(bit);
   }
 }

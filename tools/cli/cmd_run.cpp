@@ -41,7 +41,8 @@ void run_command(const RunArgs& a) {
     progress.update(r.control_time_s() / options.duration_s, text);
   });
   progress.finish("");
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   nlohmann::json j = to_json(s);
   // Wall-clock figures are reported beside the summary, never inside it: the summary is a pure
   // function of (options, seed).

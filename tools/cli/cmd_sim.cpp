@@ -79,8 +79,7 @@ void register_sim_commands(CLI::App& app) {
   auto episode = std::make_shared<EpisodeArgs>();
   CLI::App* e = sim->add_subcommand("episode", "drop, settle, then random muscle commands");
   episode->sim.add_to(*e);
-  e->add_option("--duration", episode->duration_s, "commanded seconds")
-      ->check(CLI::PositiveNumber);
+  e->add_option("--duration", episode->duration_s, "commanded seconds")->check(CLI::PositiveNumber);
   e->add_option("--seed", episode->seed, "run seed");
   e->add_flag("--json", episode->json, "print one JSON object");
   e->add_option("--trajectory", episode->trajectory_path, "write the trajectory CSV here");

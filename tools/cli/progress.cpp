@@ -17,7 +17,8 @@ void Progress::update(double fraction, const std::string& text) {
   if (!enabled_) return;
   const auto now = std::chrono::steady_clock::now();
   const auto since_draw = now - last_draw_;
-  if (since_draw < (tty_ ? std::chrono::milliseconds(100) : std::chrono::milliseconds(5000))) return;
+  if (since_draw < (tty_ ? std::chrono::milliseconds(100) : std::chrono::milliseconds(5000)))
+    return;
   last_draw_ = now;
   const double elapsed_s = std::chrono::duration<double>(now - start_).count();
   const double eta_s = fraction > 1e-6 ? elapsed_s * (1.0 - fraction) / fraction : 0.0;

@@ -37,9 +37,8 @@ void ClosedLoopOptions::add_to(CLI::App& cmd) {
   cmd.add_option("--seed", seed, "run seed");
   cmd.add_option("--start-face", start_face, "face down at the start (0-19)")
       ->check(CLI::Range(0, 19));
-  cmd.add_option("--yaw", yaw_rad, "start yaw about the vertical (rad)")->each([this](const std::string&) {
-    yaw_given = true;
-  });
+  cmd.add_option("--yaw", yaw_rad, "start yaw about the vertical (rad)")
+      ->each([this](const std::string&) { yaw_given = true; });
   cmd.add_option("--bus-drop", drop_probability, "probability that a bus frame is lost")
       ->check(CLI::Range(0.0, 1.0));
   cmd.add_option("--kill", kills, "stop a board mid-run: STRUT@TIME_S[-RESTART_S]");

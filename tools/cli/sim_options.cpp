@@ -10,7 +10,8 @@ void SimOptions::add_to(CLI::App& cmd) {
 }
 
 sim::SimConfig SimOptions::resolve() const {
-  sim::SimConfig config = config_path.empty() ? sim::SimConfig{} : sim::load_sim_config(config_path);
+  sim::SimConfig config =
+      config_path.empty() ? sim::SimConfig{} : sim::load_sim_config(config_path);
   for (const std::string& o : overrides) sim::apply_override(config, o);
   sim::validate(config);
   return config;
