@@ -82,7 +82,9 @@ add_subdirectory(protocol)
 
 # The firmware in closed loop with the virtual robot (in-process lockstep runner).
 superball_test(test_closed_loop lockstep/test_closed_loop.cpp)
-target_link_libraries(test_closed_loop PRIVATE sb_lockstep sb_builtin_pool)
+target_link_libraries(test_closed_loop PRIVATE sb_lockstep sb_builtin_pool sb_policies_io)
+target_compile_definitions(test_closed_loop PRIVATE
+  SB_SEED_POOL_FILE="${PROJECT_SOURCE_DIR}/policies/pools/seed_handwritten.json")
 
 # ---- training: coevolution, sine baseline (tests in tests/train) --------------------------------
 add_subdirectory(train)

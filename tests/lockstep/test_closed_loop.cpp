@@ -4,9 +4,11 @@
 
 #include <cstdio>
 
+#include "firmware/pooling/flop_states.hpp"
 #include "firmware/strut_node.hpp"
 #include "firmware/topology/faces.hpp"
 #include "policies/generated_pool.hpp"
+#include "policies/pool_file.hpp"
 #include "sim_hal/lockstep/lockstep_runner.hpp"
 #include "sim_hal/virtual_robot.hpp"
 
@@ -31,6 +33,20 @@ TEST(ClosedLoop, EveryBoardKnowsTheStartFaceFromEveryFace) {
     EXPECT_GT(s.rest_cycles, 10u) << "face " << face;
     EXPECT_GE(s.state_accuracy, 0.99) << "face " << face;
     EXPECT_EQ(s.disagreement_cycles, 0u) << "face " << face;
+  }
+}
+
+// The hand-written seed pool (policies/pools/seed_handwritten.json) is what shows the loop working
+// before evolution: it must flop the robot from a closed and from an open face.
+TEST(ClosedLoop, HandWrittenSeedPoolFlopsFromAClosedAndAnOpenFace) {
+  const fw::Pool seed = policies::load_pool_file(SB_SEED_POOL_FILE);
+  for (topo::FaceKind kind : {topo::FaceKind::kClosed, topo::FaceKind::kOpen}) {
+    const int face = pool::first_face_of_kind(kind);
+    RunOptions o = short_run(face, 20.0);
+    o.pool = seed;
+    const RunSummary s = run_closed_loop(o);
+    EXPECT_GE(s.flops, 1) << "start face " << face;
+    EXPECT_GE(s.state_accuracy, 0.99) << "start face " << face;
   }
 }
 
