@@ -33,7 +33,6 @@ struct LockstepRunner::Impl {
     for (int c = 0; c < topo::kCables; ++c) drives.emplace_back(robot, c);
     for (int n = 0; n < topo::kNodes; ++n) sensors.emplace_back(robot, n);
     robot.settle(o.settle_s);
-    start_time_s = robot.time_s();
     start_com = robot.com();
     for (int s = 0; s < topo::kRods; ++s) boot(s);
     const double period_s = 1.0 / o.sim.control_rate_hz;
@@ -176,7 +175,6 @@ struct LockstepRunner::Impl {
   std::array<MemoryPolicyStore, topo::kRods> stores{};
   std::array<std::optional<fw::StrutNode>, topo::kRods> nodes{};
 
-  double start_time_s = 0.0;
   Vec3 start_com{};
   std::uint64_t cycle = 0;
   std::uint64_t total_cycles = 0;

@@ -20,16 +20,14 @@ fw::proto::GoalMsg Navigator::update(Vec3 com_m, const Mat3& world_from_body) {
     started_ = true;
     segment_start_distance_m_ = distance_to_target_m(com_m);
   }
-  double distance = distance_to_target_m(com_m);
+  const double distance = distance_to_target_m(com_m);
   progress_m_ = closed_before_segment_m_ + (segment_start_distance_m_ - distance);
-  const bool last = current_ + 1 == static_cast<int>(targets_.size());
   if (distance < reach_radius_m_ && reached_ <= current_) {
     reached_ = current_ + 1;
-    if (!last) {
+    if (reached_ < static_cast<int>(targets_.size())) {
       closed_before_segment_m_ = progress_m_;
       ++current_;
-      distance = distance_to_target_m(com_m);
-      segment_start_distance_m_ = distance;
+      segment_start_distance_m_ = distance_to_target_m(com_m);
     }
   }
 

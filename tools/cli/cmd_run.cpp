@@ -1,6 +1,5 @@
 // superball run: one closed-loop episode of the six firmware boards and the virtual robot.
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <memory>
 
