@@ -22,8 +22,8 @@ struct Fields {
     return static_cast<float>(raw_to_physical(kDesc.signals[i], raw[i]));
   }
 
-  bool pack(hal::CanFrame& out) const { return pack_message(kDesc, instance, raw, out); }
-  bool unpack(const hal::CanFrame& f) { return unpack_message(kDesc, f, raw, instance); }
+  bool pack(hal::CanFrame& out) const { return pack_message<M>(instance, raw, out); }
+  bool unpack(const hal::CanFrame& f) { return unpack_message<M>(f, raw, instance); }
 };
 
 namespace estop {

@@ -8,6 +8,7 @@
 #include <random>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "firmware/protocol/bus_load.hpp"
@@ -189,6 +190,52 @@ TEST(SignalCodec, EveryMessageRoundTripsThroughTheTable) {
     hal::CanFrame frame;
     EXPECT_FALSE(pack_message(m, m.node_count, RawSignals{}, frame)) << "no such instance";
   }
+}
+
+// The compile-time codec (what the firmware's messages use) must write and read exactly the bits
+// the table-walking one does, for every message.
+template <MsgId M>
+void expect_compile_time_codec_matches_table(std::mt19937_64& rng) {
+  const MessageDesc& m = message(M);
+  for (int trial = 0; trial < 200; ++trial) {
+    RawSignals raw{};
+    for (int i = 0; i < m.signal_count(); ++i) {
+      const SignalDesc& s = m.signals[i];
+      raw[i] = raw_min(s) + static_cast<std::int64_t>(
+                                rng() % static_cast<std::uint64_t>(raw_max(s) - raw_min(s) + 1));
+    }
+    const int k = static_cast<int>(rng() % static_cast<std::uint64_t>(m.node_count));
+    hal::CanFrame walked;
+    hal::CanFrame fixed;
+    ASSERT_TRUE(pack_message(m, k, raw, walked));
+    ASSERT_TRUE(pack_message<M>(k, raw, fixed));
+    EXPECT_EQ(fixed.id, walked.id) << m.name;
+    EXPECT_EQ(fixed.dlc, walked.dlc) << m.name;
+    EXPECT_EQ(fixed.data, walked.data) << m.name;
+    // Random payload bytes, including bits no signal uses.
+    hal::CanFrame noisy = walked;
+    for (auto& byte : noisy.data) byte = static_cast<std::uint8_t>(rng());
+    RawSignals a{};
+    RawSignals b{};
+    int ka = -1;
+    int kb = -1;
+    ASSERT_TRUE(unpack_message(m, noisy, a, ka));
+    ASSERT_TRUE(unpack_message<M>(noisy, b, kb));
+    EXPECT_EQ(a, b) << m.name;
+    EXPECT_EQ(ka, kb) << m.name;
+  }
+  hal::CanFrame frame;
+  EXPECT_FALSE(pack_message<M>(m.node_count, RawSignals{}, frame)) << "no such instance";
+}
+
+template <std::size_t... I>
+void expect_compile_time_codec_matches_table_for_all(std::index_sequence<I...> /*unused*/) {
+  std::mt19937_64 rng(99);
+  (expect_compile_time_codec_matches_table<static_cast<MsgId>(I)>(rng), ...);
+}
+
+TEST(SignalCodec, CompileTimeCodecMatchesTheTableWalkingOne) {
+  expect_compile_time_codec_matches_table_for_all(std::make_index_sequence<kMessageCount>{});
 }
 
 TEST(SignalCodec, RejectsShortFramesAndForeignIds) {
