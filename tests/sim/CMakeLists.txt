@@ -31,3 +31,6 @@ target_link_libraries(test_sim_episode PRIVATE sb_sim)
 # Own binary: it interposes malloc to count heap use.
 superball_test(test_sim_alloc test_sim_alloc.cpp)
 target_link_libraries(test_sim_alloc PRIVATE sb_sim)
+
+superball_test(test_frame_bits test_frame_bits.cpp)
+target_link_libraries(test_frame_bits PRIVATE sb_bus)
