@@ -81,10 +81,13 @@ struct LockstepRunner::Impl {
     for (auto& node : nodes) {
       if (node) node->step();
     }
-    const fw::proto::GoalMsg goal = navigator.update(robot.com(), robot.world_from_body());
+    const Vec3 com = robot.com();
+    navigator.track(com);
     if (cycle % goal_every_cycles == 0) {
       hal::CanFrame frame;
-      if (fw::proto::encode(goal, frame)) bus.port(kNavigatorPort).send(frame, 0);
+      if (fw::proto::encode(navigator.goal(com, robot.world_from_body()), frame)) {
+        bus.port(kNavigatorPort).send(frame, 0);
+      }
     }
     robot.step_control_period();
     ++cycle;

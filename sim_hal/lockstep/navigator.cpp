@@ -16,6 +16,11 @@ double Navigator::distance_to_target_m(Vec3 com_m) const {
 }
 
 fw::proto::GoalMsg Navigator::update(Vec3 com_m, const Mat3& world_from_body) {
+  track(com_m);
+  return goal(com_m, world_from_body);
+}
+
+void Navigator::track(Vec3 com_m) {
   if (!started_) {
     started_ = true;
     segment_start_distance_m_ = distance_to_target_m(com_m);
@@ -30,7 +35,9 @@ fw::proto::GoalMsg Navigator::update(Vec3 com_m, const Mat3& world_from_body) {
       segment_start_distance_m_ = distance_to_target_m(com_m);
     }
   }
+}
 
+fw::proto::GoalMsg Navigator::goal(Vec3 com_m, const Mat3& world_from_body) {
   const Target& t = targets_[static_cast<std::size_t>(current_)];
   Vec3 world_dir{t.x_m - com_m.x, t.y_m - com_m.y, 0.0};
   const double n = norm(world_dir);

@@ -22,6 +22,10 @@ class Navigator {
   // Updates the current target from the robot's position and returns the goal frame to send.
   // Once the last target is reached the goal frame says stop, and the boards hold.
   fw::proto::GoalMsg update(Vec3 com_m, const Mat3& world_from_body);
+  // The two halves of update(), for a caller that tracks every cycle but sends a goal less
+  // often (the body-frame rotation is a best fit over all twelve endcaps, not free).
+  void track(Vec3 com_m);
+  fw::proto::GoalMsg goal(Vec3 com_m, const Mat3& world_from_body);
 
   // Sum over targets of the distance closed toward each while it was the current one.
   double progress_m() const { return progress_m_; }

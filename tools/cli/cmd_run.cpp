@@ -32,6 +32,7 @@ void run_command(const RunArgs& a) {
   }
   const sim::RunSummary s = sim::run_closed_loop(options, [&](const sim::LockstepRunner& r) {
     if (trajectory) trajectory->record(r.robot());
+    if (!progress.due()) return;
     const sim::Vec3 com = r.robot().com();
     char text[160];
     std::snprintf(text, sizeof text, "t=%.1fs pos=(%.2f,%.2f) to target %.2fm face %d",

@@ -11,14 +11,17 @@ Progress::Progress(std::string label, bool enabled)
       enabled_(enabled),
       tty_(isatty(STDERR_FILENO) != 0),
       start_(std::chrono::steady_clock::now()),
-      last_draw_(start_ - std::chrono::hours(1)) {}
+      last_draw_(start_ - std::chrono::hours(1)),
+      redraw_period_(tty_ ? std::chrono::milliseconds(100) : std::chrono::milliseconds(5000)) {}
+
+bool Progress::due() const {
+  return enabled_ && std::chrono::steady_clock::now() - last_draw_ >= redraw_period_;
+}
 
 void Progress::update(double fraction, const std::string& text) {
   if (!enabled_) return;
   const auto now = std::chrono::steady_clock::now();
-  const auto since_draw = now - last_draw_;
-  if (since_draw < (tty_ ? std::chrono::milliseconds(100) : std::chrono::milliseconds(5000)))
-    return;
+  if (now - last_draw_ < redraw_period_) return;
   last_draw_ = now;
   const double elapsed_s = std::chrono::duration<double>(now - start_).count();
   const double eta_s = fraction > 1e-6 ? elapsed_s * (1.0 - fraction) / fraction : 0.0;

@@ -11,6 +11,9 @@ class Progress {
   explicit Progress(std::string label, bool enabled = true);
   // fraction in [0, 1]; text is appended after the bar.
   void update(double fraction, const std::string& text);
+  // Whether update() would draw now. Callers that run every control cycle check it first, so
+  // the status text is only formatted when it is shown.
+  bool due() const;
   void finish(const std::string& text);
 
  private:
@@ -19,6 +22,7 @@ class Progress {
   bool tty_;
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_draw_;
+  std::chrono::steady_clock::duration redraw_period_;
 };
 
 }  // namespace sb::cli
