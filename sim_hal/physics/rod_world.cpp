@@ -9,6 +9,10 @@ namespace {
 constexpr int kGroundGroup = 1 << 0;
 constexpr int kRodGroup = 1 << 1;
 
+// Rod-ground pairs (6 on flat ground; more on hills, whose boxes or heightfield cells each pair
+// with a rod), with room to spare.
+constexpr int kManifoldPoolSize = 64;
+
 btVector3 bt(Vec3 v) {
   return {v.x, v.y, v.z};
 }
@@ -36,7 +40,13 @@ btMatrix3x3 to_bt(const Mat3& r) {
 
 RodWorld::RodWorld(const SimConfig& config, const Terrain& terrain)
     : dt_s_(config.physics_dt_s), half_length_m_(0.5 * config.rod.length_m) {
-  collision_config_ = std::make_unique<btDefaultCollisionConfiguration>();
+  // Six rods on the ground need a handful of manifolds and algorithms. Bullet's default pools hold
+  // 4096 of each and are zeroed up front: ~7 MB and ~20 ms per robot, a third of a 10 s training
+  // episode's physics. Past the pool Bullet falls back to the heap, so nothing else changes.
+  btDefaultCollisionConstructionInfo pools;
+  pools.m_defaultMaxPersistentManifoldPoolSize = kManifoldPoolSize;
+  pools.m_defaultMaxCollisionAlgorithmPoolSize = kManifoldPoolSize;
+  collision_config_ = std::make_unique<btDefaultCollisionConfiguration>(pools);
   dispatcher_ = std::make_unique<btCollisionDispatcher>(collision_config_.get());
   broadphase_ = std::make_unique<btDbvtBroadphase>();
   solver_ = std::make_unique<btSequentialImpulseConstraintSolver>();
