@@ -86,6 +86,18 @@ target_link_libraries(test_closed_loop PRIVATE sb_lockstep sb_builtin_pool sb_po
 target_compile_definitions(test_closed_loop PRIVATE
   SB_SEED_POOL_FILE="${PROJECT_SOURCE_DIR}/policies/pools/seed_handwritten.json")
 
+# Its speed against `superball sim bench`: wall-clock, so alone and only judged when optimised.
+add_executable(test_closed_loop_speed lockstep/test_closed_loop_speed.cpp)
+superball_defaults(test_closed_loop_speed)
+target_link_libraries(test_closed_loop_speed PRIVATE sb_lockstep sb_builtin_pool GTest::gtest_main)
+if(CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$" AND NOT SUPERBALL_SANITIZE)
+  target_compile_definitions(test_closed_loop_speed PRIVATE SB_OPTIMISED_BUILD=1)
+else()
+  target_compile_definitions(test_closed_loop_speed PRIVATE SB_OPTIMISED_BUILD=0)
+endif()
+add_test(NAME perf.closed_loop_speed COMMAND test_closed_loop_speed)
+set_tests_properties(perf.closed_loop_speed PROPERTIES LABELS perf RUN_SERIAL TRUE)
+
 # ---- training: coevolution, sine baseline (tests in tests/train) --------------------------------
 add_subdirectory(train)
 
