@@ -5,6 +5,7 @@
 // quarter-lengths keeps every node coordinate an integer, so the whole topology below (cables,
 // faces, symmetries) is derived by exact constexpr arithmetic instead of being typed in.
 #include <array>
+#include <cstddef>
 #include <cstdint>
 
 namespace sb::topo {
@@ -55,6 +56,10 @@ constexpr IVec3 with_axis(int axis, int value, IVec3 v) {
 
 // Rod r lies along axis r/2; its pair is offset along axis (r/2 + 2) % 3, by +L/4 for even r and
 // -L/4 for odd r. Node 2r is the rod's negative end, node 2r+1 its positive end.
+// Index of rod r's endcap `end` (0: node 2r, 1: node 2r+1) in arrays over the nodes.
+constexpr std::size_t endcap_node(int rod, int end) {
+  return 2 * static_cast<std::size_t>(rod) + static_cast<std::size_t>(end);
+}
 constexpr int rod_axis(int rod) {
   return rod / 2;
 }

@@ -47,8 +47,8 @@ struct LockstepRunner::Impl {
     for (int k = 0; k < topo::kMusclesPerStrut; ++k) {
       hw.drives[k] = &drives[static_cast<std::size_t>(topo::kStrutMuscles[strut][k])];
     }
-    hw.endcaps[0] = &sensors[static_cast<std::size_t>(2 * strut)];
-    hw.endcaps[1] = &sensors[static_cast<std::size_t>(2 * strut + 1)];
+    hw.endcaps[0] = &sensors[topo::endcap_node(strut, 0)];
+    hw.endcaps[1] = &sensors[topo::endcap_node(strut, 1)];
     bus.port(strut).set_attached(true);
     nodes[static_cast<std::size_t>(strut)].emplace(strut, hw, options.pool, options.firmware);
     nodes[static_cast<std::size_t>(strut)]->init();

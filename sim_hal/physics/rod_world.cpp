@@ -110,8 +110,8 @@ void RodWorld::set_pose(const Mat3& rotation, Vec3 translation_m) {
   const btMatrix3x3 r = to_bt(rotation);
   const double quarter_m = 0.5 * half_length_m_;
   for (int rod = 0; rod < topo::kRods; ++rod) {
-    const topo::IVec3 a = topo::kNodePositionsQ[2 * rod];
-    const topo::IVec3 b = topo::kNodePositionsQ[2 * rod + 1];
+    const topo::IVec3 a = topo::kNodePositionsQ[topo::endcap_node(rod, 0)];
+    const topo::IVec3 b = topo::kNodePositionsQ[topo::endcap_node(rod, 1)];
     const btVector3 mid_q(0.5 * (a.x + b.x), 0.5 * (a.y + b.y), 0.5 * (a.z + b.z));
     btTransform pose(r * nominal_rod_basis(rod), r * (quarter_m * mid_q) + bt(translation_m));
     btRigidBody& body = *rods_[rod];
@@ -135,10 +135,10 @@ void RodWorld::read_nodes(NodeStates& out) const {
     const btVector3 half = half_length_m_ * pose.getBasis().getColumn(2);
     const btVector3& v = body.getLinearVelocity();
     const btVector3& w = body.getAngularVelocity();
-    out.position_m[2 * rod] = vec(pose.getOrigin() - half);
-    out.position_m[2 * rod + 1] = vec(pose.getOrigin() + half);
-    out.velocity_mps[2 * rod] = vec(v - w.cross(half));
-    out.velocity_mps[2 * rod + 1] = vec(v + w.cross(half));
+    out.position_m[topo::endcap_node(rod, 0)] = vec(pose.getOrigin() - half);
+    out.position_m[topo::endcap_node(rod, 1)] = vec(pose.getOrigin() + half);
+    out.velocity_mps[topo::endcap_node(rod, 0)] = vec(v - w.cross(half));
+    out.velocity_mps[topo::endcap_node(rod, 1)] = vec(v + w.cross(half));
   }
 }
 
@@ -146,8 +146,8 @@ void RodWorld::apply_node_forces(const NodeForces& forces) {
   for (int rod = 0; rod < topo::kRods; ++rod) {
     btRigidBody& body = *rods_[rod];
     const btVector3 half = half_length_m_ * body.getWorldTransform().getBasis().getColumn(2);
-    const btVector3 f0 = bt(forces[2 * rod]);
-    const btVector3 f1 = bt(forces[2 * rod + 1]);
+    const btVector3 f0 = bt(forces[topo::endcap_node(rod, 0)]);
+    const btVector3 f1 = bt(forces[topo::endcap_node(rod, 1)]);
     // Applied as this step's impulse rather than as a force: the update is the same
     // semi-implicit Euler step, but Bullet's friction rows only see the linear part of external
     // forces, not their torque, so cable torques applied as forces make sticking endcaps creep

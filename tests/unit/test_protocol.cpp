@@ -20,6 +20,7 @@ namespace {
 
 std::vector<std::uint16_t> ids_of(const MessageDesc& m) {
   std::vector<std::uint16_t> ids;
+  ids.reserve(static_cast<std::size_t>(m.node_count));
   for (int k = 0; k < m.node_count; ++k) ids.push_back(m.can_id(k));
   return ids;
 }

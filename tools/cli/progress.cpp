@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 
 namespace sb::cli {
@@ -26,7 +27,7 @@ void Progress::update(double fraction, const std::string& text) {
   const double elapsed_s = std::chrono::duration<double>(now - start_).count();
   const double eta_s = fraction > 1e-6 ? elapsed_s * (1.0 - fraction) / fraction : 0.0;
   constexpr int kWidth = 24;
-  const int filled = static_cast<int>(fraction * kWidth + 0.5);
+  const int filled = static_cast<int>(std::lround(fraction * kWidth));
   std::string bar(static_cast<std::size_t>(filled), '#');
   bar.resize(kWidth, '.');
   std::fprintf(stderr, "%s%s [%s] %5.1f%% %s  eta %.0fs%s", tty_ ? "\r" : "", label_.c_str(),
