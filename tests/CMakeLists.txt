@@ -86,6 +86,9 @@ target_link_libraries(test_closed_loop PRIVATE sb_lockstep sb_builtin_pool sb_po
 target_compile_definitions(test_closed_loop PRIVATE
   SB_SEED_POOL_FILE="${PROJECT_SOURCE_DIR}/policies/pools/seed_handwritten.json")
 
+superball_test(test_agreement_meter lockstep/test_agreement_meter.cpp)
+target_link_libraries(test_agreement_meter PRIVATE sb_lockstep)
+
 # Its speed against `superball sim bench`: wall-clock, so alone and only judged when optimised.
 add_executable(test_closed_loop_speed lockstep/test_closed_loop_speed.cpp)
 superball_defaults(test_closed_loop_speed)

@@ -1,6 +1,5 @@
 # The virtual robot served over a real CAN bus (SocketCAN / vcan) to six strut-fw processes.
 add_library(sb_hil STATIC
-  agreement_meter.cpp
   robot_server.cpp
   server_loop.cpp
   status_tracker.cpp

@@ -21,8 +21,8 @@
 
 #include "hal/can_port.hpp"
 #include "sim_hal/config/sim_config.hpp"
-#include "sim_hal/hil/agreement_meter.hpp"
 #include "sim_hal/hil/status_tracker.hpp"
+#include "sim_hal/lockstep/agreement_meter.hpp"
 #include "sim_hal/lockstep/navigator.hpp"
 #include "sim_hal/util/rng.hpp"
 #include "sim_hal/vec3.hpp"

@@ -1,5 +1,6 @@
 # The closed loop in one process: the real firmware against the virtual robot.
 add_library(sb_lockstep STATIC
+  agreement_meter.cpp
   lockstep_runner.cpp
   navigator.cpp
   virtual_hardware.cpp

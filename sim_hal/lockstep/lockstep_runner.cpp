@@ -9,6 +9,7 @@
 #include "firmware/strut_node.hpp"
 #include "firmware/topology/faces.hpp"
 #include "firmware/topology/ownership.hpp"
+#include "sim_hal/lockstep/agreement_meter.hpp"
 #include "sim_hal/lockstep/virtual_hardware.hpp"
 #include "sim_hal/virtual_robot.hpp"
 
@@ -18,7 +19,8 @@ namespace {
 constexpr int kNavigatorPort = topo::kRods;
 constexpr int kBusPorts = topo::kRods + 1;
 // Longer than the boards' debounce (3 samples) plus the one-cycle bus latency: a board that is
-// still wrong after this many cycles on one face has estimated the state wrongly.
+// still wrong after this many cycles on one face has estimated the state wrongly. The HIL server
+// waits the same 0.1 s.
 constexpr int kRestCycles = 10;
 
 }  // namespace
@@ -29,7 +31,8 @@ struct LockstepRunner::Impl {
         robot(o.sim, o.seed),
         clock(robot),
         bus(kBusPorts, o.seed ^ 0x9E3779B97F4A7C15ull, o.bus_faults),
-        navigator(o.targets, o.reach_radius_m) {
+        navigator(o.targets, o.reach_radius_m),
+        state_meter(kRestCycles) {
     for (int c = 0; c < topo::kCables; ++c) drives.emplace_back(robot, c);
     for (int n = 0; n < topo::kNodes; ++n) sensors.emplace_back(robot, n);
     robot.settle(o.settle_s);
@@ -123,22 +126,22 @@ struct LockstepRunner::Impl {
 
     const int truth = robot.face_down();
     const bool on_face = robot.contact_bits() == topo::face_node_mask(truth);
-    cycles_on_face = !on_face ? 0 : (truth == last_rest_face ? cycles_on_face + 1 : 1);
     if (on_face) {
       if (last_rest_face >= 0 && truth != last_rest_face) ++flops;
       last_rest_face = truth;
     }
-    // "At rest on a face": exactly that face's three endcaps have touched the ground for
-    // kRestCycles in a row. Node speeds are not used: a robot lying on a face still quivers under
-    // its motors, and the state is defined by the contacts.
-    if (cycles_on_face >= kRestCycles) {
-      ++rest_cycles;
-      bool all_right = true;
-      for (const auto& node : nodes) {
-        if (node && node->telemetry().face.face != truth) all_right = false;
-      }
-      correct_rest_cycles += all_right ? 1 : 0;
+    // "At rest on a face": exactly that face's three endcaps touch the ground. Node speeds are not
+    // used: a robot lying on a face still quivers under its motors, and the state is defined by
+    // the contacts.
+    std::array<int, topo::kRods> faces{};
+    std::array<bool, topo::kRods> alive{};
+    for (int s = 0; s < topo::kRods; ++s) {
+      const auto i = static_cast<std::size_t>(s);
+      alive[i] = nodes[i].has_value();
+      const int f = alive[i] ? nodes[i]->telemetry().face.face : AgreementMeter::kUnknownFace;
+      faces[i] = f >= 0 && f < topo::kFaces ? f : AgreementMeter::kUnknownFace;
     }
+    state_meter.update(on_face ? truth : AgreementMeter::kUnknownFace, faces, alive);
   }
 
   RunSummary summary() const {
@@ -156,10 +159,8 @@ struct LockstepRunner::Impl {
     s.flops = flops;
     s.max_tension_N = max_tension_N;
     s.mean_tension_N = tension_samples > 0 ? tension_sum_N / tension_samples : 0.0;
-    s.rest_cycles = rest_cycles;
-    s.state_accuracy = rest_cycles > 0 ? static_cast<double>(correct_rest_cycles) /
-                                             static_cast<double>(rest_cycles)
-                                       : 1.0;
+    s.rest_cycles = state_meter.stats().counted_cycles;
+    s.state_accuracy = state_meter.stats().agreement();
     s.disagreement_cycles = disagreement_cycles;
     s.longest_disagreement_cycles = longest_disagreement;
     s.faults = faults;
@@ -186,14 +187,12 @@ struct LockstepRunner::Impl {
   double tension_sum_N = 0.0;
   double max_tension_N = 0.0;
   double tension_samples = 0.0;
-  std::uint64_t rest_cycles = 0;
-  std::uint64_t correct_rest_cycles = 0;
+  AgreementMeter state_meter;
   std::uint64_t disagreement_cycles = 0;
   int disagreement_run = 0;
   int longest_disagreement = 0;
   int flops = 0;
   int last_rest_face = -1;
-  int cycles_on_face = 0;
   std::uint8_t faults = 0;
 };
 

@@ -50,8 +50,8 @@ struct RunSummary {
   int flops = 0;  // changes of the ground-truth resting face
   double max_tension_N = 0.0;
   double mean_tension_N = 0.0;
-  // Share of cycles at rest on a face (the same three endcaps down for 10 cycles in a row) in
-  // which every running board's estimate is the true face.
+  // Share of cycles at rest on a face (the same three endcaps down for more than 10 cycles in a
+  // row) in which every running board's estimate is the true face; see agreement_meter.hpp.
   double state_accuracy = 0.0;
   std::uint64_t rest_cycles = 0;
   // Cycles in which the running boards did not all hold the same face estimate, and the longest

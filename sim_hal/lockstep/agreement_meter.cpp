@@ -1,8 +1,8 @@
-#include "sim_hal/hil/agreement_meter.hpp"
+#include "sim_hal/lockstep/agreement_meter.hpp"
 
 #include <algorithm>
 
-namespace sb::sim::hil {
+namespace sb::sim {
 
 void AgreementMeter::update(int rest_face, const std::array<int, topo::kRods>& faces,
                             const std::array<bool, topo::kRods>& alive) {
@@ -42,4 +42,4 @@ void AgreementMeter::update(int rest_face, const std::array<int, topo::kRods>& f
   }
 }
 
-}  // namespace sb::sim::hil
+}  // namespace sb::sim

@@ -2,15 +2,16 @@
 // Whether the boards' face estimates agree with the ground truth, measured only where the truth is
 // unambiguous: the robot on one face (the caller decides what that means: its contacts, or also at
 // rest), and there long enough for the boards to have seen it. The settle time covers the pipeline
-// a contact change travels through in HIL (the server's sample, a board's next cycle, the face
-// debounce, the status frame back), which the lockstep runner does not have; without it every
-// landing would count as a few wrong cycles.
+// a contact change travels through (a board's next sample, the face debounce, the status frame to
+// the others; in HIL also the server's sample and real-time jitter); without it every landing would
+// count as a few wrong cycles. The lockstep runner's state_accuracy and the HIL server's
+// state_agreement are both this meter, so the two figures mean the same thing.
 #include <array>
 #include <cstdint>
 
 #include "firmware/topology/geometry.hpp"
 
-namespace sb::sim::hil {
+namespace sb::sim {
 
 struct AgreementStats {
   std::uint64_t counted_cycles = 0;  // at rest on a face, settled, at least one board alive
@@ -47,4 +48,4 @@ class AgreementMeter {
   AgreementStats stats_{};
 };
 
-}  // namespace sb::sim::hil
+}  // namespace sb::sim
