@@ -104,7 +104,7 @@ class Reader {
     for (const auto& [key, value] : object.items()) {
       bool ok = false;
       for (const auto k : known) ok = ok || key == k;
-      if (!ok) fail("unknown field " + prefix + key);
+      if (!ok) fail(std::string("unknown field ").append(prefix).append(key));
     }
   }
 

@@ -32,7 +32,7 @@ TrajectoryLogger::TrajectoryLogger(const std::string& path, double rate_hz, doub
   std::string header = "time_s,com_x_m,com_y_m,com_z_m";
   for (int n = 0; n < topo::kNodes; ++n) {
     const std::string p = ",n" + std::to_string(n) + "_";
-    header += p + "x_m" + p + "y_m" + p + "z_m";
+    header.append(p).append("x_m").append(p).append("y_m").append(p).append("z_m");
   }
   for (int c = 0; c < topo::kCables; ++c) header += ",rest" + std::to_string(c) + "_m";
   for (int c = 0; c < topo::kCables; ++c) header += ",tension" + std::to_string(c) + "_N";

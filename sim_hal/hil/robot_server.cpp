@@ -58,7 +58,7 @@ RobotServer::RobotServer(hal::CanPort& port, const ServerOptions& options)
     trajectory_->write_row(*robot_);
   }
   rx_.resize(kRxBatch);
-  tx_.reserve(4 * topo::kRods);
+  tx_.reserve(std::size_t{4} * topo::kRods);
   arm_com_ = robot_->com();
 }
 

@@ -22,9 +22,10 @@ inline void count_one() {
 }
 }  // namespace sb::test
 
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* __libc_calloc(std::size_t, std::size_t);
-extern "C" void* __libc_realloc(void*, std::size_t);
+// glibc's own entry points, so the counting wrappers below can forward to them.
+extern "C" void* __libc_malloc(std::size_t);               // NOLINT(bugprone-reserved-identifier)
+extern "C" void* __libc_calloc(std::size_t, std::size_t);  // NOLINT(bugprone-reserved-identifier)
+extern "C" void* __libc_realloc(void*, std::size_t);       // NOLINT(bugprone-reserved-identifier)
 extern "C" void* malloc(std::size_t n) noexcept {
   sb::test::count_one();
   return __libc_malloc(n);

@@ -66,7 +66,8 @@ TEST(CanMuscleDriveBank, SendsOneSetpointFrameWithTheFourTargets) {
   for (int k = 0; k < 4; ++k) EXPECT_NEAR(got.rest_length_m[k], targets[k], 0.5e-4) << k;
   // The raw bytes: muscle k is the little-endian u16 at byte 2k, in 0.1 mm.
   for (int k = 0; k < 4; ++k) {
-    const int raw = f.data[2 * k] | (f.data[2 * k + 1] << 8);
+    const auto byte = static_cast<std::size_t>(k) * 2;
+    const int raw = f.data[byte] | (f.data[byte + 1] << 8);
     EXPECT_EQ(raw, static_cast<int>(std::lround(targets[k] / proto::kRestLengthScale_m))) << k;
   }
   // The latest target wins; every flush is one frame.

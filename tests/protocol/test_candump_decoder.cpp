@@ -34,7 +34,7 @@ template <typename Msg>
 DecodedFrame through_dbc(const Msg& m) {
   hal::CanFrame f;
   EXPECT_TRUE(proto::encode(m, f));
-  const DecodedFrame d = decoder().decode_line(line_of(f));
+  DecodedFrame d = decoder().decode_line(line_of(f));
   EXPECT_NE(d.message, nullptr) << line_of(f);
   EXPECT_TRUE(d.problem.empty()) << d.problem;
   return d;

@@ -7,7 +7,8 @@
 #include "firmware/topology/geometry.hpp"
 #include "sim_hal/virtual_robot.hpp"
 
-extern "C" void* __libc_malloc(std::size_t size);
+// glibc's own malloc, for the counting wrapper below.
+extern "C" void* __libc_malloc(std::size_t size);  // NOLINT(bugprone-reserved-identifier)
 
 namespace {
 bool g_counting = false;

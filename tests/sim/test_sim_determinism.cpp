@@ -1,6 +1,8 @@
 // Same config and seed, same trajectory, bit for bit; the seed reaches the sensor noise.
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <cstdint>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -37,6 +39,12 @@ Trajectory run(const SimConfig& config, std::uint64_t seed, double duration_s) {
   return out;
 }
 
+bool bit_identical(Vec3 a, Vec3 b) {
+  return std::bit_cast<std::uint64_t>(a.x) == std::bit_cast<std::uint64_t>(b.x) &&
+         std::bit_cast<std::uint64_t>(a.y) == std::bit_cast<std::uint64_t>(b.y) &&
+         std::bit_cast<std::uint64_t>(a.z) == std::bit_cast<std::uint64_t>(b.z);
+}
+
 bool bit_identical(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
@@ -70,7 +78,7 @@ TEST(SimDeterminism, TwoRobotsInOneProcessDoNotInterfere) {
   for (int n = 0; n < topo::kNodes; ++n) {
     const Vec3 pa = a.node_position(n);
     const Vec3 pb = b.node_position(n);
-    EXPECT_EQ(std::memcmp(&pa, &pb, sizeof pa), 0) << "node " << n;
+    EXPECT_TRUE(bit_identical(pa, pb)) << "node " << n;
   }
 }
 
@@ -85,7 +93,7 @@ TEST(SimDeterminism, DifferentSeedChangesTheNoiseNotThePhysics) {
 TEST(SimDeterminism, EpisodesArePureFunctionsOfConfigAndSeed) {
   const EpisodeSummary a = run_episode(SimConfig{}, 5, 5.0);
   const EpisodeSummary b = run_episode(SimConfig{}, 5, 5.0);
-  EXPECT_EQ(std::memcmp(&a.final_com_m, &b.final_com_m, sizeof a.final_com_m), 0);
+  EXPECT_TRUE(bit_identical(a.final_com_m, b.final_com_m));
   EXPECT_EQ(a.max_tension_N, b.max_tension_N);
   EXPECT_EQ(a.mean_tension_N, b.mean_tension_N);
   const EpisodeSummary c = run_episode(SimConfig{}, 6, 5.0);  // other commands

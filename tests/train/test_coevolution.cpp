@@ -152,6 +152,7 @@ TEST(Coevolution, SolvesASyntheticTeamTask) {
   for (int gen = 0; gen < 40; ++gen) {
     const std::vector<Team> teams = co.form_teams(rng);
     std::vector<double> fitness;
+    fitness.reserve(teams.size());
     for (const Team& t : teams) fitness.push_back(team_fitness(co.genes_of(t)));
     co.record(teams, fitness);
     co.select_and_refill(rng);
@@ -176,6 +177,7 @@ TEST(Coevolution, SameSeedSameEverything) {
     for (int gen = 0; gen < 3; ++gen) {
       const std::vector<Team> teams = co.form_teams(rng);
       std::vector<double> fitness;
+      fitness.reserve(teams.size());
       for (const Team& t : teams) fitness.push_back(co.genes_of(t)[3][0]);
       co.record(teams, fitness);
       co.select_and_refill(rng);

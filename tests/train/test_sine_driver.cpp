@@ -21,6 +21,7 @@ TEST(SineDriver, WaveFormula) {
 
 TEST(SineDriver, GenesMapToMusclesAndASharedFrequencyOverridesTheGene) {
   std::vector<std::vector<double>> genes;
+  genes.reserve(24);
   for (int i = 0; i < 24; ++i) genes.push_back({0.7 + 0.01 * i, 0.02, 0.1 * i, 0.3});
   SineRanges ranges;
   SineController c = sine_from_team(genes, ranges);

@@ -45,8 +45,7 @@ std::string read_text(const std::filesystem::path& p) {
 }
 
 std::filesystem::path scratch(const std::string& name) {
-  const std::filesystem::path dir =
-      std::filesystem::path(testing::TempDir()) / ("sb_train_" + name);
+  std::filesystem::path dir = std::filesystem::path(testing::TempDir()) / ("sb_train_" + name);
   std::filesystem::remove_all(dir);
   return dir;
 }

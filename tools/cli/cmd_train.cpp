@@ -179,7 +179,7 @@ train::RunReport run_one(train::Trainer& trainer, const std::string& out_dir, co
   Display display(train::controller_name(trainer.options().controller), trainer.options(), a.quiet);
   display.generation = trainer.state().generations_done;
   const int threads = train::resolve_threads(a.threads);
-  const train::RunReport r =
+  train::RunReport r =
       train::train_into(trainer, out_dir, threads, display.hooks(display.generation));
   display.progress.finish("");
   std::printf(

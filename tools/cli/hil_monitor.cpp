@@ -1,5 +1,7 @@
 #include "tools/cli/hil_monitor.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cinttypes>
 #include <cstring>
@@ -51,15 +53,17 @@ BusMonitor::~BusMonitor() {
 void BusMonitor::log(const hal::CanFrame& f) {
   const std::int64_t t_us =
       static_cast<std::int64_t>(f.timestamp_us) + realtime_minus_monotonic_us_;
-  char data[2 * hal::kMaxDataBytes + 1];
+  std::array<char, 2 * hal::kMaxDataBytes + 1> data{};
   static constexpr char kHex[] = "0123456789ABCDEF";
-  for (int i = 0; i < f.dlc; ++i) {
+  const std::size_t dlc = std::min<std::size_t>(f.dlc, hal::kMaxDataBytes);
+  for (std::size_t i = 0; i < dlc; ++i) {
     data[2 * i] = kHex[f.data[i] >> 4];
     data[2 * i + 1] = kHex[f.data[i] & 0xF];
   }
-  data[2 * f.dlc] = '\0';
+  data[2 * dlc] = '\0';
   if (std::fprintf(log_, "(%" PRId64 ".%06" PRId64 ") %s %03X#%s\n", t_us / 1'000'000,
-                   t_us % 1'000'000, iface_.c_str(), static_cast<unsigned>(f.id), data) < 0) {
+                   t_us % 1'000'000, iface_.c_str(), static_cast<unsigned>(f.id),
+                   data.data()) < 0) {
     log_failed_ = true;
   }
 }

@@ -82,7 +82,7 @@ std::vector<KillSpec> parse_kills(const std::vector<std::string>& specs) {
 }
 
 std::string strut_fw_path(const std::string& given) {
-  const std::string p = given.empty() ? std::string(SB_STRUT_FW_PATH) : given;
+  std::string p = given.empty() ? std::string(SB_STRUT_FW_PATH) : given;
   if (p.empty()) {
     throw std::runtime_error("this superball was built without strut-fw; pass --strut-fw PATH");
   }

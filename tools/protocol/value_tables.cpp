@@ -66,6 +66,7 @@ std::vector<FaultBitName> fault_bits() {
       {kFaultBusError, "a send or poll failed or the error counters rose"},
   };
   std::vector<FaultBitName> out;
+  out.reserve(bits.size());
   for (const auto& [mask, name] : bits) out.push_back({mask, name, inhibits(mask)});
   return out;
 }

@@ -79,7 +79,7 @@ std::filesystem::path write_flop_pool(const std::filesystem::path& dir, const Tr
   meta.origin.seed = o.seed;
   meta.origin.config_json = to_json_text(o);
   meta.origin.fitness_json = fitness_json(o, s, v).dump();
-  const std::filesystem::path path = dir / "pool.json";
+  std::filesystem::path path = dir / "pool.json";
   policies::save_pool_file(path, pool_from_team(v.chosen.genes), meta);
   return path;
 }
@@ -102,7 +102,7 @@ std::filesystem::path write_sine(const std::filesystem::path& dir, const TrainOp
                {"config", json::parse(to_json_text(o))},
                {"fitness", fitness_json(o, s, v)},
                {"muscles", std::move(muscles)}};
-  const std::filesystem::path path = dir / "sine.json";
+  std::filesystem::path path = dir / "sine.json";
   write_file_atomically(path, j.dump(2) + "\n");
   return path;
 }
