@@ -108,3 +108,6 @@ add_subdirectory(train)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hil/CMakeLists.txt)
   add_subdirectory(hil)
 endif()
+
+# ---- code style: clang-format over every C++ file (clang-tidy is `tools/superball lint`) ------
+add_test(NAME lint.format COMMAND ${PROJECT_SOURCE_DIR}/tools/lint --format-only)
