@@ -58,6 +58,23 @@ TEST(ClosedLoop, BoardsAgreeEveryCycleOnACleanBusWhileRolling) {
   EXPECT_GE(s.flops, 1) << "the seed pool must make the robot flop";
 }
 
+// The same while rolling: from every start face, toward a goal off to one side, the evolved pool
+// flops and every board names each face it comes to rest on.
+TEST(ClosedLoop, StateIsRightWhileRollingFromEveryStartFace) {
+  int total_flops = 0;
+  for (int face = 0; face < topo::kFaces; ++face) {
+    RunOptions o = short_run(face, 10.0);
+    o.targets = {{30.0, 10.0}};
+    o.seed = 11 + static_cast<std::uint64_t>(face);
+    const RunSummary s = run_closed_loop(o);
+    EXPECT_GT(s.rest_cycles, 50u) << "face " << face;
+    EXPECT_GE(s.state_accuracy, 0.99) << "face " << face;
+    EXPECT_EQ(s.disagreement_cycles, 0u) << "face " << face;
+    total_flops += s.flops;
+  }
+  EXPECT_GE(total_flops, 5 * topo::kFaces) << "the runs must actually roll";
+}
+
 TEST(ClosedLoop, BoardsReagreeWithinBoundedCyclesWhenFivePercentOfFramesDrop) {
   RunOptions o = short_run(2, 10.0);
   o.bus_faults.drop_probability = 0.05;
