@@ -98,12 +98,15 @@ struct LockstepRunner::Impl {
   }
 
   void measure() {
+    double cycle_max_N = 0.0;
     for (int c = 0; c < topo::kCables; ++c) {
       const double t = robot.cable(c).tension_N;
       tension_sum_N += t;
-      max_tension_N = std::max(max_tension_N, t);
+      cycle_max_N = std::max(cycle_max_N, t);
     }
+    max_tension_N = std::max(max_tension_N, cycle_max_N);
     tension_samples += topo::kCables;
+    over_stall_cycles += cycle_max_N > options.sim.motor.stall_tension_N ? 1 : 0;
 
     std::optional<int> agreed;
     bool agree = true;
@@ -159,6 +162,8 @@ struct LockstepRunner::Impl {
     s.flops = flops;
     s.max_tension_N = max_tension_N;
     s.mean_tension_N = tension_samples > 0 ? tension_sum_N / tension_samples : 0.0;
+    s.share_over_stall_tension =
+        cycle > 0 ? static_cast<double>(over_stall_cycles) / static_cast<double>(cycle) : 0.0;
     s.rest_cycles = state_meter.stats().counted_cycles;
     s.state_accuracy = state_meter.stats().agreement();
     s.disagreement_cycles = disagreement_cycles;
@@ -187,6 +192,7 @@ struct LockstepRunner::Impl {
   double tension_sum_N = 0.0;
   double max_tension_N = 0.0;
   double tension_samples = 0.0;
+  std::uint64_t over_stall_cycles = 0;
   AgreementMeter state_meter;
   std::uint64_t disagreement_cycles = 0;
   int disagreement_run = 0;

@@ -50,6 +50,9 @@ struct RunSummary {
   int flops = 0;  // changes of the ground-truth resting face
   double max_tension_N = 0.0;
   double mean_tension_N = 0.0;
+  // Share of control cycles in which some cable is above the motors' stall tension
+  // (motor.stall_tension_N): tension the motors could not have reeled in against.
+  double share_over_stall_tension = 0.0;
   // Share of cycles at rest on a face (the same three endcaps down for more than 10 cycles in a
   // row) in which every running board's estimate is the true face; see agreement_meter.hpp.
   double state_accuracy = 0.0;

@@ -138,6 +138,28 @@ TEST(Training, AnEpisodeIsAPureFunctionOfPoolConfigAndSeed) {
   EXPECT_TRUE(s1.start_face != s2.start_face || s1.goal_angle_rad != s2.goal_angle_rad);
 }
 
+TEST(Training, OverStallPenaltyScalesOnlyForwardProgress) {
+  static_assert(flop_fitness_m(10.0, 0.25, false) == 10.0);
+  static_assert(flop_fitness_m(10.0, 0.25, true) == 7.5);
+  static_assert(flop_fitness_m(-2.0, 0.5, true) == -2.0, "straining never helps going backwards");
+  static_assert(flop_fitness_m(4.0, 0.0, true) == 4.0);
+
+  // The same episode with and without it: the same run, the fitness scaled by the measured share.
+  EpisodeConfig config;
+  config.duration_s = 10.0;
+  config.settle_s = 1.0;
+  const fw::Pool pool = policies::load_pool_file(SB_DEFAULT_POOL_FILE);
+  const TeamResult plain = evaluate_flop_team(pool, config, 5);
+  config.penalise_over_stall = true;
+  const TeamResult penalised = evaluate_flop_team(pool, config, 5);
+  ASSERT_GT(plain.progress_toward_goal_m, 1.0) << "the evolved pool must roll";
+  EXPECT_EQ(penalised.progress_toward_goal_m, plain.progress_toward_goal_m);
+  EXPECT_GT(plain.share_over_stall_tension, 0.0) << "the evolved pool strains its cables";
+  EXPECT_LT(plain.share_over_stall_tension, 1.0);
+  EXPECT_DOUBLE_EQ(penalised.fitness_m,
+                   plain.progress_toward_goal_m * (1.0 - plain.share_over_stall_tension));
+}
+
 TEST(Training, EpisodesRandomiseStartGoalAndOptionalFaults) {
   EpisodeConfig config;
   std::vector<int> faces(20, 0);

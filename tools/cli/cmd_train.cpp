@@ -291,6 +291,9 @@ void register_train_command(CLI::App& app) {
       ->check(CLI::IsMember({"none", "random"}))
       ->capture_default_str();
   cmd->add_option("--motor-speed", a->motor_speed_mps, "motor rest-length speed (m/s)");
+  cmd->add_flag("--penalise-over-stall", o.episode.penalise_over_stall,
+                "flop (sine ignores it): scale progress by the share of the episode within the "
+                "motors' stall tension");
   cmd->add_option("--sine-frequency", o.sine.shared_frequency_hz,
                   "sine: one shared frequency (Hz); 0: evolved per muscle")
       ->capture_default_str();

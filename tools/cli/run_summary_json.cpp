@@ -14,6 +14,7 @@ nlohmann::json to_json(const sim::RunSummary& s) {
       {"flops", s.flops},
       {"max_tension_N", s.max_tension_N},
       {"mean_tension_N", s.mean_tension_N},
+      {"share_over_stall_tension", s.share_over_stall_tension},
       {"state_accuracy", s.state_accuracy},
       {"rest_cycles", s.rest_cycles},
       {"disagreement_cycles", s.disagreement_cycles},

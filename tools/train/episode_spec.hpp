@@ -15,6 +15,9 @@ struct EpisodeConfig {
   double settle_s = 2.0;     // before the clock starts, as the lockstep runner does
   double goal_distance_m = 100.0;  // far enough that no 60 s episode reaches it
   bool broken_muscle_random = false;
+  // Scale a flop team's forward progress by the share of the episode its cables spent within the
+  // motors' stall tension, so pools that roll by straining the cables lose to ones that do not.
+  bool penalise_over_stall = false;
 };
 
 struct EpisodeSpec {

@@ -47,12 +47,14 @@ TeamResult evaluate_flop_episode(const fw::Pool& pool, const EpisodeConfig& conf
   o.seed = spec.seed;
   const sim::RunSummary s = sim::run_closed_loop(o);
   TeamResult r;
-  r.fitness_m = s.progress_toward_goal_m;
+  r.fitness_m = flop_fitness_m(s.progress_toward_goal_m, s.share_over_stall_tension,
+                               config.penalise_over_stall);
   r.speed_m_per_min = s.speed_toward_goal_m_per_min;
   r.progress_toward_goal_m = s.progress_toward_goal_m;
   r.displacement_m = s.displacement_m;
   r.flops = s.flops;
   r.max_tension_N = s.max_tension_N;
+  r.share_over_stall_tension = s.share_over_stall_tension;
   return r;
 }
 

@@ -11,6 +11,15 @@ struct TeamResult {
   double displacement_m = 0.0;
   int flops = 0;
   double max_tension_N = 0.0;
+  double share_over_stall_tension = 0.0;
 };
+
+// Flop-and-roll fitness: metres toward the goal, scaled by the share of the episode within the
+// stall tension when that is asked for. Only forward progress is scaled, so straining the cables
+// never makes going the wrong way look better.
+constexpr double flop_fitness_m(double progress_m, double share_over_stall, bool penalise) {
+  if (!penalise || progress_m <= 0.0) return progress_m;
+  return progress_m * (1.0 - share_over_stall);
+}
 
 }  // namespace sb::train

@@ -50,6 +50,7 @@ std::string to_json_text(const TrainOptions& o) {
         {"settle_s", o.episode.settle_s},
         {"goal_distance_m", o.episode.goal_distance_m},
         {"broken_muscle_random", o.episode.broken_muscle_random},
+        {"penalise_over_stall", o.episode.penalise_over_stall},
         {"sim", nlohmann::ordered_json::parse(sim::to_json_text(o.episode.sim))}}},
       {"sine",
        {{"max_amplitude_m", o.sine.max_amplitude_m},
@@ -77,6 +78,8 @@ TrainOptions parse_train_options(const std::string& json_text) {
   o.episode.settle_s = e.at("settle_s").get<double>();
   o.episode.goal_distance_m = e.at("goal_distance_m").get<double>();
   o.episode.broken_muscle_random = e.at("broken_muscle_random").get<bool>();
+  // Absent from checkpoints written before the option existed.
+  o.episode.penalise_over_stall = e.value("penalise_over_stall", false);
   o.episode.sim = sim::parse_sim_config(e.at("sim").dump());
   const nlohmann::json& s = j.at("sine");
   o.sine.max_amplitude_m = s.at("max_amplitude_m").get<double>();
