@@ -40,8 +40,13 @@ json candidate_json(const Candidate& c) {
 // What the pool file's origin.fitness records: the validation of the chosen pool and how the
 // training ended.
 json fitness_json(const TrainOptions& o, const TrainState& s, const Validation& v) {
+  const char* flop_measure =
+      o.episode.penalise_over_stall
+          ? "progress toward the goal (m) per episode, scaled by the share of cycles within the "
+            "motors' stall tension"
+          : "progress toward the goal (m) per episode";
   json j{{"measure", o.controller == ControllerKind::kFlop
-                         ? "progress toward the goal (m) per episode"
+                         ? flop_measure
                          : "horizontal distance in any direction (m) per episode"},
          {"validation_episodes", o.validation_episodes},
          {"chosen", v.chosen.name},
@@ -65,14 +70,24 @@ json fitness_json(const TrainOptions& o, const TrainState& s, const Validation& 
 std::filesystem::path write_flop_pool(const std::filesystem::path& dir, const TrainOptions& o,
                                       const TrainState& s, const Validation& v) {
   policies::PoolMetadata meta;
-  char description[320];
-  std::snprintf(description, sizeof description,
-                "Evolved by flop-and-roll coevolution: %d generations x %d teams x %g s "
-                "episodes, seed %llu; validation %.2f m toward the goal (%.1f m/min) over %d "
-                "episodes.",
-                s.generations_done, o.teams, o.episode.duration_s,
-                static_cast<unsigned long long>(o.seed), v.chosen.fitness_m,
-                v.chosen.speed_m_per_min, o.validation_episodes);
+  char description[400];
+  if (o.episode.penalise_over_stall) {
+    std::snprintf(description, sizeof description,
+                  "Evolved by flop-and-roll coevolution, progress scaled by the time within the "
+                  "motors' stall tension: %d generations x %d teams x %g s episodes, seed %llu; "
+                  "validation fitness %.2f m, %.1f m/min toward the goal, over %d episodes.",
+                  s.generations_done, o.teams, o.episode.duration_s,
+                  static_cast<unsigned long long>(o.seed), v.chosen.fitness_m,
+                  v.chosen.speed_m_per_min, o.validation_episodes);
+  } else {
+    std::snprintf(description, sizeof description,
+                  "Evolved by flop-and-roll coevolution: %d generations x %d teams x %g s "
+                  "episodes, seed %llu; validation %.2f m toward the goal (%.1f m/min) over %d "
+                  "episodes.",
+                  s.generations_done, o.teams, o.episode.duration_s,
+                  static_cast<unsigned long long>(o.seed), v.chosen.fitness_m,
+                  v.chosen.speed_m_per_min, o.validation_episodes);
+  }
   meta.description = description;
   meta.origin.kind = "evolved";
   meta.origin.command = o.command;
