@@ -30,6 +30,11 @@ struct FirmwareConfig {
   // becomes unknown.
   std::uint32_t face_hold_timeout_us = 1'000'000;
 
+  // Brief landings (face_estimator.hpp): an unknown state takes a face that was the only one fully
+  // in contact in face_debounce_samples raw samples while unknown, each within this of the one
+  // before.
+  std::uint32_t face_landing_window_us = 2'000'000;
+
   // The navigator's goal frame is ignored when older than this.
   std::uint32_t goal_timeout_us = 500'000;
 

@@ -29,7 +29,8 @@ StrutNode::StrutNode(int strut_id, const StrutHardware& hardware, const Pool& bu
       hw_(hardware),
       config_(config),
       contacts_(strut_id, config.status_timeout_us),
-      faces_(FaceEstimatorConfig{config.face_debounce_samples, config.face_hold_timeout_us}),
+      faces_(FaceEstimatorConfig{config.face_debounce_samples, config.face_hold_timeout_us,
+                                 config.face_landing_window_us}),
       guard_(config.rest_length, config.max_target_step_m) {
   // Quantise and validate the built-in pool exactly as a stored one, so both report the same
   // CRC for the same targets.

@@ -1,10 +1,38 @@
 #include "firmware/state/face_estimator.hpp"
 
+#include <algorithm>
+
 namespace sb::fw {
 
 FaceEstimator::FaceEstimator(FaceEstimatorConfig config)
     : debounce_samples_(config.debounce_samples < 1 ? 1 : config.debounce_samples),
-      hold_timeout_us_(config.hold_timeout_us) {}
+      hold_timeout_us_(config.hold_timeout_us),
+      landing_window_us_(config.landing_window_us) {}
+
+void FaceEstimator::note_landing(std::uint16_t word, std::uint16_t known, std::uint64_t now_us) {
+  // Only landings while unknown count: a face the robot stood on before it went unknown (e.g.
+  // before it was thrown) is no evidence of where it is now.
+  if (status_ != FaceStatus::kUnknown) {
+    landed_face_ = kNoFace;
+    landed_count_ = 0;
+    return;
+  }
+  if (known != kAllNodesMask) return;
+  const int face = only_face_in_contact(word);
+  if (face == kNoFace) return;
+  const bool again = face == landed_face_ && now_us - landed_us_ <= landing_window_us_;
+  landed_count_ = again ? std::min(landed_count_ + 1, debounce_samples_) : 1;
+  landed_face_ = face;
+  landed_us_ = now_us;
+}
+
+bool FaceEstimator::take_landed_face(std::uint64_t now_us) {
+  if (status_ != FaceStatus::kUnknown || landed_count_ < debounce_samples_) return false;
+  face_ = landed_face_;
+  status_ = FaceStatus::kOnFace;
+  supported_us_ = now_us;
+  return true;
+}
 
 FaceEstimate FaceEstimator::hold(std::uint64_t now_us) {
   if (face_ != kNoFace && now_us > supported_us_ && now_us - supported_us_ > hold_timeout_us_) {
@@ -20,6 +48,7 @@ FaceEstimate FaceEstimator::update(const ContactSnapshot& snapshot, std::uint64_
   // back changes the pair and restarts the count.
   const auto known = static_cast<std::uint16_t>(snapshot.known & kAllNodesMask);
   const auto word = static_cast<std::uint16_t>(snapshot.contacts & known);
+  note_landing(word, known, now_us);
   if (pending_count_ > 0 && word == pending_word_ && known == pending_known_) {
     if (pending_count_ < debounce_samples_) ++pending_count_;
   } else {
@@ -27,7 +56,11 @@ FaceEstimate FaceEstimator::update(const ContactSnapshot& snapshot, std::uint64_
     pending_known_ = known;
     pending_count_ = 1;
   }
-  if (pending_count_ < debounce_samples_) return hold(now_us);
+  if (pending_count_ < debounce_samples_) {
+    hold(now_us);
+    take_landed_face(now_us);
+    return estimate();
+  }
 
   const FaceDecision d = decide_face(pending_word_, pending_known_, face_);
   switch (d.evidence) {
@@ -39,11 +72,14 @@ FaceEstimate FaceEstimator::update(const ContactSnapshot& snapshot, std::uint64_
     case FaceEvidence::kUnknown:
       face_ = kNoFace;
       status_ = FaceStatus::kUnknown;
+      take_landed_face(now_us);
       return estimate();
     case FaceEvidence::kNone:
       break;
   }
-  return hold(now_us);
+  hold(now_us);
+  take_landed_face(now_us);
+  return estimate();
 }
 
 bool FaceEstimator::follow(int face, std::uint64_t now_us) {

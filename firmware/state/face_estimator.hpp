@@ -2,6 +2,14 @@
 // The base-face estimate over time: debounces the known contact bits, applies decide_face, and
 // holds the last face for a bounded time when the data says nothing (airborne, bouncing, or too
 // little known to name a face).
+//
+// Brief landings. Unknown means the muscles hold, and a robot that holds changes nothing, so an
+// unknown state can last for ever: seen when the robot rests on four endcaps, one of them so
+// lightly loaded that its bit flickers and no pattern stays for the debounce (e.g. {1,3,5,7}
+// naming face {1,3,5} for a sample at a time, {1,3,7} in between, which fits no face). So the
+// estimator also counts, while the estimate is unknown, raw samples (complete data only) in which
+// exactly one face is fully in contact. A face named so in debounce_samples of them, each within
+// landing_window_us of the one before, is taken at the last of them (when it is fully down).
 #include <cstdint>
 
 #include "firmware/state/contact_assembler.hpp"
@@ -12,6 +20,7 @@ namespace sb::fw {
 struct FaceEstimatorConfig {
   int debounce_samples = 3;
   std::uint32_t hold_timeout_us = 1'000'000;
+  std::uint32_t landing_window_us = 2'000'000;
 };
 
 enum class FaceStatus : std::uint8_t {
@@ -44,6 +53,9 @@ class FaceEstimator {
 
  private:
   FaceEstimate hold(std::uint64_t now_us);
+  void note_landing(std::uint16_t word, std::uint16_t known, std::uint64_t now_us);
+  // Takes the landed face if the estimate is unknown and it has landed often enough.
+  bool take_landed_face(std::uint64_t now_us);
 
   int debounce_samples_;
   std::uint32_t hold_timeout_us_;
@@ -53,6 +65,10 @@ class FaceEstimator {
   int face_ = kNoFace;
   FaceStatus status_ = FaceStatus::kUnknown;
   std::uint64_t supported_us_ = 0;
+  std::uint32_t landing_window_us_;
+  int landed_face_ = kNoFace;
+  int landed_count_ = 0;
+  std::uint64_t landed_us_ = 0;
 };
 
 }  // namespace sb::fw

@@ -104,6 +104,17 @@ constexpr FaceDecision decide_face(unsigned contacts, int last_face) {
   return {FaceEvidence::kUnknown, kNoFace};
 }
 
+// The one face all of whose nodes touch, or kNoFace when none or several do.
+constexpr int only_face_in_contact(unsigned contacts) {
+  int only = kNoFace;
+  for (int f = 0; f < topo::kFaces; ++f) {
+    if (!face_all_touching(f, contacts)) continue;
+    if (only != kNoFace) return kNoFace;
+    only = f;
+  }
+  return only;
+}
+
 // Every known node of the face touches, and every known contact lies in it. `contacts` must
 // already be masked with `known`.
 constexpr bool face_consistent(int face, unsigned contacts, unsigned known) {

@@ -475,6 +475,65 @@ TEST_F(FaceEstimatorTest, AirborneHoldsForABoundedTimeThenUnknown) {
       << "after the hold, an edge alone does not bring the old face back";
 }
 
+// Brief landings (face_estimator.hpp), on the patterns of a stall seen in closed loop: the robot
+// on face {1,3,5} with endcap 7 down as well and endcap 5 so lightly loaded that its bit flickers.
+class BriefLandingsTest : public FaceEstimatorTest {
+ protected:
+  static constexpr int kFace = 6;
+  static constexpr unsigned kExtraNode = 1u << 7;
+  const unsigned full = mask_of(kFace) | kExtraNode;                    // {1,3,5,7}
+  const unsigned partial = (mask_of(kFace) & ~(1u << 5)) | kExtraNode;  // {1,3,7}
+  const unsigned one_left = (mask_of(kFace) & (1u << 3)) | kExtraNode;  // {3,7}
+
+  void SetUp() override {
+    ASSERT_EQ(mask_of(kFace), (1u << 1) | (1u << 3) | (1u << 5));
+    ASSERT_EQ(only_face_in_contact(full), kFace);
+    ASSERT_EQ(decide_face(partial, kNoFace).evidence, FaceEvidence::kUnknown);
+    ASSERT_EQ(decide_face(partial, kFace), (FaceDecision{FaceEvidence::kFace, kFace}));
+    // Into the unknown state: endcaps 1 and 7, which share no face.
+    ASSERT_EQ(feed((1u << 1) | kExtraNode).face, kNoFace);
+  }
+  // `gap` samples of the partial pattern, then one sample of the full one.
+  FaceEstimate flicker(int gap) {
+    feed(partial, gap);
+    return feed(full, 1);
+  }
+};
+
+TEST_F(BriefLandingsTest, AFaceKeptBrieflyFullyInContactEndsTheUnknownState) {
+  EXPECT_EQ(flicker(20).face, kNoFace);
+  EXPECT_EQ(flicker(20).face, kNoFace) << "two landings are not enough";
+  EXPECT_EQ(feed(partial, 1).face, kNoFace);
+  EXPECT_EQ(flicker(20), (FaceEstimate{kFace, FaceStatus::kOnFace})) << "the third is";
+  EXPECT_EQ(feed(partial, 20), (FaceEstimate{kFace, FaceStatus::kOnFace}))
+      << "and the rule then keeps it: two of its nodes are down";
+}
+
+TEST_F(BriefLandingsTest, LandingsFurtherApartThanTheWindowDoNotAddUp) {
+  const int gap = static_cast<int>(FaceEstimatorConfig{}.landing_window_us / kCycle_us) + 5;
+  for (int k = 0; k < 5; ++k) EXPECT_EQ(flicker(gap).face, kNoFace) << k;
+}
+
+TEST_F(BriefLandingsTest, LandingsBeforeTheStateWasLostDoNotCount) {
+  for (int k = 0; k < 3; ++k) flicker(20);
+  ASSERT_EQ(feed(partial, 1).face, kFace);
+  // Lost again: one node of the face left.
+  ASSERT_EQ(feed(one_left), (FaceEstimate{kNoFace, FaceStatus::kUnknown}));
+  EXPECT_EQ(flicker(20).face, kNoFace) << "counting starts again from the loss";
+  EXPECT_EQ(flicker(20).face, kNoFace);
+  EXPECT_EQ(flicker(20).face, kFace);
+}
+
+TEST_F(BriefLandingsTest, OnlyCompleteDataCounts) {
+  ContactSnapshot s = complete(full);
+  s.known = static_cast<std::uint16_t>(kAllNodesMask & ~(3u << 10));  // strut 5 stale
+  for (int k = 0; k < 3; ++k) {
+    feed(partial, 20);
+    feed_snapshot(s);
+  }
+  EXPECT_EQ(feed(partial, 1).face, kNoFace);
+}
+
 // The estimator's answer after a steady partial pattern is the partial rule's, for every missing
 // strut, known pattern and previous face.
 TEST_F(FaceEstimatorTest, SteadyPartialPatternGivesThePartialRulesAnswer) {
