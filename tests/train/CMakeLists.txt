@@ -8,4 +8,4 @@ target_link_libraries(test_train_sine_driver PRIVATE sb_train)
 superball_test(test_training test_training.cpp)
 target_link_libraries(test_training PRIVATE sb_train sb_policies_io)
 target_compile_definitions(test_training PRIVATE
-  SB_DEFAULT_POOL_FILE="${PROJECT_SOURCE_DIR}/policies/pools/default.json")
+  SB_STRAINING_POOL_FILE="${PROJECT_SOURCE_DIR}/policies/pools/evolved_0.2mps.json")

@@ -148,13 +148,14 @@ TEST(Training, OverStallPenaltyScalesOnlyForwardProgress) {
   EpisodeConfig config;
   config.duration_s = 10.0;
   config.settle_s = 1.0;
-  const fw::Pool pool = policies::load_pool_file(SB_DEFAULT_POOL_FILE);
+  const fw::Pool pool = policies::load_pool_file(SB_STRAINING_POOL_FILE);
   const TeamResult plain = evaluate_flop_team(pool, config, 5);
   config.penalise_over_stall = true;
   const TeamResult penalised = evaluate_flop_team(pool, config, 5);
-  ASSERT_GT(plain.progress_toward_goal_m, 1.0) << "the evolved pool must roll";
+  ASSERT_GT(plain.progress_toward_goal_m, 1.0) << "the pool must roll";
   EXPECT_EQ(penalised.progress_toward_goal_m, plain.progress_toward_goal_m);
-  EXPECT_GT(plain.share_over_stall_tension, 0.0) << "the evolved pool strains its cables";
+  EXPECT_GT(plain.share_over_stall_tension, 0.0)
+      << "the pool evolved without the penalty strains its cables";
   EXPECT_LT(plain.share_over_stall_tension, 1.0);
   EXPECT_DOUBLE_EQ(penalised.fitness_m,
                    plain.progress_toward_goal_m * (1.0 - plain.share_over_stall_tension));
