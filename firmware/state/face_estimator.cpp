@@ -26,12 +26,11 @@ void FaceEstimator::note_landing(std::uint16_t word, std::uint16_t known, std::u
   landed_us_ = now_us;
 }
 
-bool FaceEstimator::take_landed_face(std::uint64_t now_us) {
-  if (status_ != FaceStatus::kUnknown || landed_count_ < debounce_samples_) return false;
+void FaceEstimator::take_landed_face(std::uint64_t now_us) {
+  if (status_ != FaceStatus::kUnknown || landed_count_ < debounce_samples_) return;
   face_ = landed_face_;
   status_ = FaceStatus::kOnFace;
   supported_us_ = now_us;
-  return true;
 }
 
 FaceEstimate FaceEstimator::hold(std::uint64_t now_us) {
@@ -49,6 +48,12 @@ FaceEstimate FaceEstimator::update(const ContactSnapshot& snapshot, std::uint64_
   const auto known = static_cast<std::uint16_t>(snapshot.known & kAllNodesMask);
   const auto word = static_cast<std::uint16_t>(snapshot.contacts & known);
   note_landing(word, known, now_us);
+  apply_debounced(word, known, now_us);
+  take_landed_face(now_us);
+  return estimate();
+}
+
+void FaceEstimator::apply_debounced(std::uint16_t word, std::uint16_t known, std::uint64_t now_us) {
   if (pending_count_ > 0 && word == pending_word_ && known == pending_known_) {
     if (pending_count_ < debounce_samples_) ++pending_count_;
   } else {
@@ -58,28 +63,23 @@ FaceEstimate FaceEstimator::update(const ContactSnapshot& snapshot, std::uint64_
   }
   if (pending_count_ < debounce_samples_) {
     hold(now_us);
-    take_landed_face(now_us);
-    return estimate();
+    return;
   }
-
   const FaceDecision d = decide_face(pending_word_, pending_known_, face_);
   switch (d.evidence) {
     case FaceEvidence::kFace:
       face_ = d.face;
       status_ = FaceStatus::kOnFace;
       supported_us_ = now_us;
-      return estimate();
+      return;
     case FaceEvidence::kUnknown:
       face_ = kNoFace;
       status_ = FaceStatus::kUnknown;
-      take_landed_face(now_us);
-      return estimate();
+      return;
     case FaceEvidence::kNone:
-      break;
+      hold(now_us);
+      return;
   }
-  hold(now_us);
-  take_landed_face(now_us);
-  return estimate();
 }
 
 bool FaceEstimator::follow(int face, std::uint64_t now_us) {

@@ -54,8 +54,10 @@ class FaceEstimator {
  private:
   FaceEstimate hold(std::uint64_t now_us);
   void note_landing(std::uint16_t word, std::uint16_t known, std::uint64_t now_us);
+  // The debouncer and decide_face on one sample.
+  void apply_debounced(std::uint16_t word, std::uint16_t known, std::uint64_t now_us);
   // Takes the landed face if the estimate is unknown and it has landed often enough.
-  bool take_landed_face(std::uint64_t now_us);
+  void take_landed_face(std::uint64_t now_us);
 
   int debounce_samples_;
   std::uint32_t hold_timeout_us_;
