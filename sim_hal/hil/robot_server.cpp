@@ -157,7 +157,7 @@ void RobotServer::measure() {
     const auto i = static_cast<std::size_t>(s);
     alive[i] = tracker_.alive(s);
     const std::uint8_t f = tracker_.record(s).last.face;
-    faces[i] = f < topo::kFaces ? f : AgreementMeter::kUnknownFace;
+    faces[i] = AgreementMeter::face_or_unknown(f);
   }
   if (armed_) {
     agreement_.update(on_face ? truth : AgreementMeter::kUnknownFace, faces, alive);

@@ -29,6 +29,10 @@ struct AgreementStats {
 class AgreementMeter {
  public:
   static constexpr int kUnknownFace = -1;
+  // A board's reported face as the meter takes it: anything but 0..19 is unknown.
+  static constexpr int face_or_unknown(int face) {
+    return face >= 0 && face < topo::kFaces ? face : kUnknownFace;
+  }
 
   explicit AgreementMeter(int settle_cycles) : settle_cycles_(settle_cycles) {}
 

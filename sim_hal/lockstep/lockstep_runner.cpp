@@ -141,8 +141,8 @@ struct LockstepRunner::Impl {
     for (int s = 0; s < topo::kRods; ++s) {
       const auto i = static_cast<std::size_t>(s);
       alive[i] = nodes[i].has_value();
-      const int f = alive[i] ? nodes[i]->telemetry().face.face : AgreementMeter::kUnknownFace;
-      faces[i] = f >= 0 && f < topo::kFaces ? f : AgreementMeter::kUnknownFace;
+      faces[i] = alive[i] ? AgreementMeter::face_or_unknown(nodes[i]->telemetry().face.face)
+                          : AgreementMeter::kUnknownFace;
     }
     state_meter.update(on_face ? truth : AgreementMeter::kUnknownFace, faces, alive);
   }
