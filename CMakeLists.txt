@@ -6,7 +6,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
-option(SUPERBALL_WERROR "Treat warnings as errors" ON)
+option(SUPERBALL_WERROR "Treat warnings as errors (the ci preset turns it on)" OFF)
 set(SUPERBALL_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address;undefined")
 set(SUPERBALL_POOL_FILE "${CMAKE_SOURCE_DIR}/policies/pools/default.json"
     CACHE FILEPATH "Policy pool compiled into strut-fw as generated tables")

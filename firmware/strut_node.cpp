@@ -213,6 +213,8 @@ void StrutNode::send_status() {
   msg.contact_lo = own_lo_;
   msg.contact_hi = own_hi_;
   msg.contact_valid = own_valid_;
+  msg.recovery = static_cast<std::uint8_t>(telemetry_.recovery);
+  msg.recovery_gave_up = telemetry_.recovery_gave_up;
   msg.sequence = telemetry_.status_sequence;
   msg.face = to_u8_or_unknown(telemetry_.face.face);
   msg.flop_state = to_u8_or_unknown(telemetry_.flop_state);

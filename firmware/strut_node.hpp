@@ -11,6 +11,7 @@
 #include "firmware/control/agents.hpp"
 #include "firmware/control/flop_edge.hpp"
 #include "firmware/control/pool.hpp"
+#include "firmware/control/recovery_kind.hpp"
 #include "firmware/protocol/frame_sink.hpp"
 #include "firmware/protocol/messages.hpp"
 #include "firmware/safety/estop_latch.hpp"
@@ -51,6 +52,10 @@ struct StrutTelemetry {
   StrutTargets policy_targets_m{};  // what the pool asks for; meaningful when flop_state is known
   MuscleCommands commands{};        // what the drives were told
   std::uint8_t fault_word = 0;      // as in the status frame
+  RecoveryKind recovery = RecoveryKind::kNone;  // as in the status frame
+  bool recovery_gave_up = false;                // as in the status frame
+  int recovery_attempt = 0;                     // 1.. within the current recovery
+  RecoveryCounters recoveries{};                // since boot
   std::uint8_t fault_history = 0;   // every bit seen since the last clear_faults
   bool estop_latched = false;
   PoolSource pool_source = PoolSource::kBuiltIn;

@@ -183,6 +183,9 @@ inline constexpr std::array<MessageDesc, kMessageCount> kMessages{{
          flag("contact_lo", 0, "endcap 2r touches the ground"),
          flag("contact_hi", 1, "endcap 2r+1 touches the ground"),
          flag("contact_valid", 2, "1: both endcap sensors answered this cycle"),
+         uint_sig("recovery", 3, 3, "0 rolling, 1 faceless rest, 2 two-face rest, "
+                                    "3 ambiguous face, 4 stalled flop; control/recovery_kind.hpp"),
+         flag("recovery_gave_up", 6, "1: a recovery reached its bound; the board holds"),
          uint_sig("sequence", 8, 8, "incremented every cycle"),
          uint_sig("face", 16, 8, "base-face estimate 0..19, 255 unknown"),
          uint_sig("flop_state", 24, 8, "flop state 0..47, 255 none"),

@@ -77,7 +77,9 @@ void write_id_plan(std::ostringstream& o) {
     for (const MessageDesc& m : fw::proto::kMessages) {
       if (m.msg_class != cls) continue;
       if (!names.empty()) names += ", ";
-      names += "`" + std::string(m.name) + "` (" + id_range(m) + ")";
+      // Appended piece by piece: GCC 12 -O2 warns (-Wrestrict, a false positive) on the chain of
+      // operator+ with a temporary.
+      names.append("`").append(m.name).append("` (").append(id_range(m)).append(")");
     }
     if (names.empty()) names = class_name(c);
     const unsigned lo = fw::proto::make_can_id(cls, 0);

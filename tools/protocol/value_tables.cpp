@@ -1,5 +1,6 @@
 #include "tools/protocol/value_tables.hpp"
 
+#include "firmware/control/recovery_kind.hpp"
 #include "firmware/protocol/messages.hpp"
 #include "firmware/safety/fault_word.hpp"
 
@@ -18,10 +19,20 @@ constexpr std::int64_t raw(HostCommand c) {
   return static_cast<std::int64_t>(c);
 }
 
+ValueTable recovery_kinds() {
+  ValueTable t{MsgId::kStrutStatus, signal_index(MsgId::kStrutStatus, "recovery"), {}};
+  for (int k = 0; k < fw::kRecoveryKinds; ++k) {
+    // recovery_name returns views of string literals, so data() is NUL-terminated.
+    t.values.push_back({k, fw::recovery_name(static_cast<fw::RecoveryKind>(k)).data()});
+  }
+  return t;
+}
+
 }  // namespace
 
 std::vector<ValueTable> value_tables() {
   return {
+      recovery_kinds(),
       {MsgId::kStrutStatus,
        signal_index(MsgId::kStrutStatus, "face"),
        {{fw::proto::kUnknown8, "unknown"}}},
