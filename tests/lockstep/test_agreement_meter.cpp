@@ -4,6 +4,8 @@
 
 #include "sim_hal/lockstep/agreement_meter.hpp"
 
+#include "firmware/topology/faces.hpp"
+
 namespace sb::sim {
 namespace {
 
@@ -67,6 +69,38 @@ TEST(AgreementMeter, DeadBoardsAreLeftOutAndNoBoardMeansNothingCounted) {
   EXPECT_EQ(m.stats().agreed_cycles, 1u);
   m.update(4, faces, std::array<bool, topo::kRods>{});
   EXPECT_EQ(m.stats().counted_cycles, 1u);
+}
+
+TEST(AgreementMeter, AFacelessRestIsCountedAsUnknownNotLeftOut) {
+  AgreementMeter m(1);
+  constexpr int kFaceless = AgreementMeter::kFacelessRest;
+  for (int k = 0; k < 4; ++k) m.update(kFaceless, all(kUnknown), kAllAlive);
+  for (int k = 0; k < 2; ++k)
+    m.update(kFaceless, all(6), kAllAlive);  // a board's guess is no truth
+  const AgreementStats& s = m.stats();
+  EXPECT_EQ(s.counted_cycles, 5u) << "after the one settle cycle";
+  EXPECT_EQ(s.faceless_rest_cycles, 5u);
+  EXPECT_EQ(s.unknown_cycles, 5u);
+  EXPECT_EQ(s.agreed_cycles, 0u);
+  EXPECT_EQ(s.wrong_cycles, 0u);
+  EXPECT_DOUBLE_EQ(s.agreement(), 0.0);
+}
+
+TEST(AgreementMeter, RestTruthNamesAFaceOnlyForExactlyItsThreeEndcaps) {
+  const int face = 14;
+  const auto mask = static_cast<std::uint16_t>(topo::face_node_mask(face));
+  EXPECT_EQ(AgreementMeter::rest_truth(face, mask, false), face);
+  EXPECT_EQ(AgreementMeter::rest_truth(face, mask, true), face);
+  // The seed-1 demo's {3, 4, 8} and the seed-2 demo's {3, 5, 8, 10} (faces 14 and 15 together).
+  const std::uint16_t three = (1u << 3) | (1u << 4) | (1u << 8);
+  const std::uint16_t two_faces = (1u << 3) | (1u << 5) | (1u << 8) | (1u << 10);
+  EXPECT_EQ(AgreementMeter::rest_truth(face, three, true), AgreementMeter::kFacelessRest);
+  EXPECT_EQ(AgreementMeter::rest_truth(face, two_faces, true), AgreementMeter::kFacelessRest);
+  EXPECT_EQ(AgreementMeter::rest_truth(face, three, false), AgreementMeter::kUnknownFace)
+      << "moving: not a rest";
+  const std::uint16_t pivot = (1u << 3) | (1u << 8);
+  EXPECT_EQ(AgreementMeter::rest_truth(face, pivot, true), AgreementMeter::kUnknownFace)
+      << "two endcaps are a flop's pivot";
 }
 
 }  // namespace
