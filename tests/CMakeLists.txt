@@ -88,6 +88,8 @@ target_compile_definitions(test_closed_loop PRIVATE
 
 superball_test(test_agreement_meter lockstep/test_agreement_meter.cpp)
 target_link_libraries(test_agreement_meter PRIVATE sb_lockstep)
+superball_test(test_closed_loop_jitter lockstep/test_closed_loop_jitter.cpp)
+target_link_libraries(test_closed_loop_jitter PRIVATE sb_lockstep sb_builtin_pool)
 superball_test(test_run_figures lockstep/test_run_figures.cpp)
 target_link_libraries(test_run_figures PRIVATE sb_lockstep)
 

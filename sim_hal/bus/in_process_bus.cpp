@@ -44,8 +44,8 @@ void InProcessPort::receive(const hal::CanFrame& frame) {
   ++rx_size_;
 }
 
-InProcessBus::InProcessBus(int port_count, std::uint64_t seed, BusFaults faults)
-    : ports_(static_cast<std::size_t>(port_count)), faults_(faults), rng_(seed) {
+InProcessBus::InProcessBus(int port_count, std::uint64_t seed, BusFaults faults, BusTiming timing)
+    : ports_(static_cast<std::size_t>(port_count)), faults_(faults), timing_(timing), rng_(seed) {
   for (int i = 0; i < port_count; ++i) {
     ports_[i].bus_ = this;
     ports_[i].index_ = i;
@@ -62,28 +62,47 @@ void InProcessBus::enqueue(int sender, const hal::CanFrame& frame) {
     ++stats_.frames_dropped;
     return;
   }
-  InFlight f{frame, sender, cycle_ + 1 + faults_.delay_cycles};
+  int extra_cycles = faults_.delay_cycles;
+  if (faults_.late_probability > 0.0 && unit(rng_) < faults_.late_probability) {
+    ++extra_cycles;
+    ++stats_.frames_late;
+  }
+  // At send, a frame with no extra delay is read in this cycle by a board stepped later, in the
+  // next by one stepped earlier: due at the next deliver() is one cycle late for either.
+  const int base_cycles = timing_ == BusTiming::kAtSend ? 0 : 1;
+  InFlight f{frame, sender, cycle_ + base_cycles + extra_cycles};
   if (faults_.corrupt_probability > 0.0 && unit(rng_) < faults_.corrupt_probability &&
       f.frame.dlc > 0) {
     const auto byte = static_cast<std::size_t>(rng_() % f.frame.dlc);
     f.frame.data[byte] ^= static_cast<std::uint8_t>(1u << (rng_() % 8));
     ++stats_.frames_corrupted;
   }
+  if (f.due_cycle <= cycle_) {
+    ++stats_.frames_delivered_at_send;
+    deliver_now(f);
+    return;
+  }
   in_flight_.push_back(f);
+}
+
+void InProcessBus::deliver_now(const InFlight& f) {
+  hal::CanFrame frame = f.frame;
+  frame.timestamp_us = now_us_;
+  for (int p = 0; p < port_count(); ++p) {
+    if (p != f.sender) ports_[p].receive(frame);
+  }
 }
 
 void InProcessBus::deliver(std::uint64_t now_us) {
   ++cycle_;
+  now_us_ = now_us;
   keep_.clear();
-  for (InFlight& f : in_flight_) {
+  for (const InFlight& f : in_flight_) {
     if (f.due_cycle > cycle_) {
       keep_.push_back(f);
       continue;
     }
-    f.frame.timestamp_us = now_us;
-    for (int p = 0; p < port_count(); ++p) {
-      if (p != f.sender) ports_[p].receive(f.frame);
-    }
+    deliver_now(f);
   }
   in_flight_.swap(keep_);
 }

@@ -1,8 +1,11 @@
 #pragma once
-// A CAN bus inside one process for the lockstep runner: every port is a hal::CanPort, frames sent
-// during a control cycle are delivered to the other ports (through their acceptance filters) when
-// the runner calls deliver(), so every board sees the same one-cycle latency whatever order the
-// boards are stepped in. Faults (drop, delay, corrupt) are injected from a seeded generator.
+// A CAN bus inside one process for the lockstep runner: every port is a hal::CanPort. By default
+// frames sent during a control cycle are delivered to the other ports (through their acceptance
+// filters) when the runner calls deliver(), so every board sees the same one-cycle latency
+// whatever order the boards are stepped in. With BusTiming::kAtSend a frame reaches the other
+// ports the moment it is sent, as on a real bus: a board stepped later in the cycle reads it in
+// this cycle, one stepped earlier in the next (the runner's per-board phases, "jitter"). Faults
+// (drop, late, delay, corrupt) are injected from a seeded generator.
 #include <array>
 #include <cstdint>
 #include <random>
@@ -16,13 +19,21 @@ namespace sb::sim {
 struct BusFaults {
   double drop_probability = 0.0;     // a frame is lost for every receiver
   double corrupt_probability = 0.0;  // a node sends a wrong payload that still has a valid CRC
-  int delay_cycles = 0;              // extra cycles before delivery
+  double late_probability = 0.0;     // a frame arrives one cycle later than it would
+  int delay_cycles = 0;              // extra cycles before delivery, for every frame
+};
+
+enum class BusTiming {
+  kNextCycle,  // delivered at the next deliver(): one cycle of latency for every receiver
+  kAtSend,     // delivered as it is sent: a receiver reads it at its next step
 };
 
 struct BusStats {
   std::uint64_t frames_sent = 0;
   std::uint64_t frames_dropped = 0;
   std::uint64_t frames_corrupted = 0;
+  std::uint64_t frames_late = 0;               // by late_probability
+  std::uint64_t frames_delivered_at_send = 0;  // BusTiming::kAtSend, not late or delayed
   std::uint64_t bits_on_wire = 0;
 };
 
@@ -59,7 +70,8 @@ class InProcessPort final : public hal::CanPort {
 
 class InProcessBus {
  public:
-  InProcessBus(int port_count, std::uint64_t seed, BusFaults faults = {});
+  InProcessBus(int port_count, std::uint64_t seed, BusFaults faults = {},
+               BusTiming timing = BusTiming::kNextCycle);
   InProcessBus(const InProcessBus&) = delete;
   InProcessBus& operator=(const InProcessBus&) = delete;
 
@@ -82,14 +94,17 @@ class InProcessBus {
     int due_cycle = 0;
   };
   void enqueue(int sender, const hal::CanFrame& frame);
+  void deliver_now(const InFlight& f);
 
   std::vector<InProcessPort> ports_;
   std::vector<InFlight> in_flight_;
   std::vector<InFlight> keep_;
   BusFaults faults_;
+  BusTiming timing_;
   BusStats stats_;
   std::mt19937_64 rng_;
   int cycle_ = 0;
+  std::uint64_t now_us_ = 0;  // of the last deliver(): stamps frames delivered at send
 };
 
 }  // namespace sb::sim

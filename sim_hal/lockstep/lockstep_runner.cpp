@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numeric>
 #include <optional>
+#include <random>
 #include <stdexcept>
 
 #include "firmware/strut_node.hpp"
@@ -22,6 +24,8 @@ constexpr int kBusPorts = topo::kRods + 1;
 // still wrong after this many cycles on one face has estimated the state wrongly. The HIL server
 // waits the same 0.1 s.
 constexpr int kRestCycles = 10;
+// The jitter's own stream, so that turning it on does not shift the bus faults' draws.
+constexpr std::uint64_t kJitterStream = 0x4A4954544552ull;  // "JITTER"
 
 }  // namespace
 
@@ -30,15 +34,23 @@ struct LockstepRunner::Impl {
       : options(o),
         robot(o.sim, o.seed),
         clock(robot),
-        bus(kBusPorts, o.seed ^ 0x9E3779B97F4A7C15ull, o.bus_faults),
+        bus(kBusPorts, o.seed ^ 0x9E3779B97F4A7C15ull, o.bus_faults,
+            o.jitter.board_phases ? BusTiming::kAtSend : BusTiming::kNextCycle),
         navigator(o.targets, o.reach_radius_m),
-        state_meter(kRestCycles) {
+        state_meter(kRestCycles),
+        jitter_rng(o.seed ^ kJitterStream) {
     for (int c = 0; c < topo::kCables; ++c) drives.emplace_back(robot, c);
     for (int n = 0; n < topo::kNodes; ++n) sensors.emplace_back(robot, n);
     robot.settle(o.settle_s);
     start_com = robot.com();
+    figures.start(0.0, start_com);
     for (int s = 0; s < topo::kRods; ++s) boot(s);
     const double period_s = 1.0 / o.sim.control_rate_hz;
+    std::iota(step_order.begin(), step_order.end(), 0);
+    if (o.jitter.board_phases) {
+      std::uniform_real_distribution<double> phase(0.0, period_s);
+      for (double& p : phase_s) p = phase(jitter_rng);
+    }
     total_cycles = static_cast<std::uint64_t>(std::llround(o.duration_s / period_s));
     goal_every_cycles = std::max<std::uint64_t>(
         1, static_cast<std::uint64_t>(std::llround(
@@ -81,7 +93,9 @@ struct LockstepRunner::Impl {
     const double t_s = static_cast<double>(cycle) / options.sim.control_rate_hz;
     apply_kills(t_s);
     bus.deliver(robot.time_us());
-    for (auto& node : nodes) {
+    if (options.jitter.board_phases) order_by_phase();
+    for (int s : step_order) {
+      auto& node = nodes[static_cast<std::size_t>(s)];
       if (node) node->step();
     }
     const Vec3 com = robot.com();
@@ -95,6 +109,21 @@ struct LockstepRunner::Impl {
     robot.step_control_period();
     ++cycle;
     measure();
+  }
+
+  // This cycle's phases: each board's own, moved by the wobble and kept inside the cycle.
+  void order_by_phase() {
+    const double period_s = 1.0 / options.sim.control_rate_hz;
+    const double w = options.jitter.phase_wobble_s;
+    std::uniform_real_distribution<double> wobble(-w, w);
+    std::array<double, topo::kRods> now_s{};
+    for (std::size_t i = 0; i < now_s.size(); ++i) {
+      now_s[i] = std::clamp(phase_s[i] + (w > 0.0 ? wobble(jitter_rng) : 0.0), 0.0, period_s);
+    }
+    std::iota(step_order.begin(), step_order.end(), 0);
+    std::stable_sort(step_order.begin(), step_order.end(), [&](int a, int b) {
+      return now_s[static_cast<std::size_t>(a)] < now_s[static_cast<std::size_t>(b)];
+    });
   }
 
   void measure() {
@@ -127,24 +156,36 @@ struct LockstepRunner::Impl {
       longest_disagreement = std::max(longest_disagreement, ++disagreement_run);
     }
 
+    // "At rest on a face": exactly that face's three endcaps touch the ground. Node speeds are not
+    // used there: a robot lying on a face still quivers under its motors, and the state is defined
+    // by the contacts. A rest on contacts that are no face needs the robot still.
     const int truth = robot.face_down();
-    const bool on_face = robot.contact_bits() == topo::face_node_mask(truth);
+    const std::uint16_t contacts = robot.contact_bits();
+    const bool on_face = contacts == topo::face_node_mask(truth);
+    const int rest = AgreementMeter::rest_truth(truth, contacts, !on_face && robot.at_rest());
     if (on_face) {
       if (last_rest_face >= 0 && truth != last_rest_face) ++flops;
       last_rest_face = truth;
     }
-    // "At rest on a face": exactly that face's three endcaps touch the ground. Node speeds are not
-    // used: a robot lying on a face still quivers under its motors, and the state is defined by
-    // the contacts.
     std::array<int, topo::kRods> faces{};
     std::array<bool, topo::kRods> alive{};
+    BoardReports reports{};
     for (int s = 0; s < topo::kRods; ++s) {
       const auto i = static_cast<std::size_t>(s);
       alive[i] = nodes[i].has_value();
       faces[i] = alive[i] ? AgreementMeter::face_or_unknown(nodes[i]->telemetry().face.face)
                           : AgreementMeter::kUnknownFace;
+      if (alive[i]) {
+        const fw::StrutTelemetry& t = nodes[i]->telemetry();
+        reports[i] = {true, faces[i], t.recovery, t.recovery_gave_up};
+      }
     }
-    state_meter.update(on_face ? truth : AgreementMeter::kUnknownFace, faces, alive);
+    state_meter.update(rest, faces, alive);
+    // Measured while there is a target to roll to: a robot holding at its last one is not stopped.
+    if (navigator.targets_reached() < static_cast<int>(options.targets.size())) {
+      figures.update(static_cast<double>(cycle) / options.sim.control_rate_hz, rest, robot.com(),
+                     reports);
+    }
   }
 
   RunSummary summary() const {
@@ -171,6 +212,7 @@ struct LockstepRunner::Impl {
     s.faults = faults;
     s.bus_frames = bus.stats().frames_sent;
     s.bus_load = InProcessBus::load(bus.stats().bits_on_wire, s.duration_s);
+    s.figures = figures.figures(s.targets_reached, static_cast<int>(options.targets.size()));
     return s;
   }
 
@@ -194,6 +236,10 @@ struct LockstepRunner::Impl {
   double tension_samples = 0.0;
   std::uint64_t over_stall_cycles = 0;
   AgreementMeter state_meter;
+  FiguresMeter figures;
+  std::mt19937_64 jitter_rng;
+  std::array<double, topo::kRods> phase_s{};
+  std::array<int, topo::kRods> step_order{};
   std::uint64_t disagreement_cycles = 0;
   int disagreement_run = 0;
   int longest_disagreement = 0;
@@ -237,6 +283,13 @@ const Navigator& LockstepRunner::navigator() const {
 }
 InProcessBus& LockstepRunner::bus() {
   return impl_->bus;
+}
+
+void apply_jitter(RunOptions& options) {
+  options.jitter.board_phases = true;
+  if (options.bus_faults.late_probability <= 0.0) {
+    options.bus_faults.late_probability = kJitterLateShare;
+  }
 }
 
 RunSummary run_closed_loop(const RunOptions& options,

@@ -13,6 +13,7 @@
 #include "sim_hal/bus/in_process_bus.hpp"
 #include "sim_hal/config/sim_config.hpp"
 #include "sim_hal/lockstep/navigator.hpp"
+#include "sim_hal/lockstep/run_figures.hpp"
 
 namespace sb::fw {
 class StrutNode;
@@ -28,6 +29,15 @@ struct BoardKill {
   double restart_time_s = -1.0;  // < 0: it stays dead
 };
 
+// HIL's timing in a seeded form. Off, every board steps at the same instant and every frame has
+// exactly one cycle of latency, so all six evaluate the same contact word in the same cycle; HIL's
+// boards run at their own phases, and a frame reaches a board stepped later in the cycle at once,
+// one stepped earlier a cycle later.
+struct JitterOptions {
+  bool board_phases = false;      // each board its own seeded phase within the cycle
+  double phase_wobble_s = 0.001;  // each cycle, each phase moves by up to this much either way
+};
+
 struct RunOptions {
   SimConfig sim;  // includes start face/yaw, terrain and physical faults
   fw::Pool pool;
@@ -38,8 +48,14 @@ struct RunOptions {
   double settle_s = 2.0;     // the robot settles on its start face before the boards start
   std::uint64_t seed = 1;
   BusFaults bus_faults;
+  JitterOptions jitter;
   std::vector<BoardKill> kills;
 };
+
+// What `--jitter` means, for run, train and the sweeps alike: board phases on, and this share of
+// frames a cycle late unless a late share is already set.
+inline constexpr double kJitterLateShare = 0.01;
+void apply_jitter(RunOptions& options);
 
 struct RunSummary {
   double duration_s = 0.0;
@@ -67,6 +83,8 @@ struct RunSummary {
   double bus_load = 0.0;  // of 1 Mbit/s, from the exact on-wire bits sent
   double final_x_m = 0.0;
   double final_y_m = 0.0;
+  // Every stop, the recoveries and how the run ended (run_figures.hpp), as the HIL server has them.
+  RunFigures figures;
 };
 
 class LockstepRunner {

@@ -34,3 +34,6 @@ target_link_libraries(test_sim_alloc PRIVATE sb_sim)
 
 superball_test(test_frame_bits test_frame_bits.cpp)
 target_link_libraries(test_frame_bits PRIVATE sb_bus)
+
+superball_test(test_in_process_bus test_in_process_bus.cpp)
+target_link_libraries(test_in_process_bus PRIVATE sb_bus)
