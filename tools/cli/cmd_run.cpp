@@ -49,6 +49,8 @@ void run_command(const RunArgs& a) {
   j["wall_s"] = wall_s;
   j["real_time_factor"] = wall_s > 0 ? (options.settle_s + s.duration_s) / wall_s : 0.0;
   std::printf("%s\n", a.json ? j.dump().c_str() : j.dump(2).c_str());
+  // stdout stays one JSON document; the plain line is for the person watching.
+  if (!a.json) std::fprintf(stderr, "%s\n", figures_line(s.figures).c_str());
 }
 
 }  // namespace

@@ -41,6 +41,12 @@ void ClosedLoopOptions::add_to(CLI::App& cmd) {
       ->each([this](const std::string&) { yaw_given = true; });
   cmd.add_option("--bus-drop", drop_probability, "probability that a bus frame is lost")
       ->check(CLI::Range(0.0, 1.0));
+  cmd.add_option("--bus-delay", late_probability,
+                 "probability that a bus frame arrives one cycle late")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd.add_flag("--jitter", jitter,
+               "HIL's timing, seeded: each board at its own phase in the cycle, frames reaching "
+               "boards stepped later at once, a small share a cycle late (unless --bus-delay)");
   cmd.add_option("--kill", kills, "stop a board mid-run: STRUT@TIME_S[-RESTART_S]");
 }
 
@@ -56,6 +62,8 @@ sim::RunOptions ClosedLoopOptions::resolve() const {
   o.reach_radius_m = reach_radius_m;
   o.seed = seed;
   o.bus_faults.drop_probability = drop_probability;
+  o.bus_faults.late_probability = late_probability;
+  if (jitter) sim::apply_jitter(o);
   for (const std::string& k : kills) {
     sim::BoardKill kill;
     char at = 0;

@@ -24,6 +24,8 @@ struct ClosedLoopOptions {
   double yaw_rad = 0.0;
   bool yaw_given = false;
   double drop_probability = 0.0;
+  double late_probability = 0.0;  // --bus-delay
+  bool jitter = false;
   std::vector<std::string> kills;  // "STRUT@TIME_S"
 
   void add_to(CLI::App& cmd);

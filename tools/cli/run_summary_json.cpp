@@ -1,16 +1,55 @@
 #include "tools/cli/run_summary_json.hpp"
 
+#include <cstdio>
+#include <string>
+
+#include "firmware/control/recovery_kind.hpp"
 #include "firmware/safety/fault_word.hpp"
 
 namespace sb::cli {
 
+void add_figures(const sim::RunFigures& f, nlohmann::json& out) {
+  nlohmann::json recoveries = nlohmann::json::object();
+  for (int k = 1; k < fw::kRecoveryKinds; ++k) {
+    const sim::RecoveryTally& t = f.recoveries[static_cast<std::size_t>(k)];
+    recoveries[std::string(fw::recovery_name(static_cast<fw::RecoveryKind>(k)))] = {
+        {"started", t.started}, {"succeeded", t.succeeded}, {"gave_up", t.gave_up}};
+  }
+  out["targets_reached"] = f.targets_reached;
+  out["targets_total"] = f.targets_total;
+  out["unknown_state_s"] = f.stops.unknown_state_s;
+  out["longest_without_state_change_s"] = f.stops.longest_without_state_change_s;
+  out["longest_still_s"] = f.stops.longest_still_s;
+  out["recoveries"] = recoveries;
+  out["outcome"] = std::string(sim::outcome_name(f.outcome));
+  out["outcome_detail"] = f.outcome_detail;
+}
+
+std::string figures_line(const sim::RunFigures& f) {
+  int started = 0;
+  int succeeded = 0;
+  int gave_up = 0;
+  for (const sim::RecoveryTally& t : f.recoveries) {
+    started += t.started;
+    succeeded += t.succeeded;
+    gave_up += t.gave_up;
+  }
+  char line[400];
+  std::snprintf(line, sizeof line,
+                "%s: %s | unknown state %.1f s, longest without a state change %.1f s, longest "
+                "still %.1f s, recoveries %d (%d succeeded, %d gave up)",
+                std::string(sim::outcome_name(f.outcome)).c_str(), f.outcome_detail.c_str(),
+                f.stops.unknown_state_s, f.stops.longest_without_state_change_s,
+                f.stops.longest_still_s, started, succeeded, gave_up);
+  return line;
+}
+
 nlohmann::json to_json(const sim::RunSummary& s) {
-  return {
+  nlohmann::json j = {
       {"duration_s", s.duration_s},
       {"progress_toward_goal_m", s.progress_toward_goal_m},
       {"speed_toward_goal_m_per_min", s.speed_toward_goal_m_per_min},
       {"displacement_m", s.displacement_m},
-      {"targets_reached", s.targets_reached},
       {"flops", s.flops},
       {"max_tension_N", s.max_tension_N},
       {"mean_tension_N", s.mean_tension_N},
@@ -25,6 +64,8 @@ nlohmann::json to_json(const sim::RunSummary& s) {
       {"bus_load", s.bus_load},
       {"final_position_m", {s.final_x_m, s.final_y_m}},
   };
+  add_figures(s.figures, j);
+  return j;
 }
 
 }  // namespace sb::cli
