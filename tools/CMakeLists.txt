@@ -29,6 +29,8 @@ target_sources(superball_cli PRIVATE
   cli/hil_monitor.cpp
   cli/hil_options.cpp
   cli/hil_run.cpp
+  cli/hil_run_boards.cpp
+  cli/hil_run_summary.cpp
   cli/hil_serve.cpp
   cli/hil_status_line.cpp
   cli/hil_stop_signal.cpp
