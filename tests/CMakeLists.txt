@@ -80,6 +80,10 @@ if(NOT TARGET superball-protocol-gen)
 endif()
 add_subdirectory(protocol)
 
+# Option parsers of the host CLI.
+superball_test(test_kill_spec cli/test_kill_spec.cpp)
+target_link_libraries(test_kill_spec PRIVATE sb_cli_parse)
+
 # The firmware in closed loop with the virtual robot (in-process lockstep runner).
 superball_test(test_closed_loop lockstep/test_closed_loop.cpp)
 target_link_libraries(test_closed_loop PRIVATE sb_lockstep sb_builtin_pool sb_policies_io)

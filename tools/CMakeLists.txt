@@ -1,4 +1,10 @@
 # Host tools. The CLI composes the layers; every verb is one cmd_*.cpp.
+# Option parsers the verbs share, in a library of their own so tests can link them.
+add_library(sb_cli_parse STATIC cli/kill_spec.cpp)
+superball_defaults(sb_cli_parse)
+target_include_directories(sb_cli_parse PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sb_cli_parse PUBLIC sb_lockstep)
+
 add_executable(superball_cli
   cli/main.cpp
   cli/commands.cpp
@@ -12,7 +18,7 @@ add_executable(superball_cli
 set_target_properties(superball_cli PROPERTIES OUTPUT_NAME superball)
 superball_defaults(superball_cli)
 target_include_directories(superball_cli PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(superball_cli PRIVATE sb_sim sb_lockstep sb_policies_io sb_builtin_pool CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(superball_cli PRIVATE sb_cli_parse sb_sim sb_lockstep sb_policies_io sb_builtin_pool CLI11::CLI11 nlohmann_json::nlohmann_json
                                             Threads::Threads)
 
 foreach(part protocol train)

@@ -9,7 +9,6 @@
 #include <fstream>
 #include <mutex>
 #include <optional>
-#include <sstream>
 #include <stdexcept>
 #include <thread>
 #include <utility>
@@ -26,6 +25,7 @@
 #include "tools/cli/hil_status_line.hpp"
 #include "tools/cli/hil_stop_signal.hpp"
 #include "tools/cli/hil_storm.hpp"
+#include "tools/cli/kill_spec.hpp"
 #include "tools/cli/progress.hpp"
 
 namespace sb::cli {
@@ -42,26 +42,6 @@ constexpr std::uint64_t kLoopPeriod_us = 50'000;
 // strut-fw also stops by itself this long after the run should have ended, so that even a
 // parent killed with SIGKILL leaves no board running for good.
 constexpr double kBoardSelfStopMargin_s = 30.0;
-
-std::vector<KillSpec> parse_kills(const std::vector<std::string>& specs) {
-  std::vector<KillSpec> out;
-  for (const std::string& k : specs) {
-    KillSpec s;
-    char at = 0;
-    std::stringstream in(k);
-    if (!(in >> s.strut >> at >> s.at_s) || at != '@' || s.strut < 0 || s.strut > 5 || s.at_s < 0) {
-      throw std::runtime_error("--kill '" + k + "' is not STRUT@T[-RESTART_T] with STRUT 0-5");
-    }
-    char dash = 0;
-    if (in >> dash) {
-      if (dash != '-' || !(in >> s.restart_s) || s.restart_s <= s.at_s || !(in >> std::ws).eof()) {
-        throw std::runtime_error("--kill '" + k + "': restart must be written -RESTART_T, after T");
-      }
-    }
-    out.push_back(s);
-  }
-  return out;
-}
 
 fs::path make_run_dir(const std::string& log_dir, bool& temporary) {
   temporary = log_dir.empty();
@@ -129,7 +109,8 @@ class HilRun {
 
 void HilRun::run() {
   sim::hil::ServerOptions options = a_.common.resolve();
-  std::vector<KillSpec> kills = parse_kills(a_.kills);
+  std::vector<KillSpec> kills;
+  for (const std::string& k : a_.kills) kills.push_back({parse_kill_spec(k)});
   const std::string strut_fw = strut_fw_path(a_.strut_fw);
   check_requested_pool(a_.pool_path, pool_json_);
   dir_ = make_run_dir(a_.log_dir, temporary_dir_);

@@ -49,8 +49,8 @@ void BoardSupervisor::spawn(int strut) {
 void BoardSupervisor::apply_kills(const sim::hil::ServerSnapshot& snap) {
   if (!snap.armed) return;
   for (KillSpec& k : s_.kills) {
-    Board& b = boards_[static_cast<std::size_t>(k.strut)];
-    if (!k.killed && snap.run_time_s >= k.at_s) {
+    Board& b = boards_[static_cast<std::size_t>(k.when.strut)];
+    if (!k.killed && snap.run_time_s >= k.when.time_s) {
       k.killed = true;
       if (!b.running()) continue;
       BoardRun& r = b.runs.back();
@@ -62,9 +62,10 @@ void BoardSupervisor::apply_kills(const sim::hil::ServerSnapshot& snap) {
       r.killed_by_us = true;
       r.end = "killed (SIGKILL) at t=" + std::to_string(snap.run_time_s);
     }
-    if (k.killed && !k.restarted && k.restart_s >= 0 && snap.run_time_s >= k.restart_s) {
+    if (k.killed && !k.restarted && k.when.restart_time_s >= 0 &&
+        snap.run_time_s >= k.when.restart_time_s) {
       k.restarted = true;
-      if (!b.running()) spawn(k.strut);
+      if (!b.running()) spawn(k.when.strut);
     }
   }
 }

@@ -11,14 +11,13 @@
 
 #include "firmware/topology/geometry.hpp"
 #include "sim_hal/hil/robot_server.hpp"
+#include "sim_hal/lockstep/lockstep_runner.hpp"
 #include "tools/cli/hil_children.hpp"
 
 namespace sb::cli {
 
 struct KillSpec {
-  int strut = 0;
-  double at_s = 0.0;
-  double restart_s = -1.0;  // < 0: not restarted
+  sim::BoardKill when;  // in run time; parsed by parse_kill_spec
   bool killed = false;
   bool restarted = false;
 };

@@ -5,6 +5,7 @@
 
 #include "policies/generated_pool.hpp"
 #include "policies/pool_file.hpp"
+#include "tools/cli/kill_spec.hpp"
 
 namespace sb::cli {
 
@@ -47,7 +48,8 @@ void ClosedLoopOptions::add_to(CLI::App& cmd) {
   cmd.add_flag("--jitter", jitter,
                "HIL's timing, seeded: each board at its own phase in the cycle, frames reaching "
                "boards stepped later at once, a small share a cycle late (unless --bus-delay)");
-  cmd.add_option("--kill", kills, "stop a board mid-run: STRUT@TIME_S[-RESTART_S]");
+  cmd.add_option("--kill", kills,
+                 "stop a board at T s of run time, restart it at RESTART_T: STRUT@T[-RESTART_T]");
 }
 
 sim::RunOptions ClosedLoopOptions::resolve() const {
@@ -64,21 +66,7 @@ sim::RunOptions ClosedLoopOptions::resolve() const {
   o.bus_faults.drop_probability = drop_probability;
   o.bus_faults.late_probability = late_probability;
   if (jitter) sim::apply_jitter(o);
-  for (const std::string& k : kills) {
-    sim::BoardKill kill;
-    char at = 0;
-    std::stringstream in(k);
-    if (!(in >> kill.strut >> at >> kill.time_s) || at != '@' || kill.strut < 0 || kill.strut > 5) {
-      throw std::runtime_error("--kill '" + k + "' is not STRUT@TIME_S with STRUT 0-5");
-    }
-    char dash = 0;
-    if (in >> dash) {
-      if (dash != '-' || !(in >> kill.restart_time_s)) {
-        throw std::runtime_error("--kill '" + k + "': restart must be written -RESTART_S");
-      }
-    }
-    o.kills.push_back(kill);
-  }
+  for (const std::string& k : kills) o.kills.push_back(parse_kill_spec(k));
   return o;
 }
 

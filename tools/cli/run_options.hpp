@@ -26,7 +26,7 @@ struct ClosedLoopOptions {
   double drop_probability = 0.0;
   double late_probability = 0.0;  // --bus-delay
   bool jitter = false;
-  std::vector<std::string> kills;  // "STRUT@TIME_S"
+  std::vector<std::string> kills;  // STRUT@T[-RESTART_T], see kill_spec.hpp
 
   void add_to(CLI::App& cmd);
   sim::RunOptions resolve() const;
