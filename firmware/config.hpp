@@ -10,6 +10,29 @@ struct RestLengthLimits {
   float max_m = 1.1f;
 };
 
+// Recoveries (control/recovery.hpp): what the boards do when a stable situation that no policy
+// covers would otherwise hold the robot for ever. The bounds suit 0.2-0.3 m/s motors, where a
+// healthy flop takes under 2 s; scale the three *_timeout_us with slower motors.
+struct RecoveryConfig {
+  bool enabled = true;
+  // Every muscle's rest length in the neutral shape: SUPERball's undeformed icosahedron at its
+  // 50 N pretension (cable 1.5 m * sqrt(3/8) = 0.919 m, less 50 N / 3000 N/m). At that shape every
+  // rest on the ground is on a face.
+  float neutral_rest_length_m = 0.90f;
+  // The state unknown this long, with fresh data, before a recovery starts.
+  std::uint32_t unknown_rest_timeout_us = 1'000'000;
+  // Faceless rest: the neutral shape is kept at most this long waiting for a face, then give up.
+  std::uint32_t neutral_timeout_us = 10'000'000;
+  // A guessed face (two-face rest, ambiguous face) must lead to another face within this, or the
+  // next candidate is tried.
+  std::uint32_t guess_timeout_us = 3'000'000;
+  // Rolling on one face this long without a flop is a stalled flop; an edge tried in recovery gets
+  // the same time.
+  std::uint32_t flop_timeout_us = 3'000'000;
+  // A stalled flop first moves toward the neutral shape for this long, then tries the next edge.
+  std::uint32_t release_us = 1'000'000;
+};
+
 struct FirmwareConfig {
   RestLengthLimits rest_length{};
 
@@ -43,6 +66,8 @@ struct FirmwareConfig {
 
   // Received frames handled per step; the rest wait for the next cycle (bounded step time).
   int max_rx_frames_per_cycle = 64;
+
+  RecoveryConfig recovery{};
 };
 
 }  // namespace sb::fw

@@ -31,7 +31,8 @@ StrutNode::StrutNode(int strut_id, const StrutHardware& hardware, const Pool& bu
       contacts_(strut_id, config.status_timeout_us),
       faces_(FaceEstimatorConfig{config.face_debounce_samples, config.face_hold_timeout_us,
                                  config.face_landing_window_us}),
-      guard_(config.rest_length, config.max_target_step_m) {
+      guard_(config.rest_length, config.max_target_step_m),
+      recovery_(config.recovery) {
   // Quantise and validate the built-in pool exactly as a stored one, so both report the same
   // CRC for the same targets.
   const Pool normalised = make_pool(builtin_pool.version, builtin_pool.targets_m);
@@ -131,6 +132,7 @@ void StrutNode::handle_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
       if (ok && estop_.on_host_control(msg, strut_)) {
         telemetry_.fault_history = 0;
         bus_error_ = false;
+        recovery_.reset();
       }
       break;
     }
@@ -261,28 +263,51 @@ void StrutNode::step() {
 
   const bool goal_fresh =
       have_goal_ && goal_.valid && !older_than(goal_rx_us_, now_us, config_.goal_timeout_us);
-  const int state = (face.known() && goal_fresh)
-                        ? choose_flop_state(face.face, goal_.direction_body)
-                        : kNoFlopState;
-  StrutTargets policy = telemetry_.policy_targets_m;
-  if (state != kNoFlopState) policy = strut_targets_m(pool_, state, strut_, config_.rest_length);
-
   std::array<hal::MuscleFeedback, topo::kMusclesPerStrut> feedback{};
   const bool feedback_ok = read_feedback(now_us, feedback);
   note_bus_counters();
+
+  RecoveryInputs rin;
+  rin.now_us = now_us;
+  rin.face = face.face;
+  rin.may_recover = std::popcount(static_cast<unsigned>(unknown)) <= 1 && sensors_ok &&
+                    goal_fresh && feedback_ok && !estop_.latched();
+  rin.have_word = faces_.has_accepted();
+  rin.contacts = faces_.accepted_contacts();
+  rin.known = faces_.accepted_known();
+  rin.goal_body = goal_.direction_body;
+  const RecoveryDecision decision = recovery_.update(rin);
+  // A guess is taken the same way a leader's face is: only where the contacts support it.
+  if (decision.adopt_face != kNoFace && faces_.follow(decision.adopt_face, now_us)) {
+    face = faces_.estimate();
+  }
+  const bool rolling = decision.action == RecoveryAction::kRoll;
+  const int state = (face.known() && goal_fresh && rolling)
+                        ? choose_flop_state(face.face, goal_.direction_body, decision.edge_rank)
+                        : kNoFlopState;
+  StrutTargets policy = telemetry_.policy_targets_m;
+  if (state != kNoFlopState) policy = strut_targets_m(pool_, state, strut_, config_.rest_length);
+  if (decision.action == RecoveryAction::kNeutral)
+    policy.fill(config_.recovery.neutral_rest_length_m);
 
   unsigned faults = 0;
   if (estop_.latched()) faults |= kFaultEstop;
   if (!sensors_ok) faults |= kFaultSensorInvalid;
   if ((unknown & ~(1u << strut_)) != 0) faults |= kFaultStaleContacts;
   if (!face.known()) faults |= kFaultUnknownState;
-  if (!goal_fresh || (face.known() && state == kNoFlopState)) faults |= kFaultNoGoal;
+  if (!goal_fresh || (face.known() && rolling && state == kNoFlopState)) faults |= kFaultNoGoal;
   if (!feedback_ok) faults |= kFaultDriveFeedback;
   if (pool_fault_) faults |= kFaultPoolInvalid;
   if (bus_error_) faults |= kFaultBusError;
   const auto fault_word = static_cast<std::uint8_t>(faults);
+  // The fault word stays the truth (a faceless rest is an unknown state); moving toward the
+  // neutral shape is the one motion allowed without a face, and only on fresh data.
+  const unsigned excused =
+      decision.action == RecoveryAction::kNeutral ? unsigned{kFaultUnknownState} : 0u;
+  const bool may_move = decision.action != RecoveryAction::kHold &&
+                        may_roll(static_cast<std::uint8_t>(fault_word & ~excused));
 
-  const MuscleCommands cmd = guard_.apply(may_roll(fault_word), policy, feedback);
+  const MuscleCommands cmd = guard_.apply(may_move, policy, feedback);
   for (int k = 0; k < topo::kMusclesPerStrut; ++k) {
     if (cmd.send[k] && hw_.drives[k] != nullptr)
       hw_.drives[k]->command_rest_length(cmd.rest_length_m[k]);
@@ -299,6 +324,10 @@ void StrutNode::step() {
   telemetry_.fault_word = fault_word;
   telemetry_.fault_history = static_cast<std::uint8_t>(telemetry_.fault_history | fault_word);
   telemetry_.estop_latched = estop_.latched();
+  telemetry_.recovery = recovery_.kind();
+  telemetry_.recovery_gave_up = recovery_.gave_up();
+  telemetry_.recovery_attempt = recovery_.attempt();
+  telemetry_.recoveries = recovery_.counters();
 
   send_status();
   ++telemetry_.cycle_count;

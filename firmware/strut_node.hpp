@@ -11,6 +11,7 @@
 #include "firmware/control/agents.hpp"
 #include "firmware/control/flop_edge.hpp"
 #include "firmware/control/pool.hpp"
+#include "firmware/control/recovery.hpp"
 #include "firmware/control/recovery_kind.hpp"
 #include "firmware/protocol/frame_sink.hpp"
 #include "firmware/protocol/messages.hpp"
@@ -56,7 +57,7 @@ struct StrutTelemetry {
   bool recovery_gave_up = false;                // as in the status frame
   int recovery_attempt = 0;                     // 1.. within the current recovery
   RecoveryCounters recoveries{};                // since boot
-  std::uint8_t fault_history = 0;   // every bit seen since the last clear_faults
+  std::uint8_t fault_history = 0;               // every bit seen since the last clear_faults
   bool estop_latched = false;
   PoolSource pool_source = PoolSource::kBuiltIn;
   PoolError pool_error = PoolError::kNoActiveSlot;  // why the store's pool is not in use, or kOk
@@ -113,6 +114,7 @@ class StrutNode {
   FaceEstimator faces_;
   EstopLatch estop_;
   TargetGuard guard_;
+  RecoverySupervisor recovery_;
   FrameSink* sink_ = nullptr;
 
   proto::GoalMsg goal_{};

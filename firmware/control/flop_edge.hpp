@@ -2,6 +2,8 @@
 // The flop edge: the edge of the base face whose outward direction (face centroid -> edge
 // midpoint) is closest in angle to the goal direction projected onto the face plane. Open faces
 // flop only over their two cable edges (slots 0 = DE and 1 = EF), never over DF.
+#include <array>
+
 #include "firmware/common/vec3.hpp"
 #include "firmware/pooling/flop_states.hpp"
 
@@ -20,36 +22,61 @@ inline Vec3f to_vec3f(topo::IVec3 v) {
   return {static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z)};
 }
 
-// Edge slot of `face` to flop over toward goal_body, or kNoEdgeSlot when the face is not a face
-// or the goal has no direction in the face plane.
-inline int choose_flop_slot(int face, Vec3f goal_body) {
-  if (face < 0 || face >= topo::kFaces || !is_finite(goal_body)) return kNoEdgeSlot;
+// The flop edges of `face` ranked toward goal_body: slots[0] is the best (closest in angle), then
+// the next best; ties go to the lower slot. count is the face's flop edge count, or 0 when the
+// face is not a face or the goal has no direction in the face plane; best_cos is the cosine of
+// the best edge's angle to the goal. Recoveries try the next edges when the best one stalls.
+struct RankedSlots {
+  std::array<int, 3> slots{kNoEdgeSlot, kNoEdgeSlot, kNoEdgeSlot};
+  int count = 0;
+  float best_cos = -2.0f;
+};
+
+inline RankedSlots rank_flop_slots(int face, Vec3f goal_body) {
+  RankedSlots r;
+  if (face < 0 || face >= topo::kFaces || !is_finite(goal_body)) return r;
   const float goal_norm = norm(goal_body);
-  if (!(goal_norm > 0.0f)) return kNoEdgeSlot;
+  if (!(goal_norm > 0.0f)) return r;
   const topo::Face& f = topo::kFaceList[face];
   const Vec3f n = to_vec3f(f.normal());
   const Vec3f unit_n = (1.0f / norm(n)) * n;
   const Vec3f in_plane = goal_body - dot(goal_body, unit_n) * unit_n;
   const float in_plane_norm = norm(in_plane);
-  if (in_plane_norm < kMinInPlaneFraction * goal_norm) return kNoEdgeSlot;
+  if (in_plane_norm < kMinInPlaneFraction * goal_norm) return r;
 
-  int best_slot = kNoEdgeSlot;
-  float best_cos = -2.0f;
+  std::array<float, 3> cos{};
   for (int slot = 0; slot < f.flop_edge_count(); ++slot) {
     const Vec3f out = to_vec3f(f.edge_outward_x6(slot));
-    const float c = dot(in_plane, out) / (in_plane_norm * norm(out));
-    if (c > best_cos + kFlopEdgeTieCosine) {
-      best_cos = c;
-      best_slot = slot;
-    }
+    cos[slot] = dot(in_plane, out) / (in_plane_norm * norm(out));
   }
-  return best_slot;
+  // Each rank picks, among the slots not ranked yet in slot order, the one a later slot beats
+  // only by more than the tie margin: rank 0 is exactly the single-best choice.
+  std::array<bool, 3> taken{};
+  for (; r.count < f.flop_edge_count(); ++r.count) {
+    int best = kNoEdgeSlot;
+    for (int slot = 0; slot < f.flop_edge_count(); ++slot) {
+      if (taken[slot]) continue;
+      if (best == kNoEdgeSlot || cos[slot] > cos[best] + kFlopEdgeTieCosine) best = slot;
+    }
+    taken[best] = true;
+    r.slots[r.count] = best;
+  }
+  r.best_cos = cos[r.slots[0]];
+  return r;
 }
 
-// The flop state (pool::kFlopStateList index) for face and goal, or kNoFlopState.
-inline int choose_flop_state(int face, Vec3f goal_body) {
-  const int slot = choose_flop_slot(face, goal_body);
-  return slot == kNoEdgeSlot ? kNoFlopState : pool::flop_state_index(face, slot);
+// Edge slot of `face` to flop over toward goal_body, or kNoEdgeSlot when the face is not a face
+// or the goal has no direction in the face plane.
+inline int choose_flop_slot(int face, Vec3f goal_body) {
+  return rank_flop_slots(face, goal_body).slots[0];
+}
+
+// The flop state (pool::kFlopStateList index) for face and the rank-th best edge toward the goal
+// (0: the best; a rank past the face's edges wraps round), or kNoFlopState.
+inline int choose_flop_state(int face, Vec3f goal_body, int rank = 0) {
+  const RankedSlots r = rank_flop_slots(face, goal_body);
+  if (r.count == 0) return kNoFlopState;
+  return pool::flop_state_index(face, r.slots[(rank < 0 ? 0 : rank) % r.count]);
 }
 
 }  // namespace sb::fw

@@ -177,4 +177,22 @@ constexpr FaceDecision decide_face(unsigned contacts, unsigned known, int last_f
   return {FaceEvidence::kNone, last_face};
 }
 
+// The faces the contacts leave possible, as a 20-bit mask: with every bit known, the faces fully in
+// contact; with some unknown, the faces consistent with the known bits that have >= 2 known
+// contacts. Where the rules above name no face, a recovery chooses among these (none: the contacts
+// fit no face at all; several: a rest on two faces, or mirror faces a silent strut hides).
+constexpr std::uint32_t faces_fitting(unsigned contacts, unsigned known) {
+  constexpr unsigned kAll = (1u << topo::kNodes) - 1u;
+  known &= kAll;
+  contacts &= known;
+  std::uint32_t mask = 0;
+  for (int f = 0; f < topo::kFaces; ++f) {
+    const bool fits = known == kAll ? face_all_touching(f, contacts)
+                                    : face_consistent(f, contacts, known) &&
+                                          popcount12(contacts & topo::face_node_mask(f)) >= 2;
+    if (fits) mask |= 1u << f;
+  }
+  return mask;
+}
+
 }  // namespace sb::fw

@@ -82,6 +82,35 @@ TEST(FlopEdge, SweepMatchesTheNearestOutwardDirection) {
   }
 }
 
+// The ranking recoveries walk: every eligible edge once, best first, each next one no closer to
+// the goal than the one before; rank 0 is the single choice, and ranks wrap round.
+TEST(FlopEdge, RankingListsEveryEligibleEdgeOnceFromTheClosestToTheGoal) {
+  for (int f = 0; f < topo::kFaces; ++f) {
+    const topo::Face& face = topo::kFaceList[f];
+    for (int deg = 0; deg < 360; deg += 7) {
+      const double a = deg * M_PI / 180.0 + 0.0123;
+      const Vec3f g = static_cast<float>(std::cos(a)) * outward(f, 0) +
+                      static_cast<float>(std::sin(a)) * outward(f, 1) + 0.3f * normal(f);
+      const RankedSlots r = rank_flop_slots(f, g);
+      ASSERT_EQ(r.count, face.flop_edge_count());
+      EXPECT_EQ(r.slots[0], choose_flop_slot(f, g));
+      unsigned seen = 0;
+      double previous = 2.0;
+      for (int k = 0; k < r.count; ++k) {
+        seen |= 1u << r.slots[k];
+        const Vec3f o = outward(f, r.slots[k]);
+        const Vec3f in_plane = g - (dot(g, normal(f)) / dot(normal(f), normal(f))) * normal(f);
+        const double c = dot(in_plane, o) / (static_cast<double>(norm(in_plane)) * norm(o));
+        EXPECT_LE(c, previous + 1e-4) << "face " << f << " rank " << k;
+        previous = c;
+        EXPECT_EQ(choose_flop_state(f, g, k), pool::flop_state_index(f, r.slots[k]));
+      }
+      EXPECT_EQ(seen, (1u << face.flop_edge_count()) - 1u) << "face " << f;
+      EXPECT_EQ(choose_flop_state(f, g, r.count), choose_flop_state(f, g, 0));
+    }
+  }
+}
+
 TEST(FlopEdge, NoDirectionInThePlaneMeansNoFlop) {
   for (int f = 0; f < topo::kFaces; ++f) {
     EXPECT_EQ(choose_flop_state(f, normal(f)), kNoFlopState);

@@ -1,0 +1,183 @@
+#include "firmware/control/recovery.hpp"
+
+#include "firmware/control/flop_edge.hpp"
+#include "firmware/state/contact_assembler.hpp"
+
+namespace sb::fw {
+namespace {
+
+constexpr int index_of(RecoveryKind k) {
+  return static_cast<int>(k);
+}
+
+bool reached(std::uint64_t since_us, std::uint64_t now_us, std::uint32_t bound_us) {
+  return now_us >= since_us && now_us - since_us >= bound_us;
+}
+
+constexpr RecoveryDecision kRollBest{};
+constexpr RecoveryDecision kNeutral{RecoveryAction::kNeutral, 0, kNoFace};
+constexpr RecoveryDecision kHold{RecoveryAction::kHold, 0, kNoFace};
+
+}  // namespace
+
+void RecoverySupervisor::reset() {
+  const RecoveryCounters counters = counters_;
+  *this = RecoverySupervisor(config_);
+  counters_ = counters;
+}
+
+void RecoverySupervisor::finish(bool succeeded) {
+  if (succeeded) ++counters_.succeeded[index_of(kind_)];
+  kind_ = RecoveryKind::kNone;
+  attempt_ = 0;
+  releasing_ = false;
+  candidate_count_ = 0;
+  candidate_mask_ = 0;
+}
+
+RecoveryDecision RecoverySupervisor::give_up(int face) {
+  ++counters_.gave_up[index_of(kind_)];
+  gave_up_ = true;
+  gave_up_face_ = face;
+  return kHold;
+}
+
+RecoveryDecision RecoverySupervisor::guess(int index) {
+  return {RecoveryAction::kRoll, 0, candidates_[index]};
+}
+
+RecoveryDecision RecoverySupervisor::start(const RecoveryInputs& in) {
+  const std::uint32_t fitting = in.have_word ? faces_fitting(in.contacts, in.known) : 0u;
+  attempt_ = 1;
+  phase_start_us_ = in.now_us;
+  candidate_count_ = 0;
+  candidate_mask_ = fitting;
+  for (int f = 0; f < topo::kFaces; ++f) {
+    if (((fitting >> f) & 1u) != 0) candidates_[candidate_count_++] = static_cast<std::int8_t>(f);
+  }
+  if (candidate_count_ < 2) {
+    // No face fits (or one, which the face rule would already have named).
+    kind_ = RecoveryKind::kFacelessRest;
+    candidate_count_ = 0;
+    candidate_mask_ = 0;
+    ++counters_.started[index_of(kind_)];
+    return kNeutral;
+  }
+  kind_ = in.known == kAllNodesMask ? RecoveryKind::kTwoFaceRest : RecoveryKind::kAmbiguousFace;
+  ++counters_.started[index_of(kind_)];
+  // Best flop edge toward the goal first; the insertion keeps the lower face first on equal
+  // scores, so every board orders the same candidates the same way.
+  std::array<float, topo::kFaces> score{};
+  for (int i = 0; i < candidate_count_; ++i) {
+    score[i] = rank_flop_slots(candidates_[i], in.goal_body).best_cos;
+    for (int j = i; j > 0 && score[j] > score[j - 1]; --j) {
+      const float s = score[j];
+      score[j] = score[j - 1];
+      score[j - 1] = s;
+      const std::int8_t c = candidates_[j];
+      candidates_[j] = candidates_[j - 1];
+      candidates_[j - 1] = c;
+    }
+  }
+  return guess(0);
+}
+
+RecoveryDecision RecoverySupervisor::step_guess(const RecoveryInputs& in) {
+  if (in.face != kNoFace && ((candidate_mask_ >> in.face) & 1u) == 0) {
+    finish(true);  // the robot rolled off the rest onto a face of its own
+    return kRollBest;
+  }
+  if (reached(phase_start_us_, in.now_us, config_.guess_timeout_us)) {
+    if (attempt_ >= candidate_count_) return give_up(in.face);
+    ++attempt_;
+    phase_start_us_ = in.now_us;
+    return guess(attempt_ - 1);
+  }
+  // The estimate can lose the guess (the contacts moved under it); take it again.
+  if (in.face == kNoFace) return guess(attempt_ - 1);
+  return kRollBest;
+}
+
+RecoveryDecision RecoverySupervisor::step_stall(const RecoveryInputs& in) {
+  if (in.face != stall_face_) {
+    finish(true);  // a flop: whatever the robot landed on is the normal rules' again
+    return kRollBest;
+  }
+  if (releasing_) {
+    if (!reached(phase_start_us_, in.now_us, config_.release_us)) return kNeutral;
+    releasing_ = false;
+    phase_start_us_ = in.now_us;
+  } else if (reached(phase_start_us_, in.now_us, config_.flop_timeout_us)) {
+    if (attempt_ >= stall_edges_) return give_up(in.face);
+    ++attempt_;
+    releasing_ = true;
+    phase_start_us_ = in.now_us;
+    return kNeutral;
+  }
+  // Attempts 1.. take the next best edges, the last attempt the best one again.
+  const int rank = attempt_ < stall_edges_ ? attempt_ : 0;
+  return {RecoveryAction::kRoll, rank, kNoFace};
+}
+
+RecoveryDecision RecoverySupervisor::update(const RecoveryInputs& in) {
+  if (!seen_face_ || in.face != last_face_) {
+    seen_face_ = true;
+    last_face_ = in.face;
+    face_since_us_ = in.now_us;
+  }
+  if (!config_.enabled) return kRollBest;
+  if (gave_up_) {
+    if (in.face == gave_up_face_) return kHold;
+    gave_up_ = false;
+    finish(false);
+  }
+  if (!in.may_recover) {
+    // Missing or stale data: the faults hold the robot; a recovery cannot be judged on it.
+    if (kind_ != RecoveryKind::kNone) finish(false);
+    unknown_tracked_ = false;
+    face_since_us_ = in.now_us;
+    return kRollBest;
+  }
+  switch (kind_) {
+    case RecoveryKind::kNone:
+      break;
+    case RecoveryKind::kFacelessRest:
+      if (in.face != kNoFace) {
+        finish(true);
+        return kRollBest;
+      }
+      if (reached(phase_start_us_, in.now_us, config_.neutral_timeout_us)) return give_up(in.face);
+      return kNeutral;
+    case RecoveryKind::kTwoFaceRest:
+    case RecoveryKind::kAmbiguousFace:
+      return step_guess(in);
+    case RecoveryKind::kStalledFlop:
+      return step_stall(in);
+  }
+
+  if (in.face == kNoFace) {
+    if (!unknown_tracked_) {
+      unknown_tracked_ = true;
+      unknown_since_us_ = in.now_us;
+    }
+    if (reached(unknown_since_us_, in.now_us, config_.unknown_rest_timeout_us)) {
+      unknown_tracked_ = false;
+      return start(in);
+    }
+    return kRollBest;
+  }
+  unknown_tracked_ = false;
+  if (reached(face_since_us_, in.now_us, config_.flop_timeout_us)) {
+    kind_ = RecoveryKind::kStalledFlop;
+    ++counters_.started[index_of(kind_)];
+    stall_face_ = in.face;
+    stall_edges_ = topo::kFaceList[in.face].flop_edge_count();
+    attempt_ = 1;
+    releasing_ = true;
+    phase_start_us_ = in.now_us;
+    return kNeutral;
+  }
+  return kRollBest;
+}
+
+}  // namespace sb::fw

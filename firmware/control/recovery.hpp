@@ -1,0 +1,105 @@
+#pragma once
+// Recoveries: what a board does when a stable situation that the pools do not cover would
+// otherwise hold the robot for ever ("hold when unknown" stays the answer to missing or stale
+// data, not to a stable rest that names no face).
+//
+// Every input is shared by all six boards (the face estimate from the common contact word, the
+// accepted word itself, the navigator's goal, and timers started by changes of those), so all six
+// take the same decision in the same cycle without a coordinator.
+//
+//   faceless rest    unknown for unknown_rest_timeout_us and no face fits the contacts: every
+//                    muscle moves toward the neutral shape, where every rest is on a face; ends
+//                    when a face is named, gives up after neutral_timeout_us.
+//   two-face rest    unknown, and two or more faces are fully in contact (complete data): the
+//   ambiguous face   same, with a silent strut: two faces fit the known bits. Candidates are
+//                    tried in the order of how well their best flop edge points to the goal
+//                    (ties: the lower face); each is taken as the estimate and rolled from, and
+//                    must lead to a face outside the candidates within guess_timeout_us, else the
+//                    next is tried; after the last, give up.
+//   stalled flop     on one face for flop_timeout_us: release toward the neutral shape for
+//                    release_us, then try the next best edge for flop_timeout_us, and so on
+//                    through the face's other edges, the best one last; ends with any new face;
+//                    gives up after the last edge.
+//
+// Giving up holds the muscles (the status frame says so) until the face estimate changes, or a
+// host clear_faults. A recovery is also ended, neither succeeded nor given up, when the data stops
+// being fit to act on (e-stop, stale contacts, no goal, no drive feedback): then the faults hold.
+#include <array>
+#include <cstdint>
+
+#include "firmware/common/vec3.hpp"
+#include "firmware/config.hpp"
+#include "firmware/control/recovery_kind.hpp"
+#include "firmware/state/face_rule.hpp"
+#include "firmware/topology/faces.hpp"
+
+namespace sb::fw {
+
+struct RecoveryInputs {
+  std::uint64_t now_us = 0;
+  int face = kNoFace;  // the board's face estimate this cycle (kNoFace when unknown)
+  // Fresh enough to act on: at most one strut's bits unknown, own sensors, drives and goal fine,
+  // no e-stop.
+  bool may_recover = false;
+  bool have_word = false;  // the face estimator has an accepted (debounced) contact word
+  std::uint16_t contacts = 0;
+  std::uint16_t known = 0;
+  Vec3f goal_body{};
+};
+
+enum class RecoveryAction : std::uint8_t {
+  kRoll,     // the pool's targets for (face, edge_rank)
+  kNeutral,  // every muscle toward the neutral rest length
+  kHold,     // gave up: hold where the muscles are
+};
+
+struct RecoveryDecision {
+  RecoveryAction action = RecoveryAction::kRoll;
+  int edge_rank = 0;         // kRoll: 0 the best edge toward the goal, 1 the next best, ...
+  int adopt_face = kNoFace;  // a face: take this face as the estimate (a guess), then roll from it
+  constexpr bool operator==(const RecoveryDecision&) const = default;
+};
+
+class RecoverySupervisor {
+ public:
+  explicit RecoverySupervisor(const RecoveryConfig& config) : config_(config) {}
+
+  RecoveryDecision update(const RecoveryInputs& in);
+  // Host clear_faults: forget a give-up and any recovery in progress.
+  void reset();
+
+  RecoveryKind kind() const { return kind_; }
+  bool gave_up() const { return gave_up_; }
+  int attempt() const { return attempt_; }
+  const RecoveryCounters& counters() const { return counters_; }
+
+ private:
+  RecoveryDecision start(const RecoveryInputs& in);
+  RecoveryDecision guess(int index);
+  RecoveryDecision step_guess(const RecoveryInputs& in);
+  RecoveryDecision step_stall(const RecoveryInputs& in);
+  void finish(bool succeeded);
+  RecoveryDecision give_up(int face);
+
+  RecoveryConfig config_;
+  RecoveryKind kind_ = RecoveryKind::kNone;
+  bool gave_up_ = false;
+  int gave_up_face_ = kNoFace;
+  int attempt_ = 0;
+  std::uint64_t phase_start_us_ = 0;
+  bool releasing_ = false;  // stalled flop: in the release phase before attempt_'s edge
+  int stall_face_ = kNoFace;
+  int stall_edges_ = 0;
+  std::array<std::int8_t, topo::kFaces> candidates_{};
+  int candidate_count_ = 0;
+  std::uint32_t candidate_mask_ = 0;
+
+  int last_face_ = kNoFace;
+  bool seen_face_ = false;
+  std::uint64_t face_since_us_ = 0;
+  bool unknown_tracked_ = false;
+  std::uint64_t unknown_since_us_ = 0;
+  RecoveryCounters counters_{};
+};
+
+}  // namespace sb::fw

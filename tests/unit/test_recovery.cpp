@@ -1,0 +1,301 @@
+// Proves the recovery supervisor on synthetic inputs: each recovery starts exactly at its bound
+// and not a cycle before, tries what it says in the order it says, ends on the evidence it names,
+// gives up at its bound and then holds until the face changes; stale data starts nothing.
+#include <gtest/gtest.h>
+
+#include <bit>
+
+#include "firmware/control/flop_edge.hpp"
+#include "firmware/control/recovery.hpp"
+#include "firmware/state/contact_assembler.hpp"
+
+namespace sb::fw {
+namespace {
+
+constexpr std::uint64_t kCycle_us = 10'000;
+
+// Two faces sharing an edge, and the four nodes of both: a rest on two faces at once.
+struct TwoFaces {
+  int a = kNoFace;
+  int b = kNoFace;
+  unsigned nodes = 0;
+};
+
+TwoFaces first_two_face_rest() {
+  for (int a = 0; a < topo::kFaces; ++a) {
+    for (int b = a + 1; b < topo::kFaces; ++b) {
+      const unsigned ma = topo::face_node_mask(a);
+      const unsigned mb = topo::face_node_mask(b);
+      if (std::popcount(ma & mb) == 2) return {a, b, ma | mb};
+    }
+  }
+  return {};
+}
+
+// A strut and two faces that its silence makes look alike: the known bits fit both.
+struct MirrorFaces {
+  int strut = -1;
+  unsigned contacts = 0;
+  unsigned known = 0;
+  std::uint32_t faces = 0;
+};
+
+MirrorFaces first_mirror_faces() {
+  for (int r = 0; r < topo::kRods; ++r) {
+    const unsigned known = kAllNodesMask & ~(3u << (2 * r));
+    for (int f = 0; f < topo::kFaces; ++f) {
+      const unsigned contacts = topo::face_node_mask(f) & known;
+      const std::uint32_t fitting = faces_fitting(contacts, known);
+      if (std::popcount(fitting) == 2) return {r, contacts, known, fitting};
+    }
+  }
+  return {};
+}
+
+class Feed {
+ public:
+  explicit Feed(RecoveryConfig config = {}) : sup(config) { in.may_recover = true; }
+
+  RecoveryDecision step() {
+    in.now_us += kCycle_us;
+    return sup.update(in);
+  }
+  // Steps until (and including) the cycle at which `us` have passed since `since_us`.
+  RecoveryDecision step_until(std::uint64_t since_us, std::uint64_t us) {
+    RecoveryDecision d;
+    while (in.now_us < since_us + us) d = step();
+    return d;
+  }
+  void unknown_with(unsigned contacts, unsigned known = kAllNodesMask) {
+    in.face = kNoFace;
+    in.have_word = true;
+    in.contacts = static_cast<std::uint16_t>(contacts & known);
+    in.known = static_cast<std::uint16_t>(known);
+  }
+
+  RecoverySupervisor sup;
+  RecoveryInputs in{};
+};
+
+const RecoveryConfig kConfig{};
+constexpr auto kRoll = RecoveryAction::kRoll;
+constexpr auto kNeutral = RecoveryAction::kNeutral;
+constexpr auto kHold = RecoveryAction::kHold;
+
+// Nodes 3, 4 and 8 are no face: seen in HIL, a robot resting on them held for ever.
+constexpr unsigned kFaceless348 = (1u << 3) | (1u << 4) | (1u << 8);
+
+TEST(Recovery, TheContactWordsOfTheIssueAreFacelessAndTwoFaceRests) {
+  EXPECT_EQ(faces_fitting(kFaceless348, kAllNodesMask), 0u);
+  const unsigned rest3_5_8_10 = (1u << 3) | (1u << 5) | (1u << 8) | (1u << 10);
+  EXPECT_EQ(std::popcount(faces_fitting(rest3_5_8_10, kAllNodesMask)), 2);
+  const TwoFaces two = first_two_face_rest();
+  ASSERT_NE(two.a, kNoFace);
+  EXPECT_EQ(faces_fitting(two.nodes, kAllNodesMask), (1u << two.a) | (1u << two.b));
+  const MirrorFaces m = first_mirror_faces();
+  ASSERT_GE(m.strut, 0);
+}
+
+TEST(Recovery, FacelessRestMovesToNeutralExactlyAtTheBoundAndEndsOnAFace) {
+  Feed f;
+  f.unknown_with(kFaceless348);
+  const std::uint64_t t0 = f.in.now_us + kCycle_us;  // the first unknown cycle
+  RecoveryDecision d = f.step_until(t0, kConfig.unknown_rest_timeout_us - kCycle_us);
+  EXPECT_EQ(d.action, kRoll) << "one cycle before the bound nothing happens";
+  EXPECT_EQ(f.sup.kind(), RecoveryKind::kNone);
+  d = f.step();
+  EXPECT_EQ(d.action, kNeutral);
+  EXPECT_EQ(f.sup.kind(), RecoveryKind::kFacelessRest);
+  EXPECT_EQ(f.sup.counters().started[1], 1u);
+  for (int i = 0; i < 50; ++i) EXPECT_EQ(f.step().action, kNeutral);
+  f.in.face = 4;  // the neutral shape put it on a face
+  d = f.step();
+  EXPECT_EQ(d, RecoveryDecision{});
+  EXPECT_EQ(f.sup.kind(), RecoveryKind::kNone);
+  EXPECT_EQ(f.sup.counters().succeeded[1], 1u);
+  EXPECT_EQ(f.sup.counters().gave_up[1], 0u);
+}
+
+TEST(Recovery, FacelessRestGivesUpAtItsBoundAndHoldsUntilTheFaceChanges) {
+  Feed f;
+  f.unknown_with(kFaceless348);
+  f.step_until(f.in.now_us + kCycle_us, kConfig.unknown_rest_timeout_us);
+  ASSERT_EQ(f.sup.kind(), RecoveryKind::kFacelessRest);
+  const std::uint64_t started = f.in.now_us;
+  EXPECT_EQ(f.step_until(started, kConfig.neutral_timeout_us - kCycle_us).action, kNeutral);
+  EXPECT_FALSE(f.sup.gave_up());
+  EXPECT_EQ(f.step().action, kHold);
+  EXPECT_TRUE(f.sup.gave_up());
+  EXPECT_EQ(f.sup.counters().gave_up[1], 1u);
+  for (int i = 0; i < 500; ++i) ASSERT_EQ(f.step().action, kHold) << "holds, and says so";
+  EXPECT_TRUE(f.sup.gave_up());
+  f.in.face = 7;  // someone set it on a face
+  EXPECT_EQ(f.step(), RecoveryDecision{});
+  EXPECT_FALSE(f.sup.gave_up());
+  EXPECT_EQ(f.sup.kind(), RecoveryKind::kNone);
+}
+
+TEST(Recovery, ResetAfterGivingUpForgetsItButKeepsTheCounts) {
+  Feed f;
+  f.unknown_with(kFaceless348);
+  f.step_until(f.in.now_us,
+               kConfig.unknown_rest_timeout_us + kConfig.neutral_timeout_us + kCycle_us);
+  ASSERT_TRUE(f.sup.gave_up());
+  f.sup.reset();
+  EXPECT_FALSE(f.sup.gave_up());
+  EXPECT_EQ(f.sup.counters().gave_up[1], 1u);
+  EXPECT_EQ(f.step().action, kRoll);
+}
+
+TEST(Recovery, TwoFaceRestTriesTheFaceTowardTheGoalFirstThenTheOtherThenGivesUp) {
+  const TwoFaces two = first_two_face_rest();
+  // A goal along the best edge of face b puts b first although a has the lower number.
+  const Vec3f toward_b = to_vec3f(topo::kFaceList[two.b].edge_outward_x6(0));
+  ASSERT_GT(rank_flop_slots(two.b, toward_b).best_cos, rank_flop_slots(two.a, toward_b).best_cos);
+  Feed f;
+  f.in.goal_body = toward_b;
+  f.unknown_with(two.nodes);
+  const std::uint64_t t0 = f.in.now_us + kCycle_us;
+  EXPECT_EQ(f.step_until(t0, kConfig.unknown_rest_timeout_us - kCycle_us), RecoveryDecision{});
+  RecoveryDecision d = f.step();
+  EXPECT_EQ(f.sup.kind(), RecoveryKind::kTwoFaceRest);
+  EXPECT_EQ(d.action, kRoll);
+  EXPECT_EQ(d.adopt_face, two.b);
+  // The estimator took the guess; no new face follows.
+  f.in.face = two.b;
+  const std::uint64_t guessed = f.in.now_us;
+  d = f.step_until(guessed, kConfig.guess_timeout_us - kCycle_us);
+  EXPECT_EQ(d, RecoveryDecision{}) << "rolls from the guess until its bound";
+  d = f.step();
+  EXPECT_EQ(d.adopt_face, two.a) << "then the other candidate";
+  EXPECT_EQ(f.sup.attempt(), 2);
+  f.in.face = two.a;
+  d = f.step_until(f.in.now_us, kConfig.guess_timeout_us - kCycle_us);
+  EXPECT_EQ(d.action, kRoll);
+  EXPECT_EQ(f.step().action, kHold);
+  EXPECT_EQ(f.sup.counters().gave_up[2], 1u);
+}
+
+TEST(Recovery, TwoFaceRestSucceedsWhenTheRobotRollsOntoAnotherFace) {
+  const TwoFaces two = first_two_face_rest();
+  Feed f;
+  f.in.goal_body = {1.0f, 0.3f, 0.1f};
+  f.unknown_with(two.nodes);
+  RecoveryDecision d = f.step_until(f.in.now_us + kCycle_us, kConfig.unknown_rest_timeout_us);
+  ASSERT_NE(d.adopt_face, kNoFace);
+  f.in.face = d.adopt_face;
+  f.step();
+  // A candidate again is no success (the leader may have named the other one) ...
+  f.in.face = d.adopt_face == two.a ? two.b : two.a;
+  f.step();
+  EXPECT_EQ(f.sup.kind(), RecoveryKind::kTwoFaceRest);
+  // ... a face outside the rest is.
+  for (int g = 0; g < topo::kFaces; ++g) {
+    if (g != two.a && g != two.b) {
+      f.in.face = g;
+      break;
+    }
+  }
+  EXPECT_EQ(f.step(), RecoveryDecision{});
+  EXPECT_EQ(f.sup.kind(), RecoveryKind::kNone);
+  EXPECT_EQ(f.sup.counters().succeeded[2], 1u);
+}
+
+TEST(Recovery, AmbiguousFaceWithASilentStrutGuessesRetakesALostGuessAndSwitches) {
+  const MirrorFaces m = first_mirror_faces();
+  Feed f;
+  f.in.goal_body = {0.0f, 1.0f, 0.0f};
+  f.unknown_with(m.contacts, m.known);
+  RecoveryDecision d = f.step_until(f.in.now_us + kCycle_us, kConfig.unknown_rest_timeout_us);
+  EXPECT_EQ(f.sup.kind(), RecoveryKind::kAmbiguousFace);
+  const int first = d.adopt_face;
+  ASSERT_NE(first, kNoFace);
+  EXPECT_NE(m.faces & (1u << first), 0u);
+  // Still unknown next cycle (the estimator did not keep it): the same guess again.
+  EXPECT_EQ(f.step().adopt_face, first);
+  f.in.face = first;
+  int second = kNoFace;
+  int cycles = 0;
+  while (second == kNoFace && cycles < 1000) {
+    second = f.step().adopt_face;
+    ++cycles;
+  }
+  EXPECT_EQ(cycles, static_cast<int>(kConfig.guess_timeout_us / kCycle_us) - 1)
+      << "the switch comes at the guess's bound";
+  EXPECT_NE(second, first);
+  EXPECT_NE(m.faces & (1u << second), 0u);
+  EXPECT_EQ(f.sup.counters().started[3], 1u);
+}
+
+TEST(Recovery, StalledFlopReleasesThenTriesTheNextEdgesAndTheBestLast) {
+  for (const int face : {0, 19}) {  // a closed face (3 edges) and an open one (2)
+    const int edges = topo::kFaceList[face].flop_edge_count();
+    Feed f;
+    f.in.face = face;
+    f.in.goal_body = {0.3f, 0.4f, 0.5f};
+    const std::uint64_t t0 = f.in.now_us + kCycle_us;
+    EXPECT_EQ(f.step_until(t0, kConfig.flop_timeout_us - kCycle_us), RecoveryDecision{});
+    EXPECT_EQ(f.sup.kind(), RecoveryKind::kNone);
+    EXPECT_EQ(f.step().action, kNeutral) << "face " << face;
+    EXPECT_EQ(f.sup.kind(), RecoveryKind::kStalledFlop);
+    for (int attempt = 1; attempt <= edges; ++attempt) {
+      const std::uint64_t released = f.in.now_us;
+      EXPECT_EQ(f.step_until(released, kConfig.release_us - kCycle_us).action, kNeutral);
+      const RecoveryDecision d = f.step();
+      EXPECT_EQ(d.action, kRoll);
+      EXPECT_EQ(d.edge_rank, attempt < edges ? attempt : 0) << "face " << face;
+      EXPECT_EQ(f.sup.attempt(), attempt);
+      const std::uint64_t tried = f.in.now_us;
+      EXPECT_EQ(f.step_until(tried, kConfig.flop_timeout_us - kCycle_us).action, kRoll);
+      const RecoveryDecision next = f.step();
+      EXPECT_EQ(next.action, attempt < edges ? kNeutral : kHold);
+    }
+    EXPECT_TRUE(f.sup.gave_up());
+    EXPECT_EQ(f.sup.counters().gave_up[4], 1u);
+  }
+}
+
+TEST(Recovery, StalledFlopSucceedsOnAnyNewFaceAndRestartsTheTimer) {
+  Feed f;
+  f.in.face = 2;
+  f.in.goal_body = {1.0f, 0.0f, 0.0f};
+  f.step_until(f.in.now_us + kCycle_us, kConfig.flop_timeout_us + kConfig.release_us);
+  ASSERT_EQ(f.sup.kind(), RecoveryKind::kStalledFlop);
+  f.in.face = 5;
+  EXPECT_EQ(f.step(), RecoveryDecision{});
+  EXPECT_EQ(f.sup.counters().succeeded[4], 1u);
+  const std::uint64_t landed = f.in.now_us;
+  EXPECT_EQ(f.step_until(landed, kConfig.flop_timeout_us - kCycle_us), RecoveryDecision{});
+  EXPECT_EQ(f.step().action, kNeutral);
+}
+
+TEST(Recovery, StaleDataStartsNothingAndEndsARecoveryWithoutCallingItASuccess) {
+  Feed f;
+  f.unknown_with(kFaceless348);
+  f.in.may_recover = false;
+  EXPECT_EQ(f.step_until(f.in.now_us, 5 * kConfig.unknown_rest_timeout_us), RecoveryDecision{});
+  EXPECT_EQ(f.sup.kind(), RecoveryKind::kNone);
+  f.in.may_recover = true;
+  f.step_until(f.in.now_us + kCycle_us, kConfig.unknown_rest_timeout_us);
+  ASSERT_EQ(f.sup.kind(), RecoveryKind::kFacelessRest);
+  f.in.may_recover = false;
+  EXPECT_EQ(f.step(), RecoveryDecision{});
+  EXPECT_EQ(f.sup.kind(), RecoveryKind::kNone);
+  EXPECT_EQ(f.sup.counters().started[1], 1u);
+  EXPECT_EQ(f.sup.counters().succeeded[1], 0u);
+  EXPECT_EQ(f.sup.counters().gave_up[1], 0u);
+}
+
+TEST(Recovery, DisabledNeverActs) {
+  RecoveryConfig off;
+  off.enabled = false;
+  Feed f(off);
+  f.unknown_with(kFaceless348);
+  EXPECT_EQ(f.step_until(f.in.now_us, 30'000'000), RecoveryDecision{});
+  f.in.face = 3;
+  EXPECT_EQ(f.step_until(f.in.now_us, 30'000'000), RecoveryDecision{});
+  EXPECT_EQ(f.sup.kind(), RecoveryKind::kNone);
+}
+
+}  // namespace
+}  // namespace sb::fw
