@@ -141,28 +141,39 @@ void RobotServer::maybe_arm(std::uint64_t now_us) {
   // Progress counts from here: the boards could not roll before all six were on the bus.
   navigator_.emplace(options_.targets, options_.reach_radius_m);
   arm_com_ = robot_->com();
+  figures_.start(0.0, arm_com_);
   alive_min_ = tracker_.alive_count();
 }
 
 void RobotServer::measure() {
   const int truth = robot_->face_down();
-  const bool on_face = robot_->contact_bits() == topo::face_node_mask(truth);
+  const std::uint16_t contacts = robot_->contact_bits();
+  const bool on_face = contacts == topo::face_node_mask(truth);
   if (armed_ && on_face) {
     if (last_rest_face_ >= 0 && truth != last_rest_face_) ++flops_;
     last_rest_face_ = truth;
   }
   std::array<int, topo::kRods> faces{};
   std::array<bool, topo::kRods> alive{};
+  BoardReports reports{};
   for (int s = 0; s < topo::kRods; ++s) {
     const auto i = static_cast<std::size_t>(s);
     alive[i] = tracker_.alive(s);
-    const std::uint8_t f = tracker_.record(s).last.face;
-    faces[i] = AgreementMeter::face_or_unknown(f);
+    const fw::proto::StrutStatusMsg& last = tracker_.record(s).last;
+    faces[i] = AgreementMeter::face_or_unknown(last.face);
+    if (alive[i]) {
+      reports[i] = {true, faces[i], recovery_or_none(last.recovery), last.recovery_gave_up};
+    }
   }
   if (armed_) {
-    agreement_.update(on_face ? truth : AgreementMeter::kUnknownFace, faces, alive);
-    agreement_at_rest_.update(on_face && robot_->at_rest() ? truth : AgreementMeter::kUnknownFace,
-                              faces, alive);
+    const bool at_rest = robot_->at_rest();
+    const int rest = AgreementMeter::rest_truth(truth, contacts, at_rest);
+    agreement_.update(rest, faces, alive);
+    agreement_at_rest_.update(at_rest ? rest : AgreementMeter::kUnknownFace, faces, alive);
+    // As in the lockstep runner: measured while there is a target to roll to.
+    if (navigator_->targets_reached() < static_cast<int>(options_.targets.size())) {
+      figures_.update(run_time_s(last_us_), rest, robot_->com(), reports);
+    }
     alive_min_ = std::min(alive_min_, tracker_.alive_count());
   }
 }
@@ -314,6 +325,7 @@ ServerSummary RobotServer::summary() const {
   s.alive_min = armed_ ? alive_min_ : s.alive;
   for (int i = 0; i < topo::kRods; ++i) s.struts[static_cast<std::size_t>(i)] = tracker_.record(i);
   s.alive_events = tracker_.events();
+  s.figures = figures_.figures(s.targets_reached, static_cast<int>(options_.targets.size()));
   return s;
 }
 

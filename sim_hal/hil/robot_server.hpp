@@ -24,6 +24,7 @@
 #include "sim_hal/hil/status_tracker.hpp"
 #include "sim_hal/lockstep/agreement_meter.hpp"
 #include "sim_hal/lockstep/navigator.hpp"
+#include "sim_hal/lockstep/run_figures.hpp"
 #include "sim_hal/util/rng.hpp"
 #include "sim_hal/vec3.hpp"
 
@@ -121,6 +122,9 @@ struct ServerSummary {
   int alive_min = 0;  // since armed
   std::array<StrutRecord, topo::kRods> struts{};
   std::vector<AliveEvent> alive_events;
+  // Every stop, the recoveries and how the run ended, since armed: the lockstep runner's meter,
+  // fed from the boards' status frames.
+  RunFigures figures;
 };
 
 class RobotServer {
@@ -164,6 +168,7 @@ class RobotServer {
   StatusTracker tracker_;
   AgreementMeter agreement_;
   AgreementMeter agreement_at_rest_;
+  FiguresMeter figures_;
   Rng drop_rng_;
 
   std::uint64_t cycles_ = 0;

@@ -206,6 +206,7 @@ struct LockstepRunner::Impl {
     s.share_over_stall_tension =
         cycle > 0 ? static_cast<double>(over_stall_cycles) / static_cast<double>(cycle) : 0.0;
     s.rest_cycles = state_meter.stats().counted_cycles;
+    s.faceless_rest_cycles = state_meter.stats().faceless_rest_cycles;
     s.state_accuracy = state_meter.stats().agreement();
     s.disagreement_cycles = disagreement_cycles;
     s.longest_disagreement_cycles = longest_disagreement;

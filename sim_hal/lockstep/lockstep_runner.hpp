@@ -69,10 +69,12 @@ struct RunSummary {
   // Share of control cycles in which some cable is above the motors' stall tension
   // (motor.stall_tension_N): tension the motors could not have reeled in against.
   double share_over_stall_tension = 0.0;
-  // Share of cycles at rest on a face (the same three endcaps down for more than 10 cycles in a
-  // row) in which every running board's estimate is the true face; see agreement_meter.hpp.
+  // Share of cycles at rest (on a face: the same three endcaps down for more than 10 cycles in a
+  // row; or still on contacts that are no face) in which every running board's estimate is the
+  // true face; see agreement_meter.hpp.
   double state_accuracy = 0.0;
   std::uint64_t rest_cycles = 0;
+  std::uint64_t faceless_rest_cycles = 0;  // of rest_cycles: at rest on no face, never agreed
   // Cycles in which the running boards did not all hold the same face estimate, and the longest
   // such run.
   std::uint64_t disagreement_cycles = 0;

@@ -21,6 +21,7 @@
 
 #include "firmware/protocol/message_table.hpp"
 #include "firmware/safety/fault_word.hpp"
+#include "sim_hal/lockstep/run_figures.hpp"
 
 #ifdef SB_HAVE_CANDUMP_DECODER
 #include "tools/protocol/candump_decoder.hpp"
@@ -106,6 +107,12 @@ void print_figures(const char* name, const json& s) {
       s["missed_deadlines"]["struts"].dump().c_str(), s["frames"]["total"].dump().c_str(),
       100.0 * s["bus_load"].get<double>());
   std::printf("[%s] cpu %s\n", name, s["cpu"].dump().c_str());
+  std::printf(
+      "[%s] %s: %s; unknown state %.1f s, longest without a state change %.1f s, longest still "
+      "%.1f s, recoveries %s\n",
+      name, s["outcome"].get<std::string>().c_str(), s["outcome_detail"].get<std::string>().c_str(),
+      s["unknown_state_s"].get<double>(), s["longest_without_state_change_s"].get<double>(),
+      s["longest_still_s"].get<double>(), s["recoveries"].dump().c_str());
   std::fflush(stdout);
 }
 
@@ -175,6 +182,11 @@ TEST(HilNominal, SixtySecondsAgreeKeepDeadlinesAndMatchInProcess) {
   // depends on the pool's gait and where its chaotic path lands it: with the default pool, 122 to
   // 1722 of 6000 cycles over six runs (a run that rolled 26 m rested only 122 cycles).
   EXPECT_GT(s["agreement"]["counted_cycles"].get<int>(), 100) << "too few cycles on a face";
+  // A stop is a failure to roll, whatever the agreement says (issue 9: a 40 s faceless rest once
+  // scored 1.0 agreement).
+  EXPECT_LE(s["longest_without_state_change_s"].get<double>(), sb::sim::kLongestAllowedStop_s)
+      << s["outcome_detail"];
+  EXPECT_EQ(s["targets_total"], 1);
   expect_deadlines(s);
   expect_clean_boards(s);
   EXPECT_TRUE(s["pool"]["boards_run_builtin"].get<bool>()) << s["pool"].dump();

@@ -1,5 +1,7 @@
 #include "tools/cli/hil_json.hpp"
 
+#include "tools/cli/run_summary_json.hpp"
+
 namespace sb::cli {
 
 nlohmann::json to_json(const sim::hil::ServerSummary& s) {
@@ -27,7 +29,7 @@ nlohmann::json to_json(const sim::hil::ServerSummary& s) {
     events.push_back({{"t_s", e.time_s}, {"strut", e.strut}, {"alive", e.alive}});
   }
   const sim::hil::ServerCounters& c = s.counters;
-  return {
+  nlohmann::json j = {
       {"armed", s.armed},
       {"all_alive_at_arm", s.all_alive_at_arm},
       {"wait_for_boards_s", s.wait_for_boards_s},
@@ -41,7 +43,6 @@ nlohmann::json to_json(const sim::hil::ServerSummary& s) {
       {"progress_toward_goal_m", s.progress_toward_goal_m},
       {"displacement_m", s.displacement_m},
       {"distance_to_target_m", s.distance_to_target_m},
-      {"targets_reached", s.targets_reached},
       {"flops", s.flops},
       {"final_position_m", {s.final_com.x, s.final_com.y}},
       {"state_agreement", s.agreement.agreement()},
@@ -51,12 +52,14 @@ nlohmann::json to_json(const sim::hil::ServerSummary& s) {
         {"agreed_cycles", s.agreement_at_rest.agreed_cycles},
         {"wrong_face_cycles", s.agreement_at_rest.wrong_cycles},
         {"unknown_face_cycles", s.agreement_at_rest.unknown_cycles},
+        {"faceless_rest_cycles", s.agreement_at_rest.faceless_rest_cycles},
         {"longest_wrong_face_cycles", s.agreement_at_rest.longest_wrong_run}}},
       {"agreement",
        {{"counted_cycles", s.agreement.counted_cycles},
         {"agreed_cycles", s.agreement.agreed_cycles},
         {"wrong_face_cycles", s.agreement.wrong_cycles},
         {"unknown_face_cycles", s.agreement.unknown_cycles},
+        {"faceless_rest_cycles", s.agreement.faceless_rest_cycles},
         {"longest_wrong_face_cycles", s.agreement.longest_wrong_run}}},
       {"frames",
        {{"sent", c.frames_sent},
@@ -75,6 +78,8 @@ nlohmann::json to_json(const sim::hil::ServerSummary& s) {
       {"alive_events", events},
       {"struts", struts},
   };
+  add_figures(s.figures, j);
+  return j;
 }
 
 }  // namespace sb::cli

@@ -10,6 +10,7 @@
 #include "policies/generated_pool.hpp"
 #include "tools/cli/hil_children.hpp"
 #include "tools/cli/hil_json.hpp"
+#include "tools/cli/run_summary_json.hpp"
 
 namespace sb::cli {
 namespace {
@@ -98,7 +99,7 @@ json hil_run_summary(const HilRunRecord& r, json& pool, std::vector<std::string>
   }
   cpu["struts_s"] = strut_cpu;
 
-  return {
+  json out = {
       {"bus", r.bus},
       {"cpu", cpu},
       {"seed", r.seed},
@@ -107,7 +108,6 @@ json hil_run_summary(const HilRunRecord& r, json& pool, std::vector<std::string>
       {"displacement_m", s.displacement_m},
       {"distance_to_target_m", s.distance_to_target_m},
       {"final_position_m", server["final_position_m"]},
-      {"targets_reached", s.targets_reached},
       {"flops", s.flops},
       {"state_agreement", s.agreement.agreement()},
       {"agreement", server["agreement"]},
@@ -139,6 +139,8 @@ json hil_run_summary(const HilRunRecord& r, json& pool, std::vector<std::string>
       {"log_dir", r.log_dir},
       {"errors", errors},
   };
+  add_figures(s.figures, out);
+  return out;
 }
 
 }  // namespace sb::cli

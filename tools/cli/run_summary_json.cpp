@@ -56,6 +56,7 @@ nlohmann::json to_json(const sim::RunSummary& s) {
       {"share_over_stall_tension", s.share_over_stall_tension},
       {"state_accuracy", s.state_accuracy},
       {"rest_cycles", s.rest_cycles},
+      {"faceless_rest_cycles", s.faceless_rest_cycles},
       {"disagreement_cycles", s.disagreement_cycles},
       {"longest_disagreement_cycles", s.longest_disagreement_cycles},
       {"faults", s.faults},
