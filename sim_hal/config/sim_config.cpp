@@ -24,6 +24,24 @@ double SimConfig::total_mass_kg() const {
   return topo::kRods * rod.mass_kg;
 }
 
+double RodConfig::inertia_across_kgm2() const {
+  const double shaft_kg = (1.0 - endcap_mass_share) * mass_kg;
+  const double endcaps_kg = endcap_mass_share * mass_kg;
+  const double half_m = 0.5 * length_m;
+  return shaft_kg * (3.0 * radius_m * radius_m + length_m * length_m) / 12.0 +
+         endcaps_kg * half_m * half_m;
+}
+
+double SimConfig::critical_cable_damping_Ns_per_m() const {
+  const double half_m = 0.5 * rod.length_m;
+  const double end_kg = 1.0 / (1.0 / rod.mass_kg + half_m * half_m / rod.inertia_across_kgm2());
+  return 2.0 * std::sqrt(cable.stiffness_N_per_m * 0.5 * end_kg);
+}
+
+int SimConfig::sensor_latency_periods() const {
+  return static_cast<int>(std::lround(contact.latency_s * control_rate_hz));
+}
+
 namespace {
 
 [[noreturn]] void fail(const std::string& key, const std::string& what, double got) {
@@ -57,7 +75,8 @@ void validate(const SimConfig& c) {
   positive("rod.length_m", c.rod.length_m);
   positive("rod.mass_kg", c.rod.mass_kg);
   positive("rod.radius_m", c.rod.radius_m);
-  // Parallel rods are L/2 apart and rod-rod contact is not modelled: keep them from overlapping.
+  probability("rod.endcap_mass_share", c.rod.endcap_mass_share);
+  // Parallel rods are L/2 apart: keep them from overlapping in the nominal pose.
   if (c.rod.radius_m >= c.rod.length_m / 4) {
     fail("rod.radius_m", "must be below rod.length_m / 4", c.rod.radius_m);
   }
@@ -73,6 +92,13 @@ void validate(const SimConfig& c) {
          c.motor.min_rest_length_m);
   }
   positive("motor.stall_tension_N", c.motor.stall_tension_N);
+  positive("motor.no_load_speed_mps", c.motor.no_load_speed_mps);
+  if (c.motor.holding_tension_N < c.motor.stall_tension_N ||
+      !std::isfinite(c.motor.holding_tension_N)) {
+    fail("motor.holding_tension_N", "must be finite and at least motor.stall_tension_N",
+         c.motor.holding_tension_N);
+  }
+  non_negative("motor.lag_time_constant_s", c.motor.lag_time_constant_s);
   const double l0 = c.initial_rest_length_m();
   if (l0 < c.motor.min_rest_length_m || l0 > c.motor.max_rest_length_m) {
     fail("cable.pretension_N",
@@ -86,6 +112,8 @@ void validate(const SimConfig& c) {
   non_negative("contact.sensor_threshold_N", c.contact.sensor_threshold_N);
   probability("contact.noise_flip_probability", c.contact.noise_flip_probability);
   probability("contact.dropout_probability", c.contact.dropout_probability);
+  non_negative("contact.force_noise_N", c.contact.force_noise_N);
+  non_negative("contact.latency_s", c.contact.latency_s);
 
   // Steeper than 100 % is a wall, not terrain the robot is meant to roll on.
   non_negative("terrain.grade", c.terrain.grade);
@@ -145,6 +173,12 @@ void validate(const SimConfig& c) {
     fail("physics_dt_s", "must divide the control period 1/control_rate_hz", c.physics_dt_s);
   }
   non_negative("gravity_mps2", c.gravity_mps2);
+  const double latency_periods = c.contact.latency_s * c.control_rate_hz;
+  if (std::abs(latency_periods - std::round(latency_periods)) > 1e-6 ||
+      latency_periods > kMaxSensorLatencyPeriods + 1e-6) {
+    fail("contact.latency_s", "must be a whole number of control periods, at most 32",
+         c.contact.latency_s);
+  }
   if (c.solver_iterations < 1 || c.solver_iterations > 1000) {
     fail("solver_iterations", "must be in [1, 1000]", c.solver_iterations);
   }
@@ -160,6 +194,16 @@ std::string_view terrain_kind_name(TerrainKind kind) {
       return "hills";
   }
   return "flat";
+}
+
+std::string_view motor_model_name(MotorModel model) {
+  switch (model) {
+    case MotorModel::kIdeal:
+      return "ideal";
+    case MotorModel::kWinch:
+      return "winch";
+  }
+  return "ideal";
 }
 
 }  // namespace sb::sim

@@ -20,41 +20,83 @@ class ConfigError : public std::runtime_error {
 
 struct RodConfig {
   double length_m = 1.5;    // paper §VI
-  double mass_kg = 3.0;     // paper §VI; modelled as a uniform solid cylinder
+  double mass_kg = 3.0;     // paper §VI: the whole strut, endcaps included
   double radius_m = 0.031;  // NTRT SuperBallModel; also the endcap radius (capsule ends)
+  // Share of mass_kg carried as two point masses at the endcap nodes (half each); the rest is a
+  // uniform solid cylinder. Real struts carry motors and electronics in the endcaps; 0 keeps the
+  // uniform rod. Sets the rods' inertia (RodConfig::inertia_across_kgm2) and so the damping below.
+  double endcap_mass_share = 0.0;
+
+  // Moment of inertia about an axis across the rod through its centre.
+  double inertia_across_kgm2() const;
 };
 
 struct CableConfig {
   double stiffness_N_per_m = 3000.0;  // paper §VI
   // NTRT used 200 N·s/m, which makes a single cable ~3x overdamped on these rods. The default is
   // critical damping of the stiffest single-cable mode: a cable between two rod ends, each moving
-  // across its rod with effective mass m/4 (uniform rod), reduced mass m/8 = 0.375 kg:
-  // c = 2·sqrt(k·m/8) = 2·sqrt(3000·0.375) ≈ 67 N·s/m. Set 200 to reproduce NTRT.
+  // across its rod. An end pushed across the rod moves with effective mass
+  // m_e = 1 / (1/m + (L/2)²/I) (I = inertia_across_kgm2): m/4 for the uniform rod, so the pair's
+  // reduced mass is m/8 = 0.375 kg and c = 2·sqrt(k·m_e/2) = 2·sqrt(3000·0.375) ≈ 67 N·s/m.
+  // With rod.endcap_mass_share s the end is heavier: m_e = m(1+2s)/(4+2s) (point masses m·s/2 at
+  // ±L/2, rod radius neglected), e.g. s = 0.5: m_e = 0.4 m, c = 2·sqrt(3000·0.6) ≈ 85 N·s/m.
+  // SimConfig::critical_cable_damping_Ns_per_m() computes it; the default stays 67 for s = 0.
+  // Set 200 to reproduce NTRT.
   double damping_Ns_per_m = 67.0;
   // Tension of every cable in the nominal (unloaded) icosahedron. The initial rest length is
   // derived from it, not configured: L0 = L·sqrt(3/8) − pretension/stiffness (≈ 0.902 m).
   double pretension_N = 50.0;
 };
 
+enum class MotorModel : std::uint8_t {
+  kIdeal,  // full commanded speed up to the stall tension, then a dead stop; holds any load
+  kWinch,  // linear torque-speed curve, back-driven above the holding tension, optional lag
+};
+
 struct MotorConfig {
+  // "ideal" stays the default so the committed pools keep the model they were trained on.
+  MotorModel model = MotorModel::kIdeal;
   double speed_mps = 0.2;  // rest-length rate limit; paper §VI trains at 0.2, also runs 0.3, 0.02
   double speed_scale = 1.0;        // global fault knob: every motor runs at speed_mps·speed_scale
   double min_rest_length_m = 0.6;  // NTRT Iscen controller
   double max_rest_length_m = 1.1;
   // 3 N·m motor on a 1 cm spool (paper Table I): above this tension a motor cannot shorten its
-  // cable any further, it can still pay cable out.
+  // cable any further, it can still pay cable out. The winch's stall point too.
   double stall_tension_N = 300.0;
+  // Winch only. Reeling-in speed at zero tension; the curve falls linearly to 0 at
+  // stall_tension_N. speed_mps·speed_scale still caps the speed (the drive's own limit).
+  // The paper gives 0.2-0.3 m/s for the motors; the middle is taken.
+  double no_load_speed_mps = 0.25;
+  // Winch only. Above this tension the gearbox slips and the cable pays out at the curve's slope,
+  // no_load_speed_mps·(T − holding)/stall_tension_N, whatever the command. Equal to the stall
+  // tension by default: a back-drivable gear train holds exactly what the motor can pull.
+  double holding_tension_N = 300.0;
+  // Winch only. First-order lag of the spool speed behind the drive's demand; 0 = none.
+  double lag_time_constant_s = 0.0;
 };
 
 struct ContactConfig {
   double friction = 1.0;     // endcap–ground Coulomb coefficient (NTRT)
   double restitution = 0.0;  // rubber endcaps on soil: no bounce
+  // Rods collide with each other, capsule against capsule, with the friction and restitution
+  // above. Off only to compare with the old model, in which rods passed through each other.
+  bool rod_rod = true;
   // Mean normal force over a control period above which an endcap reports contact. A resting
   // endcap carries about a third of the 177 N weight (≈ 59 N); 5 N rejects grazing contacts.
   double sensor_threshold_N = 5.0;
+  // Only contacts on an endcap's sphere (within one rod radius of the node, plus
+  // sphere_tolerance_m) load its sensor; a touch on the rod's shaft is not seen.
+  bool endcap_sphere_only = false;
+  // Sensor faults, all off by default this session; seeded, per reading (one control period).
+  double force_noise_N = 0.0;           // std dev of Gaussian noise added to the mean force
   double noise_flip_probability = 0.0;  // per reading: the contact bit is inverted
   double dropout_probability = 0.0;     // per reading: the sensor does not answer (valid = false)
+  // Age of a reading when it is reported: a whole number of control periods, at most
+  // kMaxSensorLatencyPeriods.
+  double latency_s = 0.0;
 };
+
+inline constexpr int kMaxSensorLatencyPeriods = 32;
 
 enum class TerrainKind : std::uint8_t { kFlat, kIncline, kHills };
 
@@ -120,6 +162,9 @@ struct SimConfig {
   double initial_rest_length_m() const;   // nominal length − pretension/stiffness
   int physics_steps_per_control_period() const;
   double total_mass_kg() const;
+  // Critical damping of one cable between two rod ends (see CableConfig::damping_Ns_per_m).
+  double critical_cable_damping_Ns_per_m() const;
+  int sensor_latency_periods() const;
 };
 
 // Throws ConfigError naming the first invalid key.
@@ -139,5 +184,6 @@ void save_sim_config(const SimConfig& config, const std::string& path);
 void apply_override(SimConfig& config, std::string_view assignment);
 
 std::string_view terrain_kind_name(TerrainKind kind);
+std::string_view motor_model_name(MotorModel model);
 
 }  // namespace sb::sim

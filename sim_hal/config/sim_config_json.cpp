@@ -1,8 +1,10 @@
 // SimConfig <-> JSON, and the CLI's "dotted.key=value" overrides.
+#include <array>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <type_traits>
 
 #include "sim_hal/config/sim_config.hpp"
 
@@ -16,72 +18,186 @@ std::string join(const std::string& path, const std::string& key) {
   return path.empty() ? key : path + "." + key;
 }
 
+template <class E>
+struct EnumNames;
+template <>
+struct EnumNames<TerrainKind> {
+  static constexpr std::array kValues{TerrainKind::kFlat, TerrainKind::kIncline,
+                                      TerrainKind::kHills};
+  static std::string_view name(TerrainKind k) { return terrain_kind_name(k); }
+};
+template <>
+struct EnumNames<MotorModel> {
+  static constexpr std::array kValues{MotorModel::kIdeal, MotorModel::kWinch};
+  static std::string_view name(MotorModel m) { return motor_model_name(m); }
+};
+
+// The one list of (key, member) pairs, walked by both directions: V is JsonReader over a
+// SimConfig or JsonWriter over a const SimConfig. Keys appear in files in this order.
+template <class V, class Faults>
+void cable_fault_fields(V& v, Faults& f) {
+  v.field("cable", f.cable);
+  v.field("time_s", f.time_s);
+}
+
+template <class V, class Config>
+void config_fields(V& v, Config& c) {
+  v.group("rod", c.rod, [](auto& g, auto& r) {
+    g.field("length_m", r.length_m);
+    g.field("mass_kg", r.mass_kg);
+    g.field("radius_m", r.radius_m);
+    g.field("endcap_mass_share", r.endcap_mass_share);
+  });
+  v.group("cable", c.cable, [](auto& g, auto& k) {
+    g.field("stiffness_N_per_m", k.stiffness_N_per_m);
+    g.field("damping_Ns_per_m", k.damping_Ns_per_m);
+    g.field("pretension_N", k.pretension_N);
+  });
+  v.group("motor", c.motor, [](auto& g, auto& m) {
+    g.field("model", m.model);
+    g.field("speed_mps", m.speed_mps);
+    g.field("speed_scale", m.speed_scale);
+    g.field("min_rest_length_m", m.min_rest_length_m);
+    g.field("max_rest_length_m", m.max_rest_length_m);
+    g.field("stall_tension_N", m.stall_tension_N);
+    g.field("no_load_speed_mps", m.no_load_speed_mps);
+    g.field("holding_tension_N", m.holding_tension_N);
+    g.field("lag_time_constant_s", m.lag_time_constant_s);
+  });
+  v.group("contact", c.contact, [](auto& g, auto& k) {
+    g.field("friction", k.friction);
+    g.field("restitution", k.restitution);
+    g.field("rod_rod", k.rod_rod);
+    g.field("sensor_threshold_N", k.sensor_threshold_N);
+    g.field("endcap_sphere_only", k.endcap_sphere_only);
+    g.field("force_noise_N", k.force_noise_N);
+    g.field("noise_flip_probability", k.noise_flip_probability);
+    g.field("dropout_probability", k.dropout_probability);
+    g.field("latency_s", k.latency_s);
+  });
+  v.group("terrain", c.terrain, [](auto& g, auto& t) {
+    g.field("kind", t.kind);
+    g.field("grade", t.grade);
+    g.field("incline_direction_rad", t.incline_direction_rad);
+    g.group("hills", t.hills, [](auto& hg, auto& h) {
+      hg.field("seed", h.seed);
+      hg.field("max_grade", h.max_grade);
+      hg.field("feature_size_m", h.feature_size_m);
+      hg.field("extent_m", h.extent_m);
+      hg.field("grid_m", h.grid_m);
+    });
+  });
+  v.group("faults", c.faults, [](auto& g, auto& f) {
+    g.list("impulses", f.impulses, [](auto& e, auto& i) {
+      e.field("time_s", i.time_s);
+      e.field("impulse_Ns", i.impulse_Ns);
+    });
+    g.list("stuck_motors", f.stuck_motors, [](auto& e, auto& m) { cable_fault_fields(e, m); });
+    g.list("broken_cables", f.broken_cables, [](auto& e, auto& m) { cable_fault_fields(e, m); });
+  });
+  v.group("start", c.start, [](auto& g, auto& s) {
+    g.field("face_down", s.face_down);
+    g.field("yaw_rad", s.yaw_rad);
+    g.field("drop_height_m", s.drop_height_m);
+    g.field("x_m", s.x_m);
+    g.field("y_m", s.y_m);
+  });
+  v.field("control_rate_hz", c.control_rate_hz);
+  v.field("physics_dt_s", c.physics_dt_s);
+  v.field("gravity_mps2", c.gravity_mps2);
+  v.field("solver_iterations", c.solver_iterations);
+}
+
 // Reads the fields of one JSON object, remembering which keys it consumed so that whatever is
 // left over can be reported as unknown, by its full dotted name.
-class ObjectReader {
+class JsonReader {
  public:
-  ObjectReader(const json& object, std::string path) : object_(object), path_(std::move(path)) {
+  JsonReader(const json& object, std::string path) : object_(object), path_(std::move(path)) {
     if (!object_.is_object()) {
       throw ConfigError((path_.empty() ? std::string("config") : path_) + ": expected an object");
     }
   }
 
-  void number(const char* key, double& out) {
+  void field(const char* key, double& out) {
     if (const json* v = take(key)) {
-      if (!v->is_number()) throw ConfigError(join(path_, key) + ": expected a number");
+      if (!v->is_number()) fail(key, "expected a number");
       out = v->get<double>();
     }
   }
 
-  void integer(const char* key, int& out) {
+  void field(const char* key, bool& out) {
     if (const json* v = take(key)) {
-      if (!v->is_number_integer()) throw ConfigError(join(path_, key) + ": expected an integer");
+      if (!v->is_boolean()) fail(key, "expected true or false");
+      out = v->get<bool>();
+    }
+  }
+
+  void field(const char* key, int& out) {
+    if (const json* v = take(key)) {
+      if (!v->is_number_integer()) fail(key, "expected an integer");
       const auto wide = v->get<long long>();
-      if (wide < -1000000 || wide > 1000000) {
-        throw ConfigError(join(path_, key) + ": integer out of range");
-      }
+      if (wide < -1000000 || wide > 1000000) fail(key, "integer out of range");
       out = static_cast<int>(wide);
     }
   }
 
-  void unsigned64(const char* key, std::uint64_t& out) {
+  void field(const char* key, std::uint64_t& out) {
     if (const json* v = take(key)) {
-      if (!v->is_number_unsigned()) {
-        throw ConfigError(join(path_, key) + ": expected a non-negative integer");
-      }
+      if (!v->is_number_unsigned()) fail(key, "expected a non-negative integer");
       out = v->get<std::uint64_t>();
     }
   }
 
-  void terrain_kind(const char* key, TerrainKind& out) {
+  void field(const char* key, std::array<double, 3>& out) {
     if (const json* v = take(key)) {
-      for (TerrainKind k : {TerrainKind::kFlat, TerrainKind::kIncline, TerrainKind::kHills}) {
-        if (v->is_string() && v->get<std::string>() == terrain_kind_name(k)) {
-          out = k;
-          return;
-        }
-      }
-      throw ConfigError(join(path_, key) + ": expected one of \"flat\", \"incline\", \"hills\"");
-    }
-  }
-
-  void vec3(const char* key, std::array<double, 3>& out) {
-    if (const json* v = take(key)) {
-      if (!v->is_array() || v->size() != 3) {
-        throw ConfigError(join(path_, key) + ": expected an array of 3 numbers");
-      }
+      if (!v->is_array() || v->size() != 3) fail(key, "expected an array of 3 numbers");
       for (std::size_t i = 0; i < 3; ++i) {
-        if (!(*v)[i].is_number()) {
-          throw ConfigError(join(path_, key) + ": expected an array of 3 numbers");
-        }
+        if (!(*v)[i].is_number()) fail(key, "expected an array of 3 numbers");
         out[i] = (*v)[i].get<double>();
       }
     }
   }
 
-  // A nested object or array, or nullptr when absent.
-  const json* child(const char* key) { return take(key); }
-  std::string path_of(const char* key) const { return join(path_, key); }
+  template <class E>
+  requires std::is_enum_v<E>
+  void field(const char* key, E& out) {
+    if (const json* v = take(key)) {
+      std::string choices;
+      for (E e : EnumNames<E>::kValues) {
+        const std::string_view name = EnumNames<E>::name(e);
+        if (v->is_string() && v->get<std::string>() == name) {
+          out = e;
+          return;
+        }
+        choices += (choices.empty() ? "\"" : ", \"") + std::string(name) + "\"";
+      }
+      fail(key, "expected one of " + choices);
+    }
+  }
+
+  template <class T, class Fields>
+  void group(const char* key, T& out, Fields&& fields) {
+    if (const json* v = take(key)) {
+      JsonReader inner(*v, join(path_, key));
+      fields(inner, out);
+      inner.finish();
+    }
+  }
+
+  template <class T, class Fields>
+  void list(const char* key, std::vector<T>& out, Fields&& fields) {
+    if (const json* v = take(key)) {
+      if (!v->is_array()) fail(key, "expected an array");
+      out.clear();
+      for (std::size_t i = 0; i < v->size(); ++i) {
+        JsonReader inner((*v)[i], join(path_, key) + "[" + std::to_string(i) + "]");
+        T item{};
+        fields(inner, item);
+        inner.finish();
+        out.push_back(item);
+      }
+    }
+  }
 
   void finish() const {
     for (const auto& item : object_.items()) {
@@ -90,6 +206,10 @@ class ObjectReader {
   }
 
  private:
+  [[noreturn]] void fail(const char* key, const std::string& what) const {
+    throw ConfigError(join(path_, key) + ": " + what);
+  }
+
   const json* take(const char* key) {
     seen_.insert(key);
     const auto it = object_.find(key);
@@ -101,169 +221,54 @@ class ObjectReader {
   std::set<std::string> seen_;
 };
 
-void read_cable_faults(const json* list, const std::string& path, std::vector<CableFault>& out) {
-  if (!list) return;
-  if (!list->is_array()) throw ConfigError(path + ": expected an array");
-  out.clear();
-  for (std::size_t i = 0; i < list->size(); ++i) {
-    ObjectReader r((*list)[i], path + "[" + std::to_string(i) + "]");
-    CableFault f;
-    r.integer("cable", f.cable);
-    r.number("time_s", f.time_s);
-    r.finish();
-    out.push_back(f);
-  }
-}
+class JsonWriter {
+ public:
+  explicit JsonWriter(json& out) : out_(out) { out_ = json::object(); }
 
-void read_faults(const json* j, FaultConfig& out) {
-  if (!j) return;
-  ObjectReader r(*j, "faults");
-  if (const json* list = r.child("impulses")) {
-    if (!list->is_array()) throw ConfigError("faults.impulses: expected an array");
-    out.impulses.clear();
-    for (std::size_t i = 0; i < list->size(); ++i) {
-      ObjectReader ir((*list)[i], "faults.impulses[" + std::to_string(i) + "]");
-      ImpulseFault f;
-      ir.number("time_s", f.time_s);
-      ir.vec3("impulse_Ns", f.impulse_Ns);
-      ir.finish();
-      out.impulses.push_back(f);
+  template <class T>
+  void field(const char* key, const T& value) {
+    if constexpr (std::is_enum_v<T>) {
+      out_[key] = std::string(EnumNames<T>::name(value));
+    } else {
+      out_[key] = value;
     }
   }
-  read_cable_faults(r.child("stuck_motors"), "faults.stuck_motors", out.stuck_motors);
-  read_cable_faults(r.child("broken_cables"), "faults.broken_cables", out.broken_cables);
-  r.finish();
-}
 
-void read_terrain(const json* j, TerrainConfig& out) {
-  if (!j) return;
-  ObjectReader r(*j, "terrain");
-  r.terrain_kind("kind", out.kind);
-  r.number("grade", out.grade);
-  r.number("incline_direction_rad", out.incline_direction_rad);
-  if (const json* hj = r.child("hills")) {
-    ObjectReader h(*hj, "terrain.hills");
-    h.unsigned64("seed", out.hills.seed);
-    h.number("max_grade", out.hills.max_grade);
-    h.number("feature_size_m", out.hills.feature_size_m);
-    h.number("extent_m", out.hills.extent_m);
-    h.number("grid_m", out.hills.grid_m);
-    h.finish();
+  template <class T, class Fields>
+  void group(const char* key, const T& value, Fields&& fields) {
+    JsonWriter inner(out_[key]);
+    fields(inner, value);
   }
-  r.finish();
-}
+
+  template <class T, class Fields>
+  void list(const char* key, const std::vector<T>& values, Fields&& fields) {
+    json& array = out_[key] = json::array();
+    for (const T& value : values) {
+      json item;
+      JsonWriter inner(item);
+      fields(inner, value);
+      array.push_back(std::move(item));
+    }
+  }
+
+ private:
+  json& out_;
+};
 
 SimConfig from_json(const json& j) {
   SimConfig c;
-  ObjectReader top(j, "");
-  if (const json* rj = top.child("rod")) {
-    ObjectReader r(*rj, "rod");
-    r.number("length_m", c.rod.length_m);
-    r.number("mass_kg", c.rod.mass_kg);
-    r.number("radius_m", c.rod.radius_m);
-    r.finish();
-  }
-  if (const json* cj = top.child("cable")) {
-    ObjectReader r(*cj, "cable");
-    r.number("stiffness_N_per_m", c.cable.stiffness_N_per_m);
-    r.number("damping_Ns_per_m", c.cable.damping_Ns_per_m);
-    r.number("pretension_N", c.cable.pretension_N);
-    r.finish();
-  }
-  if (const json* mj = top.child("motor")) {
-    ObjectReader r(*mj, "motor");
-    r.number("speed_mps", c.motor.speed_mps);
-    r.number("speed_scale", c.motor.speed_scale);
-    r.number("min_rest_length_m", c.motor.min_rest_length_m);
-    r.number("max_rest_length_m", c.motor.max_rest_length_m);
-    r.number("stall_tension_N", c.motor.stall_tension_N);
-    r.finish();
-  }
-  if (const json* kj = top.child("contact")) {
-    ObjectReader r(*kj, "contact");
-    r.number("friction", c.contact.friction);
-    r.number("restitution", c.contact.restitution);
-    r.number("sensor_threshold_N", c.contact.sensor_threshold_N);
-    r.number("noise_flip_probability", c.contact.noise_flip_probability);
-    r.number("dropout_probability", c.contact.dropout_probability);
-    r.finish();
-  }
-  read_terrain(top.child("terrain"), c.terrain);
-  read_faults(top.child("faults"), c.faults);
-  if (const json* sj = top.child("start")) {
-    ObjectReader r(*sj, "start");
-    r.integer("face_down", c.start.face_down);
-    r.number("yaw_rad", c.start.yaw_rad);
-    r.number("drop_height_m", c.start.drop_height_m);
-    r.number("x_m", c.start.x_m);
-    r.number("y_m", c.start.y_m);
-    r.finish();
-  }
-  top.number("control_rate_hz", c.control_rate_hz);
-  top.number("physics_dt_s", c.physics_dt_s);
-  top.number("gravity_mps2", c.gravity_mps2);
-  top.integer("solver_iterations", c.solver_iterations);
+  JsonReader top(j, "");
+  config_fields(top, c);
   top.finish();
   validate(c);
   return c;
 }
 
-json cable_faults_json(const std::vector<CableFault>& faults) {
-  json list = json::array();
-  for (const CableFault& f : faults) list.push_back({{"cable", f.cable}, {"time_s", f.time_s}});
-  return list;
-}
-
 json to_json(const SimConfig& c) {
-  json impulses = json::array();
-  for (const ImpulseFault& f : c.faults.impulses) {
-    impulses.push_back({{"time_s", f.time_s}, {"impulse_Ns", f.impulse_Ns}});
-  }
-  const HillsConfig& h = c.terrain.hills;
-  return {
-      {"rod",
-       {{"length_m", c.rod.length_m}, {"mass_kg", c.rod.mass_kg}, {"radius_m", c.rod.radius_m}}},
-      {"cable",
-       {{"stiffness_N_per_m", c.cable.stiffness_N_per_m},
-        {"damping_Ns_per_m", c.cable.damping_Ns_per_m},
-        {"pretension_N", c.cable.pretension_N}}},
-      {"motor",
-       {{"speed_mps", c.motor.speed_mps},
-        {"speed_scale", c.motor.speed_scale},
-        {"min_rest_length_m", c.motor.min_rest_length_m},
-        {"max_rest_length_m", c.motor.max_rest_length_m},
-        {"stall_tension_N", c.motor.stall_tension_N}}},
-      {"contact",
-       {{"friction", c.contact.friction},
-        {"restitution", c.contact.restitution},
-        {"sensor_threshold_N", c.contact.sensor_threshold_N},
-        {"noise_flip_probability", c.contact.noise_flip_probability},
-        {"dropout_probability", c.contact.dropout_probability}}},
-      {"terrain",
-       {{"kind", std::string(terrain_kind_name(c.terrain.kind))},
-        {"grade", c.terrain.grade},
-        {"incline_direction_rad", c.terrain.incline_direction_rad},
-        {"hills",
-         {{"seed", h.seed},
-          {"max_grade", h.max_grade},
-          {"feature_size_m", h.feature_size_m},
-          {"extent_m", h.extent_m},
-          {"grid_m", h.grid_m}}}}},
-      {"faults",
-       {{"impulses", impulses},
-        {"stuck_motors", cable_faults_json(c.faults.stuck_motors)},
-        {"broken_cables", cable_faults_json(c.faults.broken_cables)}}},
-      {"start",
-       {{"face_down", c.start.face_down},
-        {"yaw_rad", c.start.yaw_rad},
-        {"drop_height_m", c.start.drop_height_m},
-        {"x_m", c.start.x_m},
-        {"y_m", c.start.y_m}}},
-      {"control_rate_hz", c.control_rate_hz},
-      {"physics_dt_s", c.physics_dt_s},
-      {"gravity_mps2", c.gravity_mps2},
-      {"solver_iterations", c.solver_iterations},
-  };
+  json j;
+  JsonWriter top(j);
+  config_fields(top, c);
+  return j;
 }
 
 }  // namespace

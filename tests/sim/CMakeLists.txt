@@ -1,7 +1,7 @@
 # Tests of the Bullet virtual SUPERball (sim_hal). Tests that reach into Bullet-backed internals
 # link Bullet themselves; the rest see only the public headers.
 superball_test(test_sim_config test_sim_config.cpp)
-target_link_libraries(test_sim_config PRIVATE sb_sim)
+target_link_libraries(test_sim_config PRIVATE sb_sim nlohmann_json::nlohmann_json)
 target_compile_definitions(test_sim_config PRIVATE SB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 superball_test(test_sim_cable_motor test_sim_cable_motor.cpp)

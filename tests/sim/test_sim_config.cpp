@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "sim_hal/config/sim_config.hpp"
 
 namespace sb::sim {
@@ -61,6 +63,15 @@ SimConfig unusual_config() {
   c.cable.damping_Ns_per_m = 200.0;
   c.motor.speed_mps = 0.02;
   c.contact.noise_flip_probability = 0.01;
+  c.contact.rod_rod = false;
+  c.contact.endcap_sphere_only = true;
+  c.contact.force_noise_N = 2.5;
+  c.contact.latency_s = 0.03;
+  c.rod.endcap_mass_share = 0.5;
+  c.motor.model = MotorModel::kWinch;
+  c.motor.no_load_speed_mps = 0.3;
+  c.motor.holding_tension_N = 420.0;
+  c.motor.lag_time_constant_s = 0.05;
   c.terrain.kind = TerrainKind::kHills;
   c.terrain.hills.seed = 18446744073709551615ull;
   c.terrain.hills.max_grade = 0.25;
@@ -81,6 +92,49 @@ TEST(SimConfig, JsonRoundTripKeepsEveryField) {
   ASSERT_EQ(back.faults.broken_cables.size(), 2u);
   EXPECT_EQ(back.faults.broken_cables[0].cable, 23);
   EXPECT_EQ(back.faults.impulses[0].impulse_Ns[1], -4.0);
+  EXPECT_EQ(back.motor.model, MotorModel::kWinch);
+  EXPECT_FALSE(back.contact.rod_rod);
+  EXPECT_TRUE(back.contact.endcap_sphere_only);
+  EXPECT_EQ(back.contact.latency_s, 0.03);
+  EXPECT_EQ(back.rod.endcap_mass_share, 0.5);
+  EXPECT_EQ(back.motor.holding_tension_N, 420.0);
+}
+
+// Every key the writer emits is one the reader accepts and sets: changing any single leaf value
+// of the written file changes the parsed config. Catches a field added to one direction only.
+TEST(SimConfig, EveryWrittenKeyIsReadBack) {
+  const std::string text = to_json_text(unusual_config());
+  const auto j = nlohmann::ordered_json::parse(text);
+  int leaves = 0;
+  const auto flat = j.flatten();
+  for (const auto& item : flat.items()) {
+    const std::string pointer = item.key();
+    auto changed = j;
+    auto& v = changed[nlohmann::ordered_json::json_pointer(pointer)];
+    if (v.is_boolean()) {
+      v = !v.get<bool>();
+    } else if (v.is_string()) {
+      v = v.get<std::string>() == "ideal" ? "winch"
+                                          : (v.get<std::string>() == "flat" ? "hills" : "flat");
+    } else if (v.is_number_unsigned()) {
+      v = v.get<std::uint64_t>() == 0 ? 1u : v.get<std::uint64_t>() - 1;
+    } else if (v.is_number_integer()) {
+      v = v.get<long long>() == 0 ? 1 : v.get<long long>() - 1;
+    } else if (v.is_number()) {
+      continue;  // numbers may be bounded; covered by the bool/int/enum cases and the round trip
+    } else {
+      continue;
+    }
+    ++leaves;
+    SimConfig parsed;
+    try {
+      parsed = parse_sim_config(changed.dump());
+    } catch (const ConfigError&) {
+      continue;  // the changed value is invalid: it was read
+    }
+    EXPECT_NE(to_json_text(parsed), text) << pointer;
+  }
+  EXPECT_GT(leaves, 5);
 }
 
 TEST(SimConfig, SaveThenLoadRoundTrips) {
@@ -132,6 +186,11 @@ TEST(SimConfig, BadValuesAreRejectedByName) {
       {R"({"physics_dt_s": 0.003})", "physics_dt_s: "},
       {R"({"solver_iterations": 0})", "solver_iterations: "},
       {R"({"rod": 3})", "rod: "},
+      {R"({"motor": {"model": "servo"}})", "motor.model: "},
+      {R"({"motor": {"holding_tension_N": 100}})", "motor.holding_tension_N: "},
+      {R"({"contact": {"rod_rod": 1}})", "contact.rod_rod: "},
+      {R"({"contact": {"latency_s": 0.015}})", "contact.latency_s: "},
+      {R"({"rod": {"endcap_mass_share": 1.5}})", "rod.endcap_mass_share: "},
   };
   for (const auto& [text, key] : cases) {
     const std::string error = error_of(text);
