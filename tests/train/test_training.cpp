@@ -11,6 +11,7 @@
 #include "policies/pool_file.hpp"
 #include "tools/train/checkpoint.hpp"
 #include "tools/train/flop_team.hpp"
+#include "tools/train/train_options.hpp"
 #include "tools/train/train_run.hpp"
 #include "tools/train/trainer.hpp"
 
@@ -136,6 +137,27 @@ TEST(Training, AnEpisodeIsAPureFunctionOfPoolConfigAndSeed) {
   const EpisodeSpec s1 = draw_episode(config, 99);
   const EpisodeSpec s2 = draw_episode(config, 100);
   EXPECT_TRUE(s1.start_face != s2.start_face || s1.goal_angle_rad != s2.goal_angle_rad);
+}
+
+TEST(Training, JitterIsPartOfTheEpisodeItsCheckpointAndItsFigures) {
+  TrainOptions o = tiny(ControllerKind::kFlop, 1, 2, 2, 3.0);
+  o.episode.jitter = true;
+  EXPECT_TRUE(parse_train_options(to_json_text(o)).episode.jitter);
+  o.episode.jitter = false;
+  EXPECT_FALSE(parse_train_options(to_json_text(o)).episode.jitter);
+
+  EpisodeConfig config;
+  config.duration_s = 3.0;
+  config.settle_s = 1.0;
+  config.jitter = true;
+  const fw::Pool pool = pool_from_team(std::vector<std::vector<double>>(24, {0.85, 0.95}));
+  const TeamResult a = evaluate_flop_team(pool, config, 42);
+  const TeamResult b = evaluate_flop_team(pool, config, 42);
+  EXPECT_EQ(a.displacement_m, b.displacement_m) << "jitter is seeded";
+  ASSERT_TRUE(a.has_figures);
+  EXPECT_EQ(a.figures.targets_total, 1);
+  EXPECT_EQ(a.figures.stops.unknown_state_s, b.figures.stops.unknown_state_s);
+  EXPECT_FALSE(a.figures.outcome_detail.empty());
 }
 
 TEST(Training, OverStallPenaltyScalesOnlyForwardProgress) {

@@ -82,7 +82,7 @@ void refuse_with_resume(const CLI::App& cmd) {
        {"--teams", "--population", "--episode-s", "--seed", "--terrain", "--max-grade",
         "--broken-muscle", "--motor-speed", "--set", "--config", "--sigma", "--keep",
         "--validation-episodes", "--controller", "--settle-s", "--goal-distance",
-        "--sine-frequency", "--sine-max-amplitude"}) {
+        "--sine-frequency", "--sine-max-amplitude", "--jitter"}) {
     if (cmd.count(name) > 0) {
       throw std::runtime_error(
           std::string("--resume takes the run's options from its checkpoint; ") + name +
@@ -193,6 +193,23 @@ train::RunReport run_one(train::Trainer& trainer, const std::string& out_dir, co
       train::controller_name(trainer.options().controller).c_str(),
       static_cast<long long>(r.episodes_run), r.training_wall_s, threads, r.episodes_per_s,
       r.wall_s, out_dir.c_str());
+  const train::ValidationStops v = train::validation_stops(r.validation.chosen.episodes);
+  if (v.measured) {
+    int started = 0;
+    int succeeded = 0;
+    int gave_up = 0;
+    for (const sim::RecoveryTally& t : v.recoveries) {
+      started += t.started;
+      succeeded += t.succeeded;
+      gave_up += t.gave_up;
+    }
+    std::printf(
+        "%s validation: %d of %d episodes with a stop longer than %.0f s (longest %.1f s), "
+        "%.1f s in an unknown state, recoveries %d (%d succeeded, %d gave up)\n",
+        r.validation.chosen.name.c_str(), v.episodes_with_long_stop,
+        static_cast<int>(r.validation.chosen.episodes.size()), sim::kLongestAllowedStop_s,
+        v.longest_without_state_change_s, v.unknown_state_s, started, succeeded, gave_up);
+  }
   std::fflush(stdout);
   return r;
 }
@@ -291,6 +308,8 @@ void register_train_command(CLI::App& app) {
       ->check(CLI::IsMember({"none", "random"}))
       ->capture_default_str();
   cmd->add_option("--motor-speed", a->motor_speed_mps, "motor rest-length speed (m/s)");
+  cmd->add_flag("--jitter", o.episode.jitter,
+                "flop: HIL's timing in every episode (board phases, late frames; as run --jitter)");
   cmd->add_flag("--penalise-over-stall", o.episode.penalise_over_stall,
                 "flop (sine ignores it): scale progress by the share of the episode within the "
                 "motors' stall tension");

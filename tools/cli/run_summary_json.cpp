@@ -3,27 +3,9 @@
 #include <cstdio>
 #include <string>
 
-#include "firmware/control/recovery_kind.hpp"
 #include "firmware/safety/fault_word.hpp"
 
 namespace sb::cli {
-
-void add_figures(const sim::RunFigures& f, nlohmann::json& out) {
-  nlohmann::json recoveries = nlohmann::json::object();
-  for (int k = 1; k < fw::kRecoveryKinds; ++k) {
-    const sim::RecoveryTally& t = f.recoveries[static_cast<std::size_t>(k)];
-    recoveries[std::string(fw::recovery_name(static_cast<fw::RecoveryKind>(k)))] = {
-        {"started", t.started}, {"succeeded", t.succeeded}, {"gave_up", t.gave_up}};
-  }
-  out["targets_reached"] = f.targets_reached;
-  out["targets_total"] = f.targets_total;
-  out["unknown_state_s"] = f.stops.unknown_state_s;
-  out["longest_without_state_change_s"] = f.stops.longest_without_state_change_s;
-  out["longest_still_s"] = f.stops.longest_still_s;
-  out["recoveries"] = recoveries;
-  out["outcome"] = std::string(sim::outcome_name(f.outcome));
-  out["outcome_detail"] = f.outcome_detail;
-}
 
 std::string figures_line(const sim::RunFigures& f) {
   int started = 0;

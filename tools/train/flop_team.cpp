@@ -45,6 +45,7 @@ TeamResult evaluate_flop_episode(const fw::Pool& pool, const EpisodeConfig& conf
   o.duration_s = config.duration_s;
   o.settle_s = config.settle_s;
   o.seed = spec.seed;
+  if (config.jitter) sim::apply_jitter(o);
   const sim::RunSummary s = sim::run_closed_loop(o);
   TeamResult r;
   r.fitness_m = flop_fitness_m(s.progress_toward_goal_m, s.share_over_stall_tension,
@@ -55,6 +56,8 @@ TeamResult evaluate_flop_episode(const fw::Pool& pool, const EpisodeConfig& conf
   r.flops = s.flops;
   r.max_tension_N = s.max_tension_N;
   r.share_over_stall_tension = s.share_over_stall_tension;
+  r.has_figures = true;
+  r.figures = s.figures;
   return r;
 }
 

@@ -1,5 +1,7 @@
 #pragma once
 // What one episode of one team scored.
+#include "sim_hal/lockstep/run_figures.hpp"
+
 namespace sb::train {
 
 struct TeamResult {
@@ -12,6 +14,9 @@ struct TeamResult {
   int flops = 0;
   double max_tension_N = 0.0;
   double share_over_stall_tension = 0.0;
+  // Stops, recoveries and outcome of a closed-loop (flop) episode; the sine baseline has none.
+  bool has_figures = false;
+  sim::RunFigures figures;
 };
 
 // Flop-and-roll fitness: metres toward the goal, scaled by the share of the episode within the

@@ -51,6 +51,7 @@ std::string to_json_text(const TrainOptions& o) {
         {"goal_distance_m", o.episode.goal_distance_m},
         {"broken_muscle_random", o.episode.broken_muscle_random},
         {"penalise_over_stall", o.episode.penalise_over_stall},
+        {"jitter", o.episode.jitter},
         {"sim", nlohmann::ordered_json::parse(sim::to_json_text(o.episode.sim))}}},
       {"sine",
        {{"max_amplitude_m", o.sine.max_amplitude_m},
@@ -80,6 +81,7 @@ TrainOptions parse_train_options(const std::string& json_text) {
   o.episode.broken_muscle_random = e.at("broken_muscle_random").get<bool>();
   // Absent from checkpoints written before the option existed.
   o.episode.penalise_over_stall = e.value("penalise_over_stall", false);
+  o.episode.jitter = e.value("jitter", false);
   o.episode.sim = sim::parse_sim_config(e.at("sim").dump());
   const nlohmann::json& s = j.at("sine");
   o.sine.max_amplitude_m = s.at("max_amplitude_m").get<double>();

@@ -1,9 +1,11 @@
 #include "tools/train/train_run.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <nlohmann/json.hpp>
 
 #include "policies/pool_file.hpp"
+#include "tools/cli/figures_json.hpp"
 #include "tools/train/checkpoint.hpp"
 #include "tools/train/flop_team.hpp"
 #include "tools/train/learning_curve.hpp"
@@ -20,21 +22,35 @@ double seconds_since(Clock::time_point t0) {
 }
 
 json episode_json(const TeamResult& r) {
-  return {{"fitness_m", r.fitness_m},
-          {"speed_m_per_min", r.speed_m_per_min},
-          {"progress_toward_goal_m", r.progress_toward_goal_m},
-          {"displacement_m", r.displacement_m},
-          {"flops", r.flops},
-          {"max_tension_N", r.max_tension_N}};
+  json j{{"fitness_m", r.fitness_m},
+         {"speed_m_per_min", r.speed_m_per_min},
+         {"progress_toward_goal_m", r.progress_toward_goal_m},
+         {"displacement_m", r.displacement_m},
+         {"flops", r.flops},
+         {"max_tension_N", r.max_tension_N}};
+  if (r.has_figures) cli::add_figures(r.figures, j);
+  return j;
+}
+
+void add_stop_figures(const std::vector<TeamResult>& episodes, json& out) {
+  const ValidationStops v = validation_stops(episodes);
+  if (!v.measured) return;
+  out["long_stop_bound_s"] = sim::kLongestAllowedStop_s;
+  out["episodes_with_long_stop"] = v.episodes_with_long_stop;
+  out["longest_without_state_change_s"] = v.longest_without_state_change_s;
+  out["unknown_state_s"] = v.unknown_state_s;
+  out["recoveries"] = cli::recoveries_json<json>(v.recoveries);
 }
 
 json candidate_json(const Candidate& c) {
   json episodes = json::array();
   for (const TeamResult& r : c.episodes) episodes.push_back(episode_json(r));
-  return {{"team", c.name},
-          {"validation_fitness_m", c.fitness_m},
-          {"validation_speed_m_per_min", c.speed_m_per_min},
-          {"episodes", std::move(episodes)}};
+  json j{{"team", c.name},
+         {"validation_fitness_m", c.fitness_m},
+         {"validation_speed_m_per_min", c.speed_m_per_min}};
+  add_stop_figures(c.episodes, j);
+  j["episodes"] = std::move(episodes);
+  return j;
 }
 
 // What the pool file's origin.fitness records: the validation of the chosen pool and how the
@@ -52,6 +68,7 @@ json fitness_json(const TrainOptions& o, const TrainState& s, const Validation& 
          {"chosen", v.chosen.name},
          {"validation_fitness_m", v.chosen.fitness_m},
          {"validation_speed_m_per_min", v.chosen.speed_m_per_min},
+         {"jitter", o.episode.jitter},
          {"other", v.other.name},
          {"other_validation_fitness_m", v.other.fitness_m},
          {"generations", s.generations_done},
@@ -123,6 +140,28 @@ std::filesystem::path write_sine(const std::filesystem::path& dir, const TrainOp
 }
 
 }  // namespace
+
+// How many validation episodes had a stop longer than the bound, the worst stop, the time in an
+// unknown state and the recoveries: a pool that stands still somewhere shows here.
+ValidationStops validation_stops(const std::vector<TeamResult>& episodes) {
+  ValidationStops v;
+  for (const TeamResult& r : episodes) {
+    if (!r.has_figures) continue;
+    v.measured = true;
+    const sim::StopStats& st = r.figures.stops;
+    v.episodes_with_long_stop +=
+        st.longest_without_state_change_s > sim::kLongestAllowedStop_s ? 1 : 0;
+    v.longest_without_state_change_s =
+        std::max(v.longest_without_state_change_s, st.longest_without_state_change_s);
+    v.unknown_state_s += st.unknown_state_s;
+    for (std::size_t k = 0; k < v.recoveries.size(); ++k) {
+      v.recoveries[k].started += r.figures.recoveries[k].started;
+      v.recoveries[k].succeeded += r.figures.recoveries[k].succeeded;
+      v.recoveries[k].gave_up += r.figures.recoveries[k].gave_up;
+    }
+  }
+  return v;
+}
 
 std::string speed_label(ControllerKind kind) {
   return kind == ControllerKind::kFlop ? "flop and roll: best team's speed toward the goal"

@@ -43,6 +43,16 @@ struct RunReport {
 RunReport train_into(Trainer& trainer, const std::filesystem::path& out_dir, int threads,
                      const RunHooks& hooks = {});
 
+// Over a candidate's validation episodes (flop only: the sine baseline has no figures).
+struct ValidationStops {
+  bool measured = false;
+  int episodes_with_long_stop = 0;  // a stop longer than sim::kLongestAllowedStop_s
+  double longest_without_state_change_s = 0.0;
+  double unknown_state_s = 0.0;     // summed
+  sim::RecoveryStats recoveries{};  // summed
+};
+ValidationStops validation_stops(const std::vector<TeamResult>& episodes);
+
 // The human-facing words of a controller's fitness, for plots and logs.
 std::string speed_label(ControllerKind kind);
 
