@@ -84,9 +84,13 @@ if(NOT TARGET superball-protocol-gen)
 endif()
 add_subdirectory(protocol)
 
-# Option parsers of the host CLI.
+# Option parsers of the host CLI, and the check of the demo's summary that `tools/superball test`
+# runs (it must fail on a broken summary).
 superball_test(test_kill_spec cli/test_kill_spec.cpp)
 target_link_libraries(test_kill_spec PRIVATE sb_cli_parse)
+add_test(NAME tools.check_demo_summary
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_check_demo_summary.sh
+                 ${PROJECT_SOURCE_DIR}/tools/lib/check-demo-summary)
 
 # The firmware in closed loop with the virtual robot (in-process lockstep runner).
 superball_test(test_closed_loop lockstep/test_closed_loop.cpp)
@@ -123,3 +127,8 @@ endif()
 
 # ---- code style: clang-format over every C++ file (clang-tidy is `tools/superball lint`) ------
 add_test(NAME lint.format COMMAND ${PROJECT_SOURCE_DIR}/tools/lint --format-only)
+
+# Not a test: finds the start states the recovery regression tests begin from.
+add_executable(rest_shape_search lockstep/rest_shape_search.cpp)
+superball_defaults(rest_shape_search)
+target_link_libraries(rest_shape_search PRIVATE sb_sim sb_firmware)
