@@ -127,8 +127,3 @@ endif()
 
 # ---- code style: clang-format over every C++ file (clang-tidy is `tools/superball lint`) ------
 add_test(NAME lint.format COMMAND ${PROJECT_SOURCE_DIR}/tools/lint --format-only)
-
-# Not a test: finds the start states the recovery regression tests begin from.
-add_executable(rest_shape_search lockstep/rest_shape_search.cpp)
-superball_defaults(rest_shape_search)
-target_link_libraries(rest_shape_search PRIVATE sb_sim sb_firmware)
