@@ -9,6 +9,7 @@ add_library(sb_sim STATIC
   physics/ground.cpp
   physics/motor.cpp
   physics/pose.cpp
+  physics/rod_clearance.cpp
   physics/rod_world.cpp
   sensing/contact_sensors.cpp
   terrain/terrain.cpp

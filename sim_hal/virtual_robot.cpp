@@ -6,6 +6,7 @@
 #include "sim_hal/physics/cable_network.hpp"
 #include "sim_hal/physics/fault_schedule.hpp"
 #include "sim_hal/physics/pose.hpp"
+#include "sim_hal/physics/rod_clearance.hpp"
 #include "sim_hal/physics/rod_world.hpp"
 #include "sim_hal/sensing/contact_sensors.hpp"
 #include "sim_hal/terrain/terrain.hpp"
@@ -27,9 +28,10 @@ struct VirtualRobot::Impl {
         terrain(config.terrain),
         world(config, terrain),
         cables(config),
-        sensors(config.contact, seed),
+        sensors(config, seed),
         faults(config.faults, config.physics_dt_s),
         nominal(nominal_nodes_m(config.rod.length_m)),
+        rod_clearance(config.rod.radius_m),
         steps_per_period(config.physics_steps_per_control_period()) {}
 
   void handle_fault(const FaultEvent& e) {
@@ -58,11 +60,13 @@ struct VirtualRobot::Impl {
     cables.compute_forces(nodes, forces);
     world.apply_node_forces(forces);
     world.step();
-    world.for_each_ground_contact(
-        [this](int node, double normal_force_N) { sensors.add_force(node, normal_force_N); });
+    world.for_each_ground_contact([this](int node, double normal_force_N, double from_node_m) {
+      sensors.add_force(node, normal_force_N, from_node_m);
+    });
     sensors.end_physics_step();
     ++steps;
     world.read_nodes(nodes);
+    rod_clearance.sample(nodes);
     apply_due_faults();
   }
 
@@ -78,6 +82,7 @@ struct VirtualRobot::Impl {
   ContactSensors sensors;
   FaultSchedule faults;
   NodePositions nominal;
+  RodClearanceMonitor rod_clearance;
   int steps_per_period;
   std::uint64_t steps = 0;
   NodeStates nodes;  // after the last step
@@ -197,6 +202,10 @@ double VirtualRobot::terrain_height(double x_m, double y_m) const {
 }
 Vec3 VirtualRobot::terrain_normal(double x_m, double y_m) const {
   return impl_->terrain.normal(x_m, y_m);
+}
+
+RodContactStats VirtualRobot::rod_contact_stats() const {
+  return impl_->rod_clearance.stats();
 }
 
 const SimConfig& VirtualRobot::config() const {

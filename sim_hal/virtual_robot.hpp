@@ -10,6 +10,7 @@
 
 #include "hal/endcap_sensor.hpp"
 #include "sim_hal/config/sim_config.hpp"
+#include "sim_hal/physics/rod_contact_stats.hpp"
 #include "sim_hal/vec3.hpp"
 
 namespace sb::sim {
@@ -77,6 +78,9 @@ class VirtualRobot {
   bool at_rest(double speed_bound_mps = kRestSpeedMps) const;
   double terrain_height(double x_m, double y_m) const;
   Vec3 terrain_normal(double x_m, double y_m) const;
+
+  // How close the rods came to each other since construction, sampled after every physics step.
+  RodContactStats rod_contact_stats() const;
 
   const SimConfig& config() const;
 

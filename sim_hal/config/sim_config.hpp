@@ -84,8 +84,8 @@ struct ContactConfig {
   // Mean normal force over a control period above which an endcap reports contact. A resting
   // endcap carries about a third of the 177 N weight (≈ 59 N); 5 N rejects grazing contacts.
   double sensor_threshold_N = 5.0;
-  // Only contacts on an endcap's sphere (within one rod radius of the node, plus
-  // sphere_tolerance_m) load its sensor; a touch on the rod's shaft is not seen.
+  // Only contacts on an endcap's sphere (within one rod radius of the node, plus 1 mm) load its
+  // sensor; a touch on the rod's shaft is not seen. Off: the near half of the rod counts.
   bool endcap_sphere_only = false;
   // Sensor faults, all off by default this session; seeded, per reading (one control period).
   double force_noise_N = 0.0;           // std dev of Gaussian noise added to the mean force

@@ -5,8 +5,7 @@
 namespace sb::sim {
 
 CableNetwork::CableNetwork(const SimConfig& config)
-    : limits_{config.motor.speed_mps * config.motor.speed_scale, config.motor.min_rest_length_m,
-              config.motor.max_rest_length_m, config.motor.stall_tension_N},
+    : limits_(motor_limits(config.motor)),
       stiffness_N_per_m_(config.cable.stiffness_N_per_m),
       damping_Ns_per_m_(config.cable.damping_Ns_per_m) {
   const double l0 = config.initial_rest_length_m();

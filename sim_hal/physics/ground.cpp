@@ -10,8 +10,8 @@ void add(Ground& ground, std::unique_ptr<btCollisionShape> shape, const btVector
   btRigidBody::btRigidBodyConstructionInfo ci(0.0, nullptr, shape.get());
   ci.m_startWorldTransform.setIdentity();
   ci.m_startWorldTransform.setOrigin(origin);
-  ci.m_friction = contact.friction;
-  ci.m_restitution = contact.restitution;
+  ci.m_friction = contact_coefficient_root(contact.friction);
+  ci.m_restitution = contact_coefficient_root(contact.restitution);
   ground.bodies.push_back(std::make_unique<btRigidBody>(ci));
   ground.shapes.push_back(std::move(shape));
 }

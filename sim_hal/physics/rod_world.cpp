@@ -5,13 +5,13 @@
 namespace sb::sim {
 namespace {
 
-// Collision groups: rods see the ground and nothing else.
+// Collision groups: rods see the ground, and each other when rod-rod contact is on.
 constexpr int kGroundGroup = 1 << 0;
 constexpr int kRodGroup = 1 << 1;
 
 // Rod-ground pairs (6 on flat ground; more on hills, whose boxes or heightfield cells each pair
-// with a rod), with room to spare.
-constexpr int kManifoldPoolSize = 64;
+// with a rod) plus at most 15 rod-rod pairs, with room to spare.
+constexpr int kManifoldPoolSize = 96;
 
 btVector3 bt(Vec3 v) {
   return {v.x, v.y, v.z};
@@ -62,13 +62,14 @@ RodWorld::RodWorld(const SimConfig& config, const Terrain& terrain)
 
   ground_ = build_ground(terrain, config.contact);
   for (auto& body : ground_->bodies) world_->addRigidBody(body.get(), kGroundGroup, kRodGroup);
+  const int rod_mask = config.contact.rod_rod ? (kGroundGroup | kRodGroup) : kGroundGroup;
 
   const double mass = config.rod.mass_kg;
   const double r = config.rod.radius_m;
   const double len = config.rod.length_m;
   rod_shape_ = std::make_unique<btCapsuleShapeZ>(r, len);
-  // Uniform solid cylinder across the rod: the mass of an endcap is not known separately.
-  const double across = mass * (3.0 * r * r + len * len) / 12.0;
+  // A solid cylinder plus the endcap point masses (rod.endcap_mass_share), across the rod.
+  const double across = config.rod.inertia_across_kgm2();
   const btVector3 inertia(across, across, 0.5 * mass * r * r);
   // The rod does not spin about its own axis. Cables act on the axis and the capsule is
   // axisymmetric, so the spin angle changes nothing but the contact kinematics, where a free spin
@@ -81,10 +82,11 @@ RodWorld::RodWorld(const SimConfig& config, const Terrain& terrain)
     // No air drag: the cables' dampers and the ground are the only losses.
     ci.m_linearDamping = 0.0;
     ci.m_angularDamping = 0.0;
-    // Bullet multiplies the two bodies' coefficients; with 1 on the rods the ground's value is
-    // the pair's.
-    ci.m_friction = 1.0;
-    ci.m_restitution = 1.0;
+    // Bullet multiplies the two bodies' coefficients. Rods and ground each carry the square root
+    // of the configured value, so rod-ground and rod-rod pairs both get exactly it (for the
+    // defaults 1 and 0 the roots are exact).
+    ci.m_friction = contact_coefficient_root(config.contact.friction);
+    ci.m_restitution = contact_coefficient_root(config.contact.restitution);
     rods_[rod] = std::make_unique<btRigidBody>(ci);
     rods_[rod]->setInvInertiaDiagLocal(inverse_inertia);
     rods_[rod]->updateInertiaTensor();
@@ -94,7 +96,7 @@ RodWorld::RodWorld(const SimConfig& config, const Terrain& terrain)
     rods_[rod]->setUserIndex(rod);
     // Sleeping would freeze a robot whose motors are about to move; never deactivate.
     rods_[rod]->setActivationState(DISABLE_DEACTIVATION);
-    world_->addRigidBody(rods_[rod].get(), kRodGroup, kGroundGroup);
+    world_->addRigidBody(rods_[rod].get(), kRodGroup, rod_mask);
   }
   Mat3 identity{};
   for (int k = 0; k < 3; ++k) identity[k][k] = 1.0;

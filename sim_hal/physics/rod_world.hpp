@@ -2,9 +2,9 @@
 // The rigid-body world: six capsule rods on the ground, stepped by Bullet at a fixed step.
 //
 // Each rod is a capsule whose two hemisphere centres are exactly its endcap nodes, so a cable
-// anchored at a node pulls on the centre of an endcap sphere. Rods collide with the ground only:
-// rod-rod contact is not part of the model (in the real robot the cables keep the rods apart; if
-// they cross in simulation they pass through each other).
+// anchored at a node pulls on the centre of an endcap sphere. Rods collide with the ground and,
+// unless contact.rod_rod is off, with each other, with the same friction and restitution: the
+// cables alone do not keep them apart (rods used to pass through each other in 1-5 % of samples).
 #include <array>
 #include <memory>
 
@@ -36,8 +36,9 @@ class RodWorld {
   void add_velocity(Vec3 delta_mps);
   void step();
 
-  // Calls visit(node, normal_force_N) for each rod–ground contact point of the last step; the
-  // endcap is the end of the rod nearer to the point.
+  // Calls visit(node, normal_force_N, distance_from_node_m) for each rod–ground contact point of
+  // the last step; the endcap is the end of the rod nearer to the point, and the distance is from
+  // that endcap's centre to the point (a rod radius on the endcap sphere, more on the shaft).
   template <class Visit>
   void for_each_ground_contact(Visit&& visit) const;
 
@@ -71,8 +72,13 @@ void RodWorld::for_each_ground_contact(Visit&& visit) const {
     if (rod < 0 || (rod0 >= 0 && rod1 >= 0)) continue;
     for (int p = 0; p < manifold->getNumContacts(); ++p) {
       const btManifoldPoint& point = manifold->getContactPoint(p);
-      const double along_m = rod_is_a ? point.m_localPointA.z() : point.m_localPointB.z();
-      visit(2 * rod + (along_m >= 0.0 ? 1 : 0), point.getAppliedImpulse() / dt_s_);
+      const btVector3& local = rod_is_a ? point.m_localPointA : point.m_localPointB;
+      const double along_m = local.z();
+      const btVector3 from_node(
+          local.x(), local.y(),
+          along_m >= 0.0 ? along_m - half_length_m_ : along_m + half_length_m_);
+      visit(2 * rod + (along_m >= 0.0 ? 1 : 0), point.getAppliedImpulse() / dt_s_,
+            static_cast<double>(from_node.length()));
     }
   }
 }

@@ -37,3 +37,6 @@ target_link_libraries(test_frame_bits PRIVATE sb_bus)
 
 superball_test(test_in_process_bus test_in_process_bus.cpp)
 target_link_libraries(test_in_process_bus PRIVATE sb_bus)
+
+superball_test(test_sim_rod_contact test_sim_rod_contact.cpp)
+target_link_libraries(test_sim_rod_contact PRIVATE sb_sim PkgConfig::BULLET)

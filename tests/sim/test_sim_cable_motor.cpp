@@ -80,7 +80,109 @@ TEST(SimCableNetwork, BrokenCableExertsNoForce) {
 }
 
 MotorLimits limits() {
-  return {0.2, 0.6, 1.1, 300.0};
+  MotorLimits l;
+  l.speed_mps = 0.2;
+  l.min_rest_length_m = 0.6;
+  l.max_rest_length_m = 1.1;
+  l.stall_tension_N = 300.0;
+  return l;
+}
+
+// Winch: 300 N stall, 0.25 m/s no-load, drive limit 0.3 m/s so the curve is what limits.
+MotorLimits winch() {
+  MotorLimits l = limits();
+  l.model = MotorModel::kWinch;
+  l.speed_mps = 0.3;
+  l.no_load_speed_mps = 0.25;
+  l.holding_tension_N = 300.0;
+  return l;
+}
+
+// Rest-length speed (+ pays out) over `steps` steps of 1 ms at constant tension.
+double winch_speed_mps(const MotorLimits& l, double tension_N, double target_m, int steps = 100) {
+  Motor m{0.9, 0.9};
+  m.command(target_m, l);
+  for (int k = 0; k < steps; ++k) m.step(tension_N, 0.001, l);
+  return (m.rest_length_m - 0.9) / (steps * 0.001);
+}
+
+TEST(SimWinch, ReelsInAtTheNoLoadSpeedWithoutTension) {
+  EXPECT_NEAR(winch_speed_mps(winch(), 0.0, 0.6), -0.25, 1e-9);
+}
+
+TEST(SimWinch, SpeedFallsLinearlyWithTension) {
+  EXPECT_NEAR(winch_speed_mps(winch(), 150.0, 0.6), -0.125, 1e-9);
+  EXPECT_NEAR(winch_speed_mps(winch(), 240.0, 0.6), -0.05, 1e-9);
+}
+
+TEST(SimWinch, TheDriveLimitCapsTheCurve) {
+  MotorLimits l = winch();
+  l.speed_mps = 0.2;
+  EXPECT_NEAR(winch_speed_mps(l, 0.0, 0.6), -0.2, 1e-9);
+  EXPECT_NEAR(winch_speed_mps(l, 150.0, 0.6), -0.125, 1e-9);
+}
+
+TEST(SimWinch, AtStallItHoldsAndReportsTheStall) {
+  Motor m{0.9, 0.9};
+  m.command(0.6, winch());
+  m.step(300.0, 0.001, winch());
+  EXPECT_EQ(m.rest_length_m, 0.9);
+  EXPECT_TRUE(m.stalled);
+  m.step(299.0, 0.001, winch());
+  EXPECT_LT(m.rest_length_m, 0.9);
+  EXPECT_FALSE(m.stalled);
+}
+
+TEST(SimWinch, AboveHoldingTheCablePaysOutWhateverTheCommand) {
+  MotorLimits l = winch();
+  l.holding_tension_N = 350.0;
+  // Between stall and holding: held, not back-driven.
+  EXPECT_NEAR(winch_speed_mps(l, 340.0, 0.6), 0.0, 1e-12);
+  EXPECT_NEAR(winch_speed_mps(l, 340.0, 0.9), 0.0, 1e-12);
+  // 60 N above holding: 0.25 m/s per 300 N of the curve -> 0.05 m/s out, commanded in or held.
+  EXPECT_NEAR(winch_speed_mps(l, 410.0, 0.6), 0.05, 1e-9);
+  EXPECT_NEAR(winch_speed_mps(l, 410.0, 0.9), 0.05, 1e-9);
+  // Paying out faster on command is still allowed.
+  EXPECT_NEAR(winch_speed_mps(l, 410.0, 1.1), 0.3, 1e-9);
+  Motor m{0.9, 0.9};
+  m.step(410.0, 0.001, l);
+  EXPECT_TRUE(m.back_driven);
+}
+
+TEST(SimWinch, BackDrivingStopsAtTheLongestRestLength) {
+  Motor m{1.09, 1.09};
+  for (int k = 0; k < 1000; ++k) m.step(1000.0, 0.001, winch());
+  EXPECT_EQ(m.rest_length_m, 1.1);
+}
+
+TEST(SimWinch, LagReachesTwoThirdsOfTheDemandInOneTimeConstant) {
+  MotorLimits l = winch();
+  l.lag_time_constant_s = 0.05;
+  Motor m{0.9, 0.9};
+  m.command(0.6, l);
+  for (int k = 0; k < 50; ++k) m.step(0.0, 0.001, l);
+  EXPECT_NEAR(m.speed_mps, -0.25 * (1.0 - std::exp(-1.0)), 1e-9);
+  for (int k = 0; k < 450; ++k) m.step(0.0, 0.001, l);
+  EXPECT_NEAR(m.speed_mps, -0.25, 0.25 * std::exp(-9.0) + 1e-12);
+  // Without the lag the first step is already at full speed.
+  Motor fast{0.9, 0.9};
+  fast.command(0.6, winch());
+  fast.step(0.0, 0.001, winch());
+  EXPECT_NEAR(fast.speed_mps, -0.25, 1e-12);
+}
+
+TEST(SimWinch, StopsOnTargetDespiteTheLag) {
+  MotorLimits l = winch();
+  l.lag_time_constant_s = 0.05;
+  Motor m{0.9, 0.9};
+  m.command(0.85, l);
+  for (int k = 0; k < 2000; ++k) m.step(0.0, 0.001, l);
+  EXPECT_NEAR(m.rest_length_m, 0.85, 1e-12);
+}
+
+TEST(SimWinch, IdealIsTheDefaultModel) {
+  EXPECT_EQ(SimConfig{}.motor.model, MotorModel::kIdeal);
+  EXPECT_EQ(motor_limits(SimConfig{}.motor).model, MotorModel::kIdeal);
 }
 
 TEST(SimMotor, MovesAtTheSpeedLimitAndStopsOnTarget) {

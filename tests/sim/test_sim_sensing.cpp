@@ -10,12 +10,12 @@ namespace sb::sim {
 namespace {
 
 TEST(SimContactSensors, ThresholdAppliesToTheMeanOverThePeriod) {
-  ContactConfig config;
-  config.sensor_threshold_N = 5.0;
+  SimConfig config;
+  config.contact.sensor_threshold_N = 5.0;
   ContactSensors sensors(config, 1);
   for (int step = 0; step < 10; ++step) {
-    if (step == 0) sensors.add_force(3, 40.0);  // a 1-step 40 N spike: mean 4 N
-    sensors.add_force(4, 6.0);                  // a steady 6 N
+    if (step == 0) sensors.add_force(3, 40.0, 0.031);  // a 1-step 40 N spike: mean 4 N
+    sensors.add_force(4, 6.0, 0.031);                  // a steady 6 N
     sensors.end_physics_step();
   }
   sensors.sample(10000);
