@@ -29,6 +29,7 @@ void add_figures(const sim::RunFigures& f, Json& out) {
   out["targets_total"] = f.targets_total;
   out["unknown_state_s"] = f.stops.unknown_state_s;
   out["longest_without_state_change_s"] = f.stops.longest_without_state_change_s;
+  out["long_stop_bound_s"] = sim::kLongestAllowedStop_s;  // a longer stop is a failure to roll
   out["longest_still_s"] = f.stops.longest_still_s;
   out["recoveries"] = recoveries_json<Json>(f.recoveries);
   out["outcome"] = std::string(sim::outcome_name(f.outcome));
