@@ -63,6 +63,28 @@ TEST(SimDeterminism, SameSeedGivesBitIdenticalTrajectories) {
   EXPECT_EQ(a.contacts, b.contacts);
 }
 
+// Every model added for issue 10 at once: rod-rod contact (default), the lagging winch, endcap
+// masses, force noise, latency and endcap-sphere detection.
+SimConfig every_model_config() {
+  SimConfig config = noisy_config();
+  config.motor.model = MotorModel::kWinch;
+  config.motor.lag_time_constant_s = 0.02;
+  config.motor.holding_tension_N = 350.0;
+  config.rod.endcap_mass_share = 0.4;
+  config.contact.force_noise_N = 3.0;
+  config.contact.latency_s = 0.02;
+  config.contact.endcap_sphere_only = true;
+  return config;
+}
+
+TEST(SimDeterminism, EveryModelTogetherIsBitIdenticalForTheSameSeed) {
+  const Trajectory a = run(every_model_config(), 7, 10.0);
+  const Trajectory b = run(every_model_config(), 7, 10.0);
+  EXPECT_TRUE(bit_identical(a.positions, b.positions));
+  EXPECT_EQ(a.contacts, b.contacts);
+  EXPECT_FALSE(bit_identical(a.positions, run(noisy_config(), 7, 10.0).positions));
+}
+
 TEST(SimDeterminism, TwoRobotsInOneProcessDoNotInterfere) {
   // Interleaved stepping: no hidden global state couples two worlds.
   VirtualRobot a(noisy_config(), 42);

@@ -100,5 +100,61 @@ TEST(SimRodContact, StatsCountStepsInContact) {
   EXPECT_NEAR(monitor.stats().min_clearance_m, 0.05 - 0.062, 1e-12);
 }
 
+TEST(SimRodInertia, UniformRodIsTheSolidCylinder) {
+  RodConfig rod;
+  const double m = rod.mass_kg, r = rod.radius_m, l = rod.length_m;
+  EXPECT_DOUBLE_EQ(rod.inertia_across_kgm2(), m * (3 * r * r + l * l) / 12);
+}
+
+TEST(SimRodInertia, EndcapShareMovesMassToTheEnds) {
+  RodConfig rod;
+  rod.endcap_mass_share = 0.5;
+  const double m = rod.mass_kg, r = rod.radius_m, l = rod.length_m;
+  // 1.5 kg cylinder + two 0.75 kg points at ±0.75 m.
+  const double expected = 0.5 * m * (3 * r * r + l * l) / 12 + 2 * 0.25 * m * (l / 2) * (l / 2);
+  EXPECT_DOUBLE_EQ(rod.inertia_across_kgm2(), expected);
+  EXPECT_NEAR(rod.inertia_across_kgm2(), 0.2814 + 0.84375, 0.001);  // 2x the uniform 0.563
+}
+
+TEST(SimRodInertia, CriticalDampingFollowsTheEndcapMass) {
+  SimConfig config;
+  EXPECT_NEAR(config.critical_cable_damping_Ns_per_m(), 67.0, 0.2);  // the documented default
+  config.rod.endcap_mass_share = 0.5;
+  EXPECT_NEAR(config.critical_cable_damping_Ns_per_m(), 85.0, 0.2);
+}
+
+// The world uses that inertia: the same torque impulse spins a rod with endcap masses slower by
+// the ratio of the inertias.
+TEST(SimRodInertia, TheWorldSpinsRodsWithTheConfiguredInertia) {
+  auto spin_rate = [](double share) {
+    SimConfig config;
+    config.gravity_mps2 = 0.0;
+    config.rod.endcap_mass_share = share;
+    const Terrain terrain(config.terrain);
+    RodWorld world(config, terrain);
+    Mat3 identity{};
+    for (int k = 0; k < 3; ++k) identity[k][k] = 1.0;
+    world.set_pose(identity, {0.0, 0.0, 3.0});
+    NodeStates nodes;
+    world.read_nodes(nodes);
+    // Equal and opposite 10 N across rod 0 at its two ends for one step: a pure torque.
+    NodeForces forces{};
+    forces[0] = {0.0, 0.0, 10.0};
+    forces[1] = {0.0, 0.0, -10.0};
+    world.apply_node_forces(forces);
+    world.step();
+    world.read_nodes(nodes);
+    // End speed / half length = angular rate.
+    return norm(nodes.velocity_mps[1]) / (0.5 * config.rod.length_m);
+  };
+  RodConfig uniform;
+  RodConfig heavy_ends;
+  heavy_ends.endcap_mass_share = 0.5;
+  EXPECT_NEAR(spin_rate(0.0) / spin_rate(0.5),
+              heavy_ends.inertia_across_kgm2() / uniform.inertia_across_kgm2(), 1e-9);
+  // And the absolute rate: torque 10 N · 1.5 m for 1 ms over I.
+  EXPECT_NEAR(spin_rate(0.0), 10.0 * 1.5 * 0.001 / uniform.inertia_across_kgm2(), 1e-9);
+}
+
 }  // namespace
 }  // namespace sb::sim
