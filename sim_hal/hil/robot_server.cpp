@@ -291,6 +291,8 @@ ServerSnapshot RobotServer::snapshot() const {
     v.face = r.last.face < topo::kFaces ? r.last.face : -1;
     v.flop_state = r.last.flop_state != fw::proto::kUnknown8 ? r.last.flop_state : -1;
     v.fault_word = r.last.fault_word;
+    v.recovery = recovery_or_none(r.last.recovery);
+    v.recovery_gave_up = r.last.recovery_gave_up;
   }
   s.missed_deadlines = deadlines_.missed_deadlines;
   const double wall_s = static_cast<double>(last_us_ - first_us_) * 1e-6;

@@ -59,6 +59,8 @@ struct StrutView {
   int face = -1;        // -1 unknown
   int flop_state = -1;  // -1 none
   std::uint8_t fault_word = 0;
+  fw::RecoveryKind recovery = fw::RecoveryKind::kNone;
+  bool recovery_gave_up = false;
 };
 
 // What a live display needs, cheap to copy every cycle.

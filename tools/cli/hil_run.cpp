@@ -27,6 +27,7 @@
 #include "tools/cli/hil_storm.hpp"
 #include "tools/cli/kill_spec.hpp"
 #include "tools/cli/progress.hpp"
+#include "tools/cli/run_summary_json.hpp"
 
 namespace sb::cli {
 namespace {
@@ -222,6 +223,8 @@ void HilRun::run() {
   const json j = hil_run_summary(record, pool_json_, errors_);
   if (!temporary_dir_) std::ofstream(dir_ / "summary.json") << j.dump(2) << "\n";
   std::printf("%s\n", a_.common.json ? j.dump().c_str() : j.dump(2).c_str());
+  // stdout stays one JSON document; the plain line is for the person watching.
+  if (!a_.common.json) std::fprintf(stderr, "%s\n", figures_line(s.figures).c_str());
   if (temporary_dir_) {
     std::error_code ec;
     fs::remove_all(dir_, ec);

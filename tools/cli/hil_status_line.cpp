@@ -20,6 +20,13 @@ std::string hil_status_text(const sim::hil::ServerSnapshot& s, double bus_load) 
       std::snprintf(buf, sizeof buf, " %d:%d/%d", i, v.face, v.flop_state);
     }
     out += buf;
+    // A recovering board: R and its kind's number, G when it gave up and holds.
+    if (v.alive && v.recovery_gave_up) {
+      out += 'G';
+    } else if (v.alive && v.recovery != fw::RecoveryKind::kNone) {
+      out += 'R';
+      out += static_cast<char>('0' + static_cast<int>(v.recovery));
+    }
   }
   std::snprintf(buf, sizeof buf, " | alive %d missed %llu load %.1f%%", s.alive,
                 static_cast<unsigned long long>(s.missed_deadlines), 100.0 * bus_load);
