@@ -58,6 +58,7 @@ EpisodeSummary run_episode(const SimConfig& config, std::uint64_t seed, double d
       tension_samples > 0 ? tension_sum_N / static_cast<double>(tension_samples) : 0.0;
   summary.face_down = robot.face_down();
   summary.contacts = robot.contact_bits();
+  summary.rod_contacts = robot.rod_contact_stats();
   return summary;
 }
 

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "sim_hal/config/sim_config.hpp"
+#include "sim_hal/physics/rod_contact_stats.hpp"
 #include "sim_hal/vec3.hpp"
 
 namespace sb::sim {
@@ -18,8 +19,9 @@ struct EpisodeSummary {
   double mean_tension_N =
       0.0;  // over all unbroken cables and control periods of the commanded part
   double max_tension_N = 0.0;
-  int face_down = -1;          // at the end
-  std::uint16_t contacts = 0;  // the last sampled contact word
+  int face_down = -1;            // at the end
+  std::uint16_t contacts = 0;    // the last sampled contact word
+  RodContactStats rod_contacts;  // over the whole episode, drop included
 };
 
 struct BenchResult {

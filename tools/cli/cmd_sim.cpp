@@ -53,6 +53,8 @@ void run_episode_command(const EpisodeArgs& a) {
       {"max_tension_N", s.max_tension_N},
       {"face_down", s.face_down},
       {"contacts", s.contacts},
+      {"rod_contacts", s.rod_contacts.contacts},
+      {"min_rod_clearance_m", s.rod_contacts.min_clearance_m},
   };
   if (!a.trajectory_path.empty()) j["trajectory"] = a.trajectory_path;
   if (a.json) {
