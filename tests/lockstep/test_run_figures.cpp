@@ -1,6 +1,8 @@
 // The figures both loops report about stops and recoveries, fed synthetic per-board reports.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "sim_hal/lockstep/run_figures.hpp"
 
 namespace sb::sim {
@@ -107,7 +109,7 @@ TEST(StopMeter, AFacelessRestNeverEndsTheIntervalAndTheOpenEndCounts) {
   m.start(0.0, {});
   double t = 0.0;
   auto run = [&](int truth, double seconds) {
-    for (int k = 0; k < static_cast<int>(seconds / kDt + 0.5); ++k) {
+    for (long k = 0; k < std::lround(seconds / kDt); ++k) {
       t += kDt;
       m.update(t, truth, {}, boards(truth >= 0 ? truth : -1));
     }
