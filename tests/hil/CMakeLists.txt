@@ -16,3 +16,7 @@ superball_vcan_test(vcan.hil.nominal test_hil --gtest_filter=HilNominal.*)
 superball_vcan_test(vcan.hil.kill_restart test_hil --gtest_filter=HilKill.*)
 superball_vcan_test(vcan.hil.drop test_hil --gtest_filter=HilDrop.*)
 superball_vcan_test(vcan.hil.storm test_hil --gtest_filter=HilStorm.*)
+
+# The server's figures against a fake port: no bus, no sandbox.
+superball_test(test_robot_server_figures test_robot_server_figures.cpp)
+target_link_libraries(test_robot_server_figures PRIVATE sb_hil)
