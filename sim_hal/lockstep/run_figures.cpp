@@ -46,17 +46,17 @@ void decide_outcome(RunFigures& f) {
     f.outcome = Outcome::kAllTargetsReached;
   } else if (f.gave_up_at_end && (stopped || stopped_unknown)) {
     f.outcome = Outcome::kRecoveryGaveUp;
-    std::snprintf(line, sizeof line, "; %s recovery gave up and the robot held for the last %.1f s",
+    std::snprintf(line, sizeof line, ": %s recovery gave up and the robot held for the last %.1f s",
                   gave_up_kinds(f.recoveries).c_str(), s.without_state_change_at_end_s);
     detail += line;
   } else if (stopped_unknown) {
     f.outcome = Outcome::kStoppedUnknownState;
-    std::snprintf(line, sizeof line, "; stopped in an unknown state for the last %.1f s",
+    std::snprintf(line, sizeof line, ": stopped in an unknown state for the last %.1f s",
                   s.unknown_at_end_s);
     detail += line;
   } else if (stopped) {
     f.outcome = Outcome::kStalled;
-    std::snprintf(line, sizeof line, "; stalled: no flop in the last %.1f s",
+    std::snprintf(line, sizeof line, ": stalled, no flop in the last %.1f s",
                   s.without_state_change_at_end_s);
     detail += line;
   } else {

@@ -86,7 +86,7 @@ TEST(RobotServerFigures, CountsUnknownTimeAndRecoveriesFromTheStatusFrames) {
   EXPECT_NEAR(f.stops.longest_without_state_change_s, 5.5, 0.03);
   EXPECT_EQ(f.outcome, Outcome::kRecoveryGaveUp) << f.outcome_detail;
   EXPECT_EQ(f.outcome_detail,
-            "reached 0 of 2 targets; stalled_flop recovery gave up and the robot held for the last "
+            "reached 0 of 2 targets: stalled_flop recovery gave up and the robot held for the last "
             "5.5 s");
 }
 

@@ -175,7 +175,7 @@ TEST(Outcome, EachCauseAndItsLine) {
   f = figures(1, 2, stuck);
   EXPECT_EQ(outcome_name(f.outcome), "stopped_unknown_state");
   EXPECT_EQ(f.outcome_detail,
-            "reached 1 of 2 targets; stopped in an unknown state for the last 40.2 s");
+            "reached 1 of 2 targets: stopped in an unknown state for the last 40.2 s");
 
   StopStats stalled;
   stalled.without_state_change_at_end_s = 5.5;
