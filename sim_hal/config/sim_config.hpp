@@ -85,8 +85,12 @@ struct ContactConfig {
   // endcap carries about a third of the 177 N weight (≈ 59 N); 5 N rejects grazing contacts.
   double sensor_threshold_N = 5.0;
   // Only contacts on an endcap's sphere (within one rod radius of the node, plus 1 mm) load its
-  // sensor; a touch on the rod's shaft is not seen. Off: the near half of the rod counts.
-  bool endcap_sphere_only = false;
+  // sensor, as on the real robot; a touch on the rod's shaft is not seen. Off: the near half of
+  // the rod counts. Measured: it changes nothing today (14 closed-loop runs, flat and hills,
+  // identical to the bit, state accuracy 1.0 either way): a capsule meets a plane only on its end
+  // spheres, and the hills' shaft contact points carried no load. On, so that it stays honest
+  // when a model change makes shaft contacts bear weight.
+  bool endcap_sphere_only = true;
   // Sensor faults, all off by default this session; seeded, per reading (one control period).
   double force_noise_N = 0.0;           // std dev of Gaussian noise added to the mean force
   double noise_flip_probability = 0.0;  // per reading: the contact bit is inverted

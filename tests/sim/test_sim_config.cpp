@@ -64,7 +64,7 @@ SimConfig unusual_config() {
   c.motor.speed_mps = 0.02;
   c.contact.noise_flip_probability = 0.01;
   c.contact.rod_rod = false;
-  c.contact.endcap_sphere_only = true;
+  c.contact.endcap_sphere_only = false;
   c.contact.force_noise_N = 2.5;
   c.contact.latency_s = 0.03;
   c.rod.endcap_mass_share = 0.5;
@@ -94,7 +94,7 @@ TEST(SimConfig, JsonRoundTripKeepsEveryField) {
   EXPECT_EQ(back.faults.impulses[0].impulse_Ns[1], -4.0);
   EXPECT_EQ(back.motor.model, MotorModel::kWinch);
   EXPECT_FALSE(back.contact.rod_rod);
-  EXPECT_TRUE(back.contact.endcap_sphere_only);
+  EXPECT_FALSE(back.contact.endcap_sphere_only);
   EXPECT_EQ(back.contact.latency_s, 0.03);
   EXPECT_EQ(back.rod.endcap_mass_share, 0.5);
   EXPECT_EQ(back.motor.holding_tension_N, 420.0);

@@ -156,6 +156,13 @@ TEST(SimContactSensors, EndcapSphereOnlyIgnoresShaftContacts) {
   }
   sensors.sample(10000);
   EXPECT_EQ(sensors.bits(), 1u << 2);
+  // Off, the shaft's touch counts for the nearer endcap.
+  config.contact.endcap_sphere_only = false;
+  ContactSensors whole_rod(config, 1);
+  whole_rod.add_force(3, 50.0, config.rod.radius_m + 0.05);
+  whole_rod.end_physics_step();
+  whole_rod.sample(10000);
+  EXPECT_EQ(whole_rod.bits(), 1u << 3);
 }
 
 TEST(SimContactSensors, HighThresholdSeesNoContact) {
