@@ -42,7 +42,11 @@ void decide_outcome(RunFigures& f);
 
 class FiguresMeter {
  public:
-  void start(double start_s, const Vec3& com) { stops_.start(start_s, com); }
+  // Starts afresh: nothing measured before (the HIL server arms once all boards are up).
+  void start(double start_s, const Vec3& com) {
+    recoveries_ = RecoveryMeter{};
+    stops_.start(start_s, com);
+  }
   void update(double t_s, int rest_truth, const Vec3& com, const BoardReports& boards) {
     stops_.update(t_s, rest_truth, com, boards);
     recoveries_.update(boards);

@@ -204,6 +204,11 @@ TEST(FiguresMeter, CountsTargetsAndRecoveriesTogether) {
   EXPECT_EQ(f.targets_total, 3);
   EXPECT_EQ(f.recoveries[static_cast<std::size_t>(RecoveryKind::kStalledFlop)].succeeded, 1);
   EXPECT_EQ(outcome_name(f.outcome), "out_of_time");
+
+  m.start(1.0, {});  // armed again: nothing from before counts
+  m.update(1.01, 2, {}, boards(2));
+  EXPECT_EQ(
+      m.figures(0, 1).recoveries[static_cast<std::size_t>(RecoveryKind::kStalledFlop)].started, 0);
 }
 
 }  // namespace
