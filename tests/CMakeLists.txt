@@ -102,6 +102,14 @@ superball_test(test_agreement_meter lockstep/test_agreement_meter.cpp)
 target_link_libraries(test_agreement_meter PRIVATE sb_lockstep)
 superball_test(test_closed_loop_jitter lockstep/test_closed_loop_jitter.cpp)
 target_link_libraries(test_closed_loop_jitter PRIVATE sb_lockstep sb_builtin_pool)
+superball_test(test_closed_loop_recovery lockstep/test_closed_loop_recovery.cpp)
+target_link_libraries(test_closed_loop_recovery PRIVATE sb_lockstep sb_builtin_pool sb_policies_io)
+target_compile_definitions(test_closed_loop_recovery PRIVATE
+  SB_POOL_DIR="${PROJECT_SOURCE_DIR}/policies/pools")
+# Not a test: finds the start states the recovery regression tests begin from.
+add_executable(rest_shape_search lockstep/rest_shape_search.cpp)
+superball_defaults(rest_shape_search)
+target_link_libraries(rest_shape_search PRIVATE sb_sim sb_firmware)
 superball_test(test_run_figures lockstep/test_run_figures.cpp)
 target_link_libraries(test_run_figures PRIVATE sb_lockstep)
 

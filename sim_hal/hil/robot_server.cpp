@@ -168,8 +168,9 @@ void RobotServer::measure() {
   if (armed_) {
     const bool at_rest = robot_->at_rest();
     const int rest = AgreementMeter::rest_truth(truth, contacts, at_rest);
-    agreement_.update(rest, faces, alive);
-    agreement_at_rest_.update(at_rest ? rest : AgreementMeter::kUnknownFace, faces, alive);
+    agreement_.update(rest, faces, alive, contacts);
+    agreement_at_rest_.update(at_rest ? rest : AgreementMeter::kUnknownFace, faces, alive,
+                              contacts);
     // As in the lockstep runner: measured while there is a target to roll to.
     if (navigator_->targets_reached() < static_cast<int>(options_.targets.size())) {
       figures_.update(run_time_s(last_us_), rest, robot_->com(), reports);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <bit>
 
+#include "firmware/state/contact_assembler.hpp"
+#include "firmware/state/face_rule.hpp"
 #include "firmware/topology/faces.hpp"
 
 namespace sb::sim {
@@ -18,7 +20,8 @@ int AgreementMeter::rest_truth(int face_down, std::uint16_t contact_bits, bool a
 }
 
 void AgreementMeter::update(int rest_face, const std::array<int, topo::kRods>& faces,
-                            const std::array<bool, topo::kRods>& alive) {
+                            const std::array<bool, topo::kRods>& alive,
+                            std::uint16_t contact_bits) {
   if (rest_face == kUnknownFace || rest_face != rest_face_) rest_streak_ = 0;
   rest_face_ = rest_face;
   if (rest_face == kUnknownFace) {
@@ -27,6 +30,11 @@ void AgreementMeter::update(int rest_face, const std::array<int, topo::kRods>& f
   }
   if (++rest_streak_ <= settle_cycles_) return;
 
+  // A rest on more endcaps than one face's: every face fully down is a right answer (a rest on
+  // two faces, or a face and one more endcap); with none, the rest is faceless.
+  const std::uint32_t right = rest_face == kFacelessRest
+                                  ? fw::faces_fitting(contact_bits, fw::kAllNodesMask)
+                                  : (1u << rest_face);
   bool any_alive = false;
   bool wrong = false;
   bool unknown = false;
@@ -36,13 +44,13 @@ void AgreementMeter::update(int rest_face, const std::array<int, topo::kRods>& f
     const int f = faces[static_cast<std::size_t>(s)];
     if (f == kUnknownFace) {
       unknown = true;
-    } else if (f != rest_face) {
+    } else if (((right >> f) & 1u) == 0) {
       wrong = true;
     }
   }
   if (!any_alive) return;
   ++stats_.counted_cycles;
-  if (rest_face == kFacelessRest) {
+  if (right == 0) {
     wrong_run_ = 0;
     ++stats_.faceless_rest_cycles;
     ++stats_.unknown_cycles;

@@ -49,8 +49,10 @@ class AgreementMeter {
 
   // rest_face: rest_truth() of this cycle.
   // faces[s]: strut s's latest estimate (kUnknownFace when unknown), used when alive[s].
+  // contact_bits: the ground truth's; a kFacelessRest with a face fully down among them (two
+  // faces, or a face and one more endcap) is judged against those faces instead.
   void update(int rest_face, const std::array<int, topo::kRods>& faces,
-              const std::array<bool, topo::kRods>& alive);
+              const std::array<bool, topo::kRods>& alive, std::uint16_t contact_bits = 0);
   void reset() { *this = AgreementMeter(settle_cycles_); }
 
   const AgreementStats& stats() const { return stats_; }

@@ -180,7 +180,7 @@ struct LockstepRunner::Impl {
         reports[i] = {true, faces[i], t.recovery, t.recovery_gave_up};
       }
     }
-    state_meter.update(rest, faces, alive);
+    state_meter.update(rest, faces, alive, contacts);
     // Measured while there is a target to roll to: a robot holding at its last one is not stopped.
     if (navigator.targets_reached() < static_cast<int>(options.targets.size())) {
       figures.update(static_cast<double>(cycle) / options.sim.control_rate_hz, rest, robot.com(),

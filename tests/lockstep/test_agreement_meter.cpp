@@ -86,6 +86,24 @@ TEST(AgreementMeter, AFacelessRestIsCountedAsUnknownNotLeftOut) {
   EXPECT_DOUBLE_EQ(s.agreement(), 0.0);
 }
 
+TEST(AgreementMeter, ARestOnTwoFacesTakesEitherFaceAsRightAndNoOther) {
+  const std::uint16_t two_faces = (1u << 3) | (1u << 5) | (1u << 8) | (1u << 10);  // 14 and 15
+  ASSERT_EQ(topo::face_node_mask(14) | topo::face_node_mask(15), two_faces);
+  AgreementMeter m(1);
+  constexpr int kFaceless = AgreementMeter::kFacelessRest;
+  m.update(kFaceless, all(14), kAllAlive, two_faces);  // settling
+  m.update(kFaceless, all(14), kAllAlive, two_faces);
+  m.update(kFaceless, all(15), kAllAlive, two_faces);
+  m.update(kFaceless, all(3), kAllAlive, two_faces);
+  m.update(kFaceless, all(kUnknown), kAllAlive, two_faces);
+  const AgreementStats& s = m.stats();
+  EXPECT_EQ(s.counted_cycles, 4u);
+  EXPECT_EQ(s.agreed_cycles, 2u);
+  EXPECT_EQ(s.wrong_cycles, 1u);
+  EXPECT_EQ(s.unknown_cycles, 1u);
+  EXPECT_EQ(s.faceless_rest_cycles, 0u) << "a face is down: not faceless";
+}
+
 TEST(AgreementMeter, RestTruthNamesAFaceOnlyForExactlyItsThreeEndcaps) {
   const int face = 14;
   const auto mask = static_cast<std::uint16_t>(topo::face_node_mask(face));
