@@ -1,11 +1,13 @@
 #include "tools/train/parallel.hpp"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+#include <tbb/task_arena.h>
+
 #include <algorithm>
-#include <atomic>
-#include <exception>
 #include <mutex>
 #include <thread>
-#include <vector>
 
 namespace sb::train {
 
@@ -16,32 +18,27 @@ int resolve_threads(int threads) {
 
 void parallel_for(int n, int threads, const std::function<void(int)>& job,
                   const std::function<void(int)>& on_done) {
-  std::atomic<int> next{0};
-  std::atomic<bool> failed{false};
+  if (n <= 0) return;
   std::mutex mutex;
-  std::exception_ptr error;
   int done = 0;
-  auto worker = [&] {
-    for (int i = next++; i < n && !failed; i = next++) {
-      try {
-        job(i);
-      } catch (...) {
-        const std::lock_guard lock(mutex);
-        if (!error) error = std::current_exception();
-        failed = true;
-        return;
-      }
-      const std::lock_guard lock(mutex);
-      ++done;
-      if (on_done) on_done(done);
-    }
-  };
-  const int count = std::min(resolve_threads(threads), std::max(n, 1));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < count; ++t) pool.emplace_back(worker);
-  worker();  // the calling thread works too
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+  // An arena of its own caps the threads at the caller's count. One job per task: an episode
+  // takes milliseconds to seconds, so TBB's chunking would only unbalance the threads. TBB
+  // cancels the remaining jobs after a throw and rethrows the first exception here.
+  tbb::task_arena arena(std::min(resolve_threads(threads), n));
+  arena.execute([&] {
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, n, 1),
+        [&](const tbb::blocked_range<int>& range) {
+          for (int i = range.begin(); i != range.end(); ++i) {
+            job(i);
+            if (!on_done) continue;
+            const std::lock_guard lock(mutex);
+            ++done;
+            on_done(done);
+          }
+        },
+        tbb::simple_partitioner());
+  });
 }
 
 }  // namespace sb::train
