@@ -93,9 +93,13 @@ void validate(const SimConfig& c) {
   }
   positive("motor.stall_tension_N", c.motor.stall_tension_N);
   positive("motor.no_load_speed_mps", c.motor.no_load_speed_mps);
-  if (c.motor.holding_tension_N < c.motor.stall_tension_N ||
-      !std::isfinite(c.motor.holding_tension_N)) {
-    fail("motor.holding_tension_N", "must be finite and at least motor.stall_tension_N",
+  // Checked against the stall only for the winch that uses it, so that the ideal motor's stall
+  // can be raised alone (the "stall off" comparison) without touching the winch's keys.
+  if (!std::isfinite(c.motor.holding_tension_N) ||
+      (c.motor.model == MotorModel::kWinch &&
+       c.motor.holding_tension_N < c.motor.stall_tension_N)) {
+    fail("motor.holding_tension_N",
+         "must be finite and, for the winch, at least motor.stall_tension_N",
          c.motor.holding_tension_N);
   }
   non_negative("motor.lag_time_constant_s", c.motor.lag_time_constant_s);

@@ -187,7 +187,7 @@ TEST(SimConfig, BadValuesAreRejectedByName) {
       {R"({"solver_iterations": 0})", "solver_iterations: "},
       {R"({"rod": 3})", "rod: "},
       {R"({"motor": {"model": "servo"}})", "motor.model: "},
-      {R"({"motor": {"holding_tension_N": 100}})", "motor.holding_tension_N: "},
+      {R"({"motor": {"model": "winch", "holding_tension_N": 100}})", "motor.holding_tension_N: "},
       {R"({"contact": {"rod_rod": 1}})", "contact.rod_rod: "},
       {R"({"contact": {"latency_s": 0.015}})", "contact.latency_s: "},
       {R"({"rod": {"endcap_mass_share": 1.5}})", "rod.endcap_mass_share: "},
@@ -197,6 +197,11 @@ TEST(SimConfig, BadValuesAreRejectedByName) {
     EXPECT_TRUE(starts_with(error, key)) << text << " gave \"" << error << "\"";
   }
   EXPECT_TRUE(starts_with(error_of("{\"rod\": "), "config: ")) << error_of("{\"rod\": ");
+}
+
+TEST(SimConfig, TheIdealMotorsStallCanBeRaisedAlone) {
+  EXPECT_EQ(error_of(R"({"motor": {"stall_tension_N": 1e9}})"), "");
+  EXPECT_NE(error_of(R"({"motor": {"model": "winch", "stall_tension_N": 1e9}})"), "");
 }
 
 TEST(SimConfig, OverridesSetDottedKeys) {
