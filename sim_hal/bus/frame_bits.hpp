@@ -3,6 +3,7 @@
 // that bus load is measured from the frames actually sent rather than a worst-case estimate.
 #include <cstdint>
 
+#include "firmware/protocol/bus_load.hpp"
 #include "hal/can_frame.hpp"
 
 namespace sb::sim {
@@ -11,6 +12,7 @@ namespace sb::sim {
 // slot, ACK delimiter, 7 EOF bits and 3 intermission bits.
 int can_frame_bits_on_wire(const hal::CanFrame& frame);
 
-inline constexpr double kCanBitrate_bps = 1'000'000.0;
+// The bus's bitrate is the protocol's.
+inline constexpr double kCanBitrate_bps = fw::proto::kBitrate_bps;
 
 }  // namespace sb::sim

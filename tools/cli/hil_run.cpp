@@ -13,6 +13,7 @@
 #include <thread>
 #include <utility>
 
+#include "firmware/protocol/bus_load.hpp"
 #include "hal/linux/monotonic_clock.hpp"
 #include "hal/linux/socketcan_port.hpp"
 #include "policies/generated_pool.hpp"
@@ -187,8 +188,9 @@ void HilRun::run() {
     if (iteration % 2 == 0) boards_->reap_unexpected(snap.run_time_s, errors_);
     if (++iteration % 4 == 0 && !a_.common.quiet) {
       const double t_s = arm_us_ > 0 ? static_cast<double>(now_us - arm_us_) * 1e-6 : 0.0;
-      const double load =
-          t_s > 0 ? static_cast<double>(monitor_->counts().bits - bits_at_arm_) / (1e6 * t_s) : 0.0;
+      const double load = t_s > 0 ? static_cast<double>(monitor_->counts().bits - bits_at_arm_) /
+                                        (fw::proto::kBitrate_bps * t_s)
+                                  : 0.0;
       progress.update(snap.run_time_s / options.duration_s, hil_status_text(snap, load));
     }
     if (finished || snap.done || hil_stop_requested().load()) break;

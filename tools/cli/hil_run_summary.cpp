@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "firmware/protocol/bus_load.hpp"
 #include "firmware/protocol/message_table.hpp"
 #include "policies/generated_pool.hpp"
 #include "tools/cli/hil_children.hpp"
@@ -60,8 +61,9 @@ json hil_run_summary(const HilRunRecord& r, json& pool, std::vector<std::string>
   // Whole-bus figures from the monitor, over the armed part of the run.
   const MonitorCounts& mc = *r.bus_counts;
   const double armed_s = r.arm_us > 0 ? static_cast<double>(r.end_us - r.arm_us) * 1e-6 : 0.0;
-  const double bus_load =
-      armed_s > 0 ? static_cast<double>(mc.bits - r.bits_at_arm) / (1e6 * armed_s) : 0.0;
+  const double bus_load = armed_s > 0 ? static_cast<double>(mc.bits - r.bits_at_arm) /
+                                            (fw::proto::kBitrate_bps * armed_s)
+                                      : 0.0;
   json by_message = json::object();
   for (const fw::proto::MessageDesc& m : fw::proto::kMessages) {
     by_message[m.name] = mc.by_message[static_cast<std::size_t>(m.key)];
