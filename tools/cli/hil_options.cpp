@@ -1,5 +1,8 @@
 #include "tools/cli/hil_options.hpp"
 
+#include <string>
+
+#include "firmware/topology/geometry.hpp"
 #include "tools/cli/run_options.hpp"
 
 namespace sb::cli {
@@ -17,8 +20,9 @@ void HilOptions::add_to(CLI::App& cmd, bool duration_required) {
   cmd.add_option("--settle", settle_s, "simulated seconds to settle before serving");
   cmd.add_option("--reach-radius", reach_radius_m, "a target is reached this close (m)");
   cmd.add_option("--seed", seed, "run seed (the same as superball run's)");
-  cmd.add_option("--start-face", start_face, "face down at the start (0-19)")
-      ->check(CLI::Range(0, 19));
+  cmd.add_option("--start-face", start_face,
+                 "face down at the start (0-" + std::to_string(topo::kFaces - 1) + ")")
+      ->check(CLI::Range(0, topo::kFaces - 1));
   cmd.add_option("--yaw", yaw_rad, "start yaw about the vertical (rad)")
       ->each([this](const std::string&) { yaw_given = true; });
   cmd.add_option("--drop", drop_probability,

@@ -16,14 +16,14 @@ struct HilOptions {
   SimOptions sim;
   std::string targets = "100,0";
   double duration_s = 0.0;
-  double settle_s = 2.0;
-  double reach_radius_m = 1.0;
+  double settle_s = sim::hil::ServerOptions{}.settle_s;  // the server owns it
+  double reach_radius_m = sim::hil::ServerOptions{}.reach_radius_m;
   std::uint64_t seed = 1;
   int start_face = -1;
   double yaw_rad = 0.0;
   bool yaw_given = false;
   double drop_probability = 0.0;
-  double wait_boards_s = 10.0;
+  double wait_boards_s = sim::hil::ServerOptions{}.wait_boards_s;
   bool json = false;
   bool quiet = false;
 

@@ -3,6 +3,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "firmware/topology/geometry.hpp"
 #include "policies/generated_pool.hpp"
 #include "policies/pool_file.hpp"
 #include "tools/cli/kill_spec.hpp"
@@ -36,8 +37,9 @@ void ClosedLoopOptions::add_to(CLI::App& cmd) {
   cmd.add_option("--settle", settle_s, "seconds to settle before the boards start");
   cmd.add_option("--reach-radius", reach_radius_m, "a target is reached this close (m)");
   cmd.add_option("--seed", seed, "run seed");
-  cmd.add_option("--start-face", start_face, "face down at the start (0-19)")
-      ->check(CLI::Range(0, 19));
+  cmd.add_option("--start-face", start_face,
+                 "face down at the start (0-" + std::to_string(topo::kFaces - 1) + ")")
+      ->check(CLI::Range(0, topo::kFaces - 1));
   cmd.add_option("--yaw", yaw_rad, "start yaw about the vertical (rad)")
       ->each([this](const std::string&) { yaw_given = true; });
   cmd.add_option("--bus-drop", drop_probability, "probability that a bus frame is lost")

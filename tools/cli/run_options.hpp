@@ -17,8 +17,8 @@ struct ClosedLoopOptions {
   std::string pool_path;  // empty: the pool compiled into the firmware
   std::string targets = "100,0";
   double duration_s = 60.0;
-  double settle_s = 2.0;
-  double reach_radius_m = 1.0;
+  double settle_s = sim::RunOptions{}.settle_s;  // the lockstep runner owns it
+  double reach_radius_m = sim::RunOptions{}.reach_radius_m;
   std::uint64_t seed = 1;
   int start_face = -1;  // -1: the config's
   double yaw_rad = 0.0;
