@@ -42,16 +42,18 @@ double segment_distance_m(Vec3 p0, Vec3 p1, Vec3 q0, Vec3 q1) {
 
 double min_rod_clearance_m(const NodeStates& nodes, double rod_radius_m) {
   const auto& p = nodes.position_m;
+  std::array<Vec3, topo::kRods> start{};
   std::array<Vec3, topo::kRods> axis{};
   std::array<double, topo::kRods> axis_sq{};
   for (int i = 0; i < topo::kRods; ++i) {
-    axis[i] = p[2 * i + 1] - p[2 * i];
+    start[i] = p[topo::endcap_node(i, 0)];
+    axis[i] = p[topo::endcap_node(i, 1)] - start[i];
     axis_sq[i] = dot(axis[i], axis[i]);
   }
   double closest_sq = std::numeric_limits<double>::infinity();
   for (int i = 0; i < topo::kRods; ++i) {
     for (int j = i + 1; j < topo::kRods; ++j) {
-      closest_sq = std::min(closest_sq, segment_distance_sq(p[2 * i], axis[i], axis_sq[i], p[2 * j],
+      closest_sq = std::min(closest_sq, segment_distance_sq(start[i], axis[i], axis_sq[i], start[j],
                                                             axis[j], axis_sq[j]));
     }
   }
