@@ -50,8 +50,8 @@ struct ServerOptions {
   double drop_probability = 0.0;  // fault injection: share of the server's own frames not sent
   std::string trajectory_csv;     // empty: no trajectory
   double trajectory_rate_hz = 20.0;
-  double alive_timeout_s = 0.1;     // a board is missing when its last status is older
-  double agreement_settle_s = 0.1;  // see agreement_meter.hpp
+  double alive_timeout_s = 0.1;  // a board is missing when its last status is older
+  double agreement_settle_s = kAgreementSettle_s;  // see agreement_meter.hpp
 };
 
 struct StrutView {

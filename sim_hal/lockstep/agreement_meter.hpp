@@ -15,6 +15,10 @@
 
 namespace sb::sim {
 
+// The settle time of both loops: longer than the boards' debounce (3 samples) plus the one-cycle
+// bus latency, so a board still wrong after it on one face has estimated the state wrongly.
+inline constexpr double kAgreementSettle_s = 0.1;
+
 struct AgreementStats {
   std::uint64_t counted_cycles = 0;  // at rest on a face, settled, at least one board alive
   std::uint64_t agreed_cycles = 0;   // every alive board's face is the truth

@@ -20,10 +20,6 @@ namespace {
 
 constexpr int kNavigatorPort = topo::kRods;
 constexpr int kBusPorts = topo::kRods + 1;
-// Longer than the boards' debounce (3 samples) plus the one-cycle bus latency: a board that is
-// still wrong after this many cycles on one face has estimated the state wrongly. The HIL server
-// waits the same 0.1 s.
-constexpr int kRestCycles = 10;
 // The jitter's own stream, so that turning it on does not shift the bus faults' draws.
 constexpr std::uint64_t kJitterStream = 0x4A4954544552ull;  // "JITTER"
 
@@ -37,7 +33,7 @@ struct LockstepRunner::Impl {
         bus(kBusPorts, o.seed ^ 0x9E3779B97F4A7C15ull, o.bus_faults,
             o.jitter.board_phases ? BusTiming::kAtSend : BusTiming::kNextCycle),
         navigator(o.targets, o.reach_radius_m),
-        state_meter(kRestCycles),
+        state_meter(static_cast<int>(std::lround(kAgreementSettle_s * o.sim.control_rate_hz))),
         jitter_rng(o.seed ^ kJitterStream) {
     for (int c = 0; c < topo::kCables; ++c) drives.emplace_back(robot, c);
     for (int n = 0; n < topo::kNodes; ++n) sensors.emplace_back(robot, n);
