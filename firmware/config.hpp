@@ -12,7 +12,8 @@ struct RestLengthLimits {
 
 // Recoveries (control/recovery.hpp): what the boards do when a stable situation that no policy
 // covers would otherwise hold the robot for ever. The bounds suit 0.2-0.3 m/s motors, where a
-// healthy flop takes under 2 s; scale the three *_timeout_us with slower motors.
+// healthy flop takes under 2 s; the stalled-flop bound counts settled time, so it holds for
+// slower motors too.
 struct RecoveryConfig {
   bool enabled = true;
   // Every muscle's rest length in the neutral shape: SUPERball's undeformed icosahedron at its
@@ -26,9 +27,16 @@ struct RecoveryConfig {
   // A guessed face (two-face rest, ambiguous face) must lead to another face within this, or the
   // next candidate is tried.
   std::uint32_t guess_timeout_us = 3'000'000;
-  // Rolling on one face this long without a flop is a stalled flop; an edge tried in recovery gets
-  // the same time.
-  std::uint32_t flop_timeout_us = 3'000'000;
+  // A stalled flop: on one face with every live board's drives settled (status frame
+  // `drives_settled`) this long, or on one face this long whatever the drives do. Settled, not
+  // elapsed, time is what scales with the motors: a slow motor still moving is no stall. An edge
+  // tried in recovery gets the same bounds.
+  std::uint32_t flop_timeout_us = 1'500'000;
+  std::uint32_t flop_hard_timeout_us = 20'000'000;
+  // A board's drives are settled when no muscle's rest length moved more than settled_tolerance_m
+  // over the last settled_window_us (at its target, or stalled against the load).
+  std::uint32_t settled_window_us = 100'000;
+  float settled_tolerance_m = 0.0005f;
   // A stalled flop first moves toward the neutral shape for this long, then tries the next edge.
   std::uint32_t release_us = 1'000'000;
 };

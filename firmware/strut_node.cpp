@@ -114,6 +114,7 @@ void StrutNode::handle_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
         if (msg.strut >= 0 && msg.strut < topo::kRods) {
           reported_face_[msg.strut] = msg.face == proto::kUnknown8 ? kNoFace : msg.face;
           reported_rx_us_[msg.strut] = now_us;
+          reported_settled_[msg.strut] = msg.drives_settled;
         }
       }
       break;
@@ -209,6 +210,46 @@ FaceEstimate StrutNode::follow_leader(FaceEstimate mine, std::uint64_t now_us) {
   return mine;
 }
 
+bool StrutNode::note_settled(
+    const std::array<hal::MuscleFeedback, topo::kMusclesPerStrut>& feedback, bool feedback_ok) {
+  if (!feedback_ok) {
+    settle_count_ = 0;
+    return false;
+  }
+  const std::uint32_t period_us = config_.cycle_period_us > 0 ? config_.cycle_period_us : 1u;
+  std::uint32_t window = config_.recovery.settled_window_us / period_us;
+  if (window < 1) window = 1;
+  if (window > kSettleRing - 1) window = kSettleRing - 1;
+  auto& slot = settle_ring_[static_cast<std::size_t>(settle_head_)];
+  for (int k = 0; k < topo::kMusclesPerStrut; ++k) slot[k] = feedback[k].rest_length_m;
+  const int newest = settle_head_;
+  settle_head_ = (settle_head_ + 1) % kSettleRing;
+  if (settle_count_ <= static_cast<int>(window)) ++settle_count_;
+  if (settle_count_ <= static_cast<int>(window)) return false;
+  const auto& old = settle_ring_[static_cast<std::size_t>(
+      (newest - static_cast<int>(window) + kSettleRing) % kSettleRing)];
+  for (int k = 0; k < topo::kMusclesPerStrut; ++k) {
+    const float moved = slot[k] - old[k];
+    if (moved > config_.recovery.settled_tolerance_m ||
+        moved < -config_.recovery.settled_tolerance_m) {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool StrutNode::all_settled(std::uint64_t now_us) const {
+  if (!settled_published_) return false;
+  for (int s = 0; s < topo::kRods; ++s) {
+    if (s == strut_ || reported_rx_us_[s] == 0 ||
+        older_than(reported_rx_us_[s], now_us, config_.status_timeout_us)) {
+      continue;  // a silent board's drives are held: they do not move
+    }
+    if (!reported_settled_[s]) return false;
+  }
+  return true;
+}
+
 void StrutNode::send_status() {
   proto::StrutStatusMsg msg;
   msg.strut = strut_;
@@ -217,6 +258,7 @@ void StrutNode::send_status() {
   msg.contact_valid = own_valid_;
   msg.recovery = static_cast<std::uint8_t>(telemetry_.recovery);
   msg.recovery_gave_up = telemetry_.recovery_gave_up;
+  msg.drives_settled = settled_;
   msg.sequence = telemetry_.status_sequence;
   msg.face = to_u8_or_unknown(telemetry_.face.face);
   msg.flop_state = to_u8_or_unknown(telemetry_.flop_state);
@@ -266,12 +308,17 @@ void StrutNode::step() {
   std::array<hal::MuscleFeedback, topo::kMusclesPerStrut> feedback{};
   const bool feedback_ok = read_feedback(now_us, feedback);
   note_bus_counters();
+  // Like the contact bits, every board judges the drives by what was published last cycle, so
+  // the six see the same thing in the same cycle.
+  const bool settled_everywhere = all_settled(now_us);
+  settled_ = note_settled(feedback, feedback_ok);
 
   RecoveryInputs rin;
   rin.now_us = now_us;
   rin.face = face.face;
   rin.may_recover = std::popcount(static_cast<unsigned>(unknown)) <= 1 && sensors_ok &&
                     goal_fresh && feedback_ok && !estop_.latched();
+  rin.drives_settled = settled_everywhere;
   rin.have_word = faces_.has_accepted();
   rin.contacts = faces_.accepted_contacts();
   rin.known = faces_.accepted_known();
@@ -328,8 +375,10 @@ void StrutNode::step() {
   telemetry_.recovery_gave_up = recovery_.gave_up();
   telemetry_.recovery_attempt = recovery_.attempt();
   telemetry_.recoveries = recovery_.counters();
+  telemetry_.drives_settled = settled_;
 
   send_status();
+  settled_published_ = settled_;
   ++telemetry_.cycle_count;
 }
 

@@ -57,6 +57,7 @@ struct StrutTelemetry {
   bool recovery_gave_up = false;                // as in the status frame
   int recovery_attempt = 0;                     // 1.. within the current recovery
   RecoveryCounters recoveries{};                // since boot
+  bool drives_settled = false;                  // as in the status frame
   std::uint8_t fault_history = 0;               // every bit seen since the last clear_faults
   bool estop_latched = false;
   PoolSource pool_source = PoolSource::kBuiltIn;
@@ -98,6 +99,11 @@ class StrutNode {
                      std::array<hal::MuscleFeedback, topo::kMusclesPerStrut>& feedback);
   FaceEstimate follow_leader(FaceEstimate mine, std::uint64_t now_us);
   void send_status();
+  // Whether no muscle moved more than settled_tolerance_m over the settle window.
+  bool note_settled(const std::array<hal::MuscleFeedback, topo::kMusclesPerStrut>& feedback,
+                    bool feedback_ok);
+  // Own (as published last cycle) and every fresh peer's drives_settled.
+  bool all_settled(std::uint64_t now_us) const;
   void load_pool();
   void note_bus_counters();
 
@@ -126,7 +132,15 @@ class StrutNode {
   // The face each strut last reported in its status frame, and when it arrived.
   std::array<int, topo::kRods> reported_face_{kNoFace, kNoFace, kNoFace, kNoFace, kNoFace, kNoFace};
   std::array<std::uint64_t, topo::kRods> reported_rx_us_{};
-  bool published_ = false;  // own_* have been sent in a status frame
+  std::array<bool, topo::kRods> reported_settled_{};
+  // Rest lengths of the last kSettleRing cycles, per muscle, for the settled test.
+  static constexpr int kSettleRing = 16;
+  std::array<std::array<float, topo::kMusclesPerStrut>, kSettleRing> settle_ring_{};
+  int settle_count_ = 0;  // valid entries, up to the window
+  int settle_head_ = 0;
+  bool settled_ = false;            // this cycle's
+  bool settled_published_ = false;  // the one in the last status frame
+  bool published_ = false;          // own_* have been sent in a status frame
   std::uint64_t published_us_ = 0;
   bool bus_error_ = false;
   hal::CanErrorCounters last_counters_{};

@@ -98,6 +98,12 @@ RecoveryDecision RecoverySupervisor::step_guess(const RecoveryInputs& in) {
   return kRollBest;
 }
 
+bool RecoverySupervisor::stalled(std::uint64_t since_us, std::uint64_t now_us) const {
+  const std::uint64_t settled_from = since_us > settled_since_us_ ? since_us : settled_since_us_;
+  return reached(settled_from, now_us, config_.flop_timeout_us) ||
+         reached(since_us, now_us, config_.flop_hard_timeout_us);
+}
+
 RecoveryDecision RecoverySupervisor::step_stall(const RecoveryInputs& in) {
   if (in.face != stall_face_) {
     finish(true);  // a flop: whatever the robot landed on is the normal rules' again
@@ -107,7 +113,7 @@ RecoveryDecision RecoverySupervisor::step_stall(const RecoveryInputs& in) {
     if (!reached(phase_start_us_, in.now_us, config_.release_us)) return kNeutral;
     releasing_ = false;
     phase_start_us_ = in.now_us;
-  } else if (reached(phase_start_us_, in.now_us, config_.flop_timeout_us)) {
+  } else if (stalled(phase_start_us_, in.now_us)) {
     if (attempt_ >= stall_edges_) return give_up(in.face);
     ++attempt_;
     releasing_ = true;
@@ -124,6 +130,14 @@ RecoveryDecision RecoverySupervisor::update(const RecoveryInputs& in) {
     seen_face_ = true;
     last_face_ = in.face;
     face_since_us_ = in.now_us;
+    settled_since_us_ = in.now_us;
+  }
+  // Settled time runs from the first settled sample on this face.
+  if (!in.drives_settled) {
+    was_settled_ = false;
+  } else if (!was_settled_) {
+    was_settled_ = true;
+    if (settled_since_us_ < in.now_us) settled_since_us_ = in.now_us;
   }
   if (!config_.enabled) return kRollBest;
   if (gave_up_) {
@@ -136,6 +150,7 @@ RecoveryDecision RecoverySupervisor::update(const RecoveryInputs& in) {
     if (kind_ != RecoveryKind::kNone) finish(false);
     unknown_tracked_ = false;
     face_since_us_ = in.now_us;
+    settled_since_us_ = in.now_us;
     return kRollBest;
   }
   switch (kind_) {
@@ -167,7 +182,7 @@ RecoveryDecision RecoverySupervisor::update(const RecoveryInputs& in) {
     return kRollBest;
   }
   unknown_tracked_ = false;
-  if (reached(face_since_us_, in.now_us, config_.flop_timeout_us)) {
+  if (stalled(face_since_us_, in.now_us)) {
     kind_ = RecoveryKind::kStalledFlop;
     ++counters_.started[index_of(kind_)];
     stall_face_ = in.face;

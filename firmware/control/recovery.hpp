@@ -16,8 +16,9 @@
 //                    (ties: the lower face); each is taken as the estimate and rolled from, and
 //                    must lead to a face outside the candidates within guess_timeout_us, else the
 //                    next is tried; after the last, give up.
-//   stalled flop     on one face for flop_timeout_us: release toward the neutral shape for
-//                    release_us, then try the next best edge for flop_timeout_us, and so on
+//   stalled flop     on one face with every board's drives settled for flop_timeout_us (or
+//                    on it for flop_hard_timeout_us): release toward the neutral shape for
+//                    release_us, then try the next best edge under the same bounds, and so on
 //                    through the face's other edges, the best one last; ends with any new face;
 //                    gives up after the last edge.
 //
@@ -41,6 +42,8 @@ struct RecoveryInputs {
   // Fresh enough to act on: at most one strut's bits unknown, own sensors, drives and goal fine,
   // no e-stop.
   bool may_recover = false;
+  // Every live board's drives settled (own and the status frames' `drives_settled`).
+  bool drives_settled = false;
   bool have_word = false;  // the face estimator has an accepted (debounced) contact word
   std::uint16_t contacts = 0;
   std::uint16_t known = 0;
@@ -78,6 +81,8 @@ class RecoverySupervisor {
   RecoveryDecision guess(int index);
   RecoveryDecision step_guess(const RecoveryInputs& in);
   RecoveryDecision step_stall(const RecoveryInputs& in);
+  // The stalled-flop bounds, counted from since_us at the latest.
+  bool stalled(std::uint64_t since_us, std::uint64_t now_us) const;
   void finish(bool succeeded);
   RecoveryDecision give_up(int face);
 
@@ -97,6 +102,8 @@ class RecoverySupervisor {
   int last_face_ = kNoFace;
   bool seen_face_ = false;
   std::uint64_t face_since_us_ = 0;
+  std::uint64_t settled_since_us_ = 0;  // on this face with the drives settled since
+  bool was_settled_ = false;
   bool unknown_tracked_ = false;
   std::uint64_t unknown_since_us_ = 0;
   RecoveryCounters counters_{};

@@ -186,6 +186,7 @@ inline constexpr std::array<MessageDesc, kMessageCount> kMessages{{
          uint_sig("recovery", 3, 3, "0 rolling, 1 faceless rest, 2 two-face rest, "
                                     "3 ambiguous face, 4 stalled flop; control/recovery_kind.hpp"),
          flag("recovery_gave_up", 6, "1: a recovery reached its bound; the board holds"),
+         flag("drives_settled", 7, "1: none of the board's muscles moved over the last 100 ms"),
          uint_sig("sequence", 8, 8, "incremented every cycle"),
          uint_sig("face", 16, 8, "base-face estimate 0..19, 255 unknown"),
          uint_sig("flop_state", 24, 8, "flop state 0..47, 255 none"),

@@ -40,6 +40,7 @@ constexpr int kContactHi = signal_index(kId, "contact_hi");
 constexpr int kContactValid = signal_index(kId, "contact_valid");
 constexpr int kRecovery = signal_index(kId, "recovery");
 constexpr int kRecoveryGaveUp = signal_index(kId, "recovery_gave_up");
+constexpr int kDrivesSettled = signal_index(kId, "drives_settled");
 constexpr int kSequence = signal_index(kId, "sequence");
 constexpr int kFace = signal_index(kId, "face");
 constexpr int kFlopState = signal_index(kId, "flop_state");
@@ -139,6 +140,7 @@ bool encode(const StrutStatusMsg& m, hal::CanFrame& out) {
   f.set(status::kContactValid, m.contact_valid);
   f.set(status::kRecovery, m.recovery);
   f.set(status::kRecoveryGaveUp, m.recovery_gave_up);
+  f.set(status::kDrivesSettled, m.drives_settled);
   f.set(status::kSequence, m.sequence);
   f.set(status::kFace, m.face);
   f.set(status::kFlopState, m.flop_state);
@@ -157,6 +159,7 @@ bool decode(const hal::CanFrame& frame, StrutStatusMsg& out) {
   out.contact_valid = f.flag(status::kContactValid);
   out.recovery = f.u8(status::kRecovery);
   out.recovery_gave_up = f.flag(status::kRecoveryGaveUp);
+  out.drives_settled = f.flag(status::kDrivesSettled);
   out.sequence = f.u8(status::kSequence);
   out.face = f.u8(status::kFace);
   out.flop_state = f.u8(status::kFlopState);

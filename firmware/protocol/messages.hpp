@@ -24,6 +24,7 @@ struct StrutStatusMsg {
   bool contact_valid = false;
   std::uint8_t recovery = 0;  // RecoveryKind
   bool recovery_gave_up = false;
+  bool drives_settled = false;
   std::uint8_t sequence = 0;
   std::uint8_t face = kUnknown8;
   std::uint8_t flop_state = kUnknown8;

@@ -60,4 +60,4 @@ add_test(NAME protocol.decode_cli
          COMMAND superball-protocol-gen decode --dbc ${PROJECT_SOURCE_DIR}/docs/superball.dbc
                  ${CMAKE_CURRENT_SOURCE_DIR}/sample_candump.log)
 set_tests_properties(protocol.decode_cli PROPERTIES PASS_REGULAR_EXPRESSION
-  "081 STRUT_STATUS_STRUT1 contact_lo=0 contact_hi=1 contact_valid=1 recovery=0 \\(none\\) recovery_gave_up=0 sequence=5 face=255 \\(unknown\\)")
+  "081 STRUT_STATUS_STRUT1 contact_lo=0 contact_hi=1 contact_valid=1 recovery=0 \\(none\\) recovery_gave_up=0 drives_settled=0 sequence=5 face=255 \\(unknown\\)")

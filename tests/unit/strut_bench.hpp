@@ -58,6 +58,7 @@ struct StrutBench {
         s.contact_lo = ((contacts_ >> (2 * r)) & 1u) != 0;
         s.contact_hi = ((contacts_ >> (2 * r + 1)) & 1u) != 0;
         s.contact_valid = true;
+        s.drives_settled = peers_settled;
         push_msg(s);
       }
       if (have_goal_) {
@@ -74,6 +75,9 @@ struct StrutBench {
     return {drives[0].last_command_m, drives[1].last_command_m, drives[2].last_command_m,
             drives[3].last_command_m};
   }
+
+  // The other boards' drives_settled in their status frames.
+  bool peers_settled = true;
 
   FakeClock clock;
   FakeCanPort can;

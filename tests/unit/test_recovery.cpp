@@ -54,7 +54,10 @@ MirrorFaces first_mirror_faces() {
 
 class Feed {
  public:
-  explicit Feed(RecoveryConfig config = {}) : sup(config) { in.may_recover = true; }
+  explicit Feed(RecoveryConfig config = {}) : sup(config) {
+    in.may_recover = true;
+    in.drives_settled = true;
+  }
 
   RecoveryDecision step() {
     in.now_us += kCycle_us;
@@ -267,6 +270,33 @@ TEST(Recovery, StalledFlopSucceedsOnAnyNewFaceAndRestartsTheTimer) {
   const std::uint64_t landed = f.in.now_us;
   EXPECT_EQ(f.step_until(landed, kConfig.flop_timeout_us - kCycle_us), RecoveryDecision{});
   EXPECT_EQ(f.step().action, kNeutral);
+}
+
+TEST(Recovery, StalledFlopCountsSettledTimeOnlyUpToTheHardBound) {
+  Feed f;
+  f.in.face = 4;
+  f.in.goal_body = {1.0f, 0.0f, 0.0f};
+  f.in.drives_settled = false;  // slow motors, still moving
+  const std::uint64_t t0 = f.in.now_us + kCycle_us;
+  EXPECT_EQ(f.step_until(t0, 10 * kConfig.flop_timeout_us), RecoveryDecision{});
+  EXPECT_EQ(f.sup.kind(), RecoveryKind::kNone);
+  // Settling starts the settled clock; a moment of motion restarts it.
+  f.in.drives_settled = true;
+  const std::uint64_t settled = f.in.now_us + kCycle_us;
+  EXPECT_EQ(f.step_until(settled, kConfig.flop_timeout_us - kCycle_us), RecoveryDecision{});
+  f.in.drives_settled = false;
+  f.step();
+  f.in.drives_settled = true;
+  const std::uint64_t again = f.in.now_us + kCycle_us;
+  EXPECT_EQ(f.step_until(again, kConfig.flop_timeout_us - kCycle_us), RecoveryDecision{});
+  EXPECT_EQ(f.step().action, kNeutral) << "settled for the bound on one face";
+
+  Feed g;
+  g.in.face = 4;
+  g.in.drives_settled = false;
+  const std::uint64_t g0 = g.in.now_us + kCycle_us;
+  EXPECT_EQ(g.step_until(g0, kConfig.flop_hard_timeout_us - kCycle_us), RecoveryDecision{});
+  EXPECT_EQ(g.step().action, kNeutral) << "on one face for the hard bound, settled or not";
 }
 
 TEST(Recovery, StaleDataStartsNothingAndEndsARecoveryWithoutCallingItASuccess) {

@@ -185,6 +185,9 @@ TEST_F(RollingNode, StaleContactsThatNameNoFaceHoldTheFaceThenTheMuscles) {
     if (r != kStrut && (apexes & strut_node_mask(r)) == 0) silent = r;
   }
   ASSERT_GE(silent, 0);
+  // The fake robot never flops: with every board's drives standing, a stalled-flop recovery
+  // would start before the end of this test, which is about holding.
+  b.peers_settled = false;
   b.silence(silent);
   b.set_contacts((1u << e.a) | (1u << e.b));
   b.cycle(6);

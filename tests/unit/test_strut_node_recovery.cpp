@@ -149,11 +149,19 @@ TEST(StrutNodeRecovery, StalledFlopReleasesToNeutralThenTakesTheNextEdge) {
   b.cycle(5);
   const int best = b.node.telemetry().flop_state;
   ASSERT_EQ(best, choose_flop_state(face, goal, 0));
+  // The muscles slew to the pool's targets, then stand: from then on the settled time counts.
+  int moving = 0;
+  while (!b.node.telemetry().drives_settled && moving < 300) {
+    b.cycle();
+    ++moving;
+  }
+  ASSERT_LT(moving, 300);
+  EXPECT_TRUE(last_status(b).drives_settled);
   const int flop_cycles = static_cast<int>(kRecovery.flop_timeout_us / 10'000);
-  b.cycle(flop_cycles - 10);
+  b.cycle(flop_cycles - 5);
   EXPECT_EQ(b.node.telemetry().recovery, RecoveryKind::kNone);
-  const int n = cycles_until(b, RecoveryKind::kStalledFlop, 20);
-  EXPECT_LE(n, 20);
+  const int n = cycles_until(b, RecoveryKind::kStalledFlop, 10);
+  EXPECT_LE(n, 10);
   b.cycle(static_cast<int>(kRecovery.release_us / 10'000) - 5);
   for (int k = 0; k < 4; ++k) EXPECT_FLOAT_EQ(b.commanded()[k], kRecovery.neutral_rest_length_m);
   EXPECT_EQ(b.node.telemetry().flop_state, kNoFlopState);
@@ -162,6 +170,22 @@ TEST(StrutNodeRecovery, StalledFlopReleasesToNeutralThenTakesTheNextEdge) {
   EXPECT_EQ(b.node.telemetry().flop_state, choose_flop_state(face, goal, 1));
   EXPECT_EQ(b.node.telemetry().recovery_attempt, 1);
   EXPECT_EQ(last_status(b).recovery, static_cast<std::uint8_t>(RecoveryKind::kStalledFlop));
+}
+
+TEST(StrutNodeRecovery, NoStalledFlopWhileAnotherBoardsDrivesStillMove) {
+  const int face = 0;
+  StrutBench b(2);
+  ASSERT_TRUE(b.node.init());
+  b.set_goal(to_vec3f(topo::kFaceList[face].edge_outward_x6(0)));
+  b.set_contacts(topo::face_node_mask(face));
+  b.peers_settled = false;  // e.g. slow motors on the other struts
+  b.cycle(4 * static_cast<int>(kRecovery.flop_timeout_us / 10'000));
+  EXPECT_TRUE(b.node.telemetry().drives_settled) << "its own stand still";
+  EXPECT_EQ(b.node.telemetry().recovery, RecoveryKind::kNone);
+  b.peers_settled = true;
+  const int n = cycles_until(b, RecoveryKind::kStalledFlop, 200);
+  EXPECT_GE(n, static_cast<int>(kRecovery.flop_timeout_us / 10'000));
+  EXPECT_LE(n, static_cast<int>(kRecovery.flop_timeout_us / 10'000) + 5);
 }
 
 }  // namespace
