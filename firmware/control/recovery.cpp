@@ -100,7 +100,7 @@ RecoveryDecision RecoverySupervisor::step_guess(const RecoveryInputs& in) {
 
 bool RecoverySupervisor::stalled(std::uint64_t since_us, std::uint64_t now_us) const {
   const std::uint64_t settled_from = since_us > settled_since_us_ ? since_us : settled_since_us_;
-  return reached(settled_from, now_us, config_.flop_timeout_us) ||
+  return (was_settled_ && reached(settled_from, now_us, config_.flop_timeout_us)) ||
          reached(since_us, now_us, config_.flop_hard_timeout_us);
 }
 

@@ -63,6 +63,12 @@ class Feed {
     in.now_us += kCycle_us;
     return sup.update(in);
   }
+  // Steps until that cycle too, and says whether every step decided `want`.
+  bool steps_decide(std::uint64_t since_us, std::uint64_t us, const RecoveryDecision& want) {
+    bool all = true;
+    while (in.now_us < since_us + us) all = step() == want && all;
+    return all;
+  }
   // Steps until (and including) the cycle at which `us` have passed since `since_us`.
   RecoveryDecision step_until(std::uint64_t since_us, std::uint64_t us) {
     RecoveryDecision d;
@@ -278,24 +284,24 @@ TEST(Recovery, StalledFlopCountsSettledTimeOnlyUpToTheHardBound) {
   f.in.goal_body = {1.0f, 0.0f, 0.0f};
   f.in.drives_settled = false;  // slow motors, still moving
   const std::uint64_t t0 = f.in.now_us + kCycle_us;
-  EXPECT_EQ(f.step_until(t0, 10 * kConfig.flop_timeout_us), RecoveryDecision{});
+  EXPECT_TRUE(f.steps_decide(t0, 10 * kConfig.flop_timeout_us, RecoveryDecision{}));
   EXPECT_EQ(f.sup.kind(), RecoveryKind::kNone);
   // Settling starts the settled clock; a moment of motion restarts it.
   f.in.drives_settled = true;
   const std::uint64_t settled = f.in.now_us + kCycle_us;
-  EXPECT_EQ(f.step_until(settled, kConfig.flop_timeout_us - kCycle_us), RecoveryDecision{});
+  EXPECT_TRUE(f.steps_decide(settled, kConfig.flop_timeout_us - kCycle_us, RecoveryDecision{}));
   f.in.drives_settled = false;
-  f.step();
+  EXPECT_EQ(f.step(), RecoveryDecision{});
   f.in.drives_settled = true;
   const std::uint64_t again = f.in.now_us + kCycle_us;
-  EXPECT_EQ(f.step_until(again, kConfig.flop_timeout_us - kCycle_us), RecoveryDecision{});
+  EXPECT_TRUE(f.steps_decide(again, kConfig.flop_timeout_us - kCycle_us, RecoveryDecision{}));
   EXPECT_EQ(f.step().action, kNeutral) << "settled for the bound on one face";
 
   Feed g;
   g.in.face = 4;
   g.in.drives_settled = false;
   const std::uint64_t g0 = g.in.now_us + kCycle_us;
-  EXPECT_EQ(g.step_until(g0, kConfig.flop_hard_timeout_us - kCycle_us), RecoveryDecision{});
+  EXPECT_TRUE(g.steps_decide(g0, kConfig.flop_hard_timeout_us - kCycle_us, RecoveryDecision{}));
   EXPECT_EQ(g.step().action, kNeutral) << "on one face for the hard bound, settled or not";
 }
 
