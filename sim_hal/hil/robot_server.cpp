@@ -316,6 +316,7 @@ ServerSummary RobotServer::summary() const {
   s.deadlines = deadlines_;
   s.progress_toward_goal_m = navigator_->progress_m();
   s.final_com = robot_->com();
+  s.rods = robot_->rod_contact_stats();
   s.displacement_m = std::hypot(s.final_com.x - arm_com_.x, s.final_com.y - arm_com_.y);
   s.distance_to_target_m = navigator_->distance_to_target_m(s.final_com);
   s.targets_reached = navigator_->targets_reached();

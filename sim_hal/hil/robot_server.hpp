@@ -25,6 +25,7 @@
 #include "sim_hal/lockstep/agreement_meter.hpp"
 #include "sim_hal/lockstep/navigator.hpp"
 #include "sim_hal/lockstep/run_figures.hpp"
+#include "sim_hal/physics/rod_contact_stats.hpp"
 #include "sim_hal/util/rng.hpp"
 #include "sim_hal/vec3.hpp"
 
@@ -113,6 +114,7 @@ struct ServerSummary {
   int targets_reached = 0;
   int flops = 0;
   Vec3 final_com{};
+  RodContactStats rods{};  // over the whole run, settling included
   // Counted while the true face's three endcaps are exactly the contacts (stable for
   // agreement_settle_s): under a rolling pool the robot is seldom below the 1 cm/s of at_rest(),
   // so the strict variant, on a face AND at rest, counts far fewer cycles.

@@ -197,6 +197,9 @@ struct LockstepRunner::Impl {
     s.displacement_m = std::hypot(com.x - start_com.x, com.y - start_com.y);
     s.targets_reached = navigator.targets_reached();
     s.flops = flops;
+    const RodContactStats rods = robot.rod_contact_stats();
+    s.rod_contacts = rods.contacts;
+    s.min_rod_clearance_m = rods.min_clearance_m;
     s.max_tension_N = max_tension_N;
     s.mean_tension_N = tension_samples > 0 ? tension_sum_N / tension_samples : 0.0;
     s.share_over_stall_tension =

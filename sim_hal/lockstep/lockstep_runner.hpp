@@ -74,6 +74,10 @@ struct RunSummary {
   // true face; see agreement_meter.hpp.
   double state_accuracy = 0.0;
   std::uint64_t rest_cycles = 0;
+  // Physics steps with two rods touching, and the smallest rod clearance (negative: they
+  // interpenetrate), settling included.
+  std::uint64_t rod_contacts = 0;
+  double min_rod_clearance_m = 0.0;
   std::uint64_t faceless_rest_cycles = 0;  // of rest_cycles: at rest on no face, never agreed
   // Cycles in which the running boards did not all hold the same face estimate, and the longest
   // such run.

@@ -162,5 +162,20 @@ TEST(ClosedLoop, SameSeedSameTrajectory) {
   EXPECT_EQ(a.max_tension_N, b.max_tension_N);
 }
 
+// The default pool rolled partly by passing rods through each other (issue 10: the axes of two rods
+// at 0.000 m from face 3 toward (37, -81)). With rod-rod contact the rods touch but do not cross;
+// without it, the same run crosses them, so the figure can show the failure.
+TEST(ClosedLoop, RodsTouchButNeverPassThroughEachOtherWhileRolling) {
+  RunOptions o = short_run(3, 30.0);
+  o.targets = {{37.0, -81.0}};
+  o.seed = 9;
+  const RunSummary with = run_closed_loop(o);
+  EXPECT_GT(with.flops, 5);
+  EXPECT_GT(with.min_rod_clearance_m, -0.005) << "rods interpenetrate";
+  o.sim.contact.rod_rod = false;
+  const RunSummary without = run_closed_loop(o);
+  EXPECT_LT(without.min_rod_clearance_m, -0.005) << "without contact the rods cross (control)";
+}
+
 }  // namespace
 }  // namespace sb::sim

@@ -44,6 +44,8 @@ nlohmann::json to_json(const sim::hil::ServerSummary& s) {
       {"displacement_m", s.displacement_m},
       {"distance_to_target_m", s.distance_to_target_m},
       {"flops", s.flops},
+      {"rod_contacts", s.rods.contacts},
+      {"min_rod_clearance_m", s.rods.min_clearance_m},
       {"final_position_m", {s.final_com.x, s.final_com.y}},
       {"state_agreement", s.agreement.agreement()},
       {"state_agreement_at_rest", s.agreement_at_rest.agreement()},

@@ -33,6 +33,8 @@ nlohmann::json to_json(const sim::RunSummary& s) {
       {"speed_toward_goal_m_per_min", s.speed_toward_goal_m_per_min},
       {"displacement_m", s.displacement_m},
       {"flops", s.flops},
+      {"rod_contacts", s.rod_contacts},
+      {"min_rod_clearance_m", s.min_rod_clearance_m},
       {"max_tension_N", s.max_tension_N},
       {"mean_tension_N", s.mean_tension_N},
       {"share_over_stall_tension", s.share_over_stall_tension},
