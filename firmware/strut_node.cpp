@@ -192,14 +192,20 @@ bool StrutNode::read_feedback(std::uint64_t now_us,
 }
 
 // Where the contacts leave a choice (a flop pivoting on an edge, a strut missing), a board keeps
-// its own last face, and boards whose histories differ by one lost frame could stay apart for as
-// long as the choice lasts. So the lowest-numbered board that reports fresh leads: a board takes
-// the face it reports whenever the shared contacts support that face just as well. The leader's
-// own choice is never overridden, and a face the contacts contradict is never taken.
+// its own last face, and boards whose histories differ by one lost frame, or by a landing one of
+// them saw a cycle before the others, could stay apart for as long as the choice lasts. So the
+// lowest-numbered fresh board that names a face leads: a board takes that face whenever the shared
+// contacts support it just as well as its own. A board naming no face leads nobody, a leader's own
+// choice is never overridden, and a face the contacts contradict is never taken.
 FaceEstimate StrutNode::follow_leader(FaceEstimate mine, std::uint64_t now_us) {
-  for (int s = 0; s < strut_; ++s) {
+  for (int s = 0; s < topo::kRods; ++s) {
+    if (s == strut_) {
+      if (mine.known()) return mine;
+      continue;
+    }
     if (reported_rx_us_[s] == 0 ||
-        older_than(reported_rx_us_[s], now_us, config_.status_timeout_us)) {
+        older_than(reported_rx_us_[s], now_us, config_.status_timeout_us) ||
+        reported_face_[s] == kNoFace) {
       continue;
     }
     if (reported_face_[s] != mine.face && faces_.follow(reported_face_[s], now_us)) {

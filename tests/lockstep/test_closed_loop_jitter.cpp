@@ -84,10 +84,10 @@ TEST(ClosedLoopJitter, StillRollsAndTheBoardsAgree) {
   EXPECT_GT(s.progress_toward_goal_m, 1.0);
   EXPECT_GE(s.state_accuracy, 0.99) << "at rest on a face the boards name it";
   // Mid-flop, pivoting on two endcaps, boards whose words changed a cycle apart can hold
-  // different estimates (some keep the old face, some go unknown) until the new face lands: 3 to
-  // 26 cycles at the longest over seeds 7-10, 0 without jitter. A split that does not heal when
-  // the robot lands would run far past this bound.
-  EXPECT_LE(s.longest_disagreement_cycles, 50) << "boards re-agree within 0.5 s";
+  // different estimates (some keep the old face, some go unknown). Before boards that name no
+  // face took the lowest-numbered board's named face, such a split lasted until the new face
+  // landed: up to 173 cycles with this pool (seed 7). Now a few cycles.
+  EXPECT_LE(s.longest_disagreement_cycles, 10) << "boards re-agree within 0.1 s";
   EXPECT_EQ(s.figures.targets_total, 1);
   EXPECT_EQ(s.figures.outcome, Outcome::kOutOfTime) << s.figures.outcome_detail;
 }
