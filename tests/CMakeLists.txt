@@ -96,7 +96,8 @@ add_test(NAME tools.check_demo_summary
 superball_test(test_closed_loop lockstep/test_closed_loop.cpp)
 target_link_libraries(test_closed_loop PRIVATE sb_lockstep sb_builtin_pool sb_policies_io)
 target_compile_definitions(test_closed_loop PRIVATE
-  SB_SEED_POOL_FILE="${PROJECT_SOURCE_DIR}/policies/pools/seed_handwritten.json")
+  SB_SEED_POOL_FILE="${PROJECT_SOURCE_DIR}/policies/pools/seed_handwritten.json"
+  SB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/lockstep/data")
 
 superball_test(test_agreement_meter lockstep/test_agreement_meter.cpp)
 target_link_libraries(test_agreement_meter PRIVATE sb_lockstep)
@@ -105,7 +106,7 @@ target_link_libraries(test_closed_loop_jitter PRIVATE sb_lockstep sb_builtin_poo
 superball_test(test_closed_loop_recovery lockstep/test_closed_loop_recovery.cpp)
 target_link_libraries(test_closed_loop_recovery PRIVATE sb_lockstep sb_builtin_pool sb_policies_io)
 target_compile_definitions(test_closed_loop_recovery PRIVATE
-  SB_POOL_DIR="${PROJECT_SOURCE_DIR}/policies/pools")
+  SB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/lockstep/data")
 # Not a test: finds the start states the recovery regression tests begin from.
 add_executable(rest_shape_search lockstep/rest_shape_search.cpp)
 superball_defaults(rest_shape_search)

@@ -100,13 +100,15 @@ struct After {
 
 // Strut 3 dies 1 s in. The five survivors see its bits go stale, keep naming the face from the
 // known bits (the state is right on every rest cycle) and keep rolling: from 2 s to the end they
-// cover at least 40 % of what the full robot covers over the same span of the same seeded run.
-// (With four cables frozen, this pool later tends to come to rest on one of the two faces the
-// known bits cannot tell apart, and stops: see firmware/README.md.)
+// cover at least 40 % of what the full robot covers over the same span of the same seeded run
+// (6 s: the pool retrained with rods colliding flops about once a second here).
+// (With four cables frozen the robot can come to rest on one of the two faces the known bits
+// cannot tell apart; the ambiguous-face recovery takes it on from there,
+// test_closed_loop_recovery.)
 TEST(ClosedLoop, KillingOneBoardLeavesTheOthersRunningAndConsistent) {
   constexpr double kKill_s = 1.0;
   constexpr double kFrom_s = 2.0;
-  constexpr double kDuration_s = 5.0;
+  constexpr double kDuration_s = 8.0;
   const auto run_after = [](LockstepRunner& runner) {
     while (runner.control_time_s() < kFrom_s) runner.step_cycle();
     const RunSummary at = runner.summary();
@@ -162,16 +164,20 @@ TEST(ClosedLoop, SameSeedSameTrajectory) {
   EXPECT_EQ(a.max_tension_N, b.max_tension_N);
 }
 
-// The default pool rolled partly by passing rods through each other (issue 10: the axes of two rods
-// at 0.000 m from face 3 toward (37, -81)). With rod-rod contact the rods touch but do not cross;
-// without it, the same run crosses them, so the figure can show the failure.
+// The default pool of before rod-rod contact (kept as test data) rolled partly by passing rods
+// through each other: from face 3 toward (37, -81) two rods' axes met. With the contact the rods
+// touch but do not cross, for it and for the committed default pool; without it that old pool
+// crosses them, so the figure can show the failure.
 TEST(ClosedLoop, RodsTouchButNeverPassThroughEachOtherWhileRolling) {
   RunOptions o = short_run(3, 30.0);
   o.targets = {{37.0, -81.0}};
   o.seed = 9;
-  const RunSummary with = run_closed_loop(o);
-  EXPECT_GT(with.flops, 5);
-  EXPECT_GT(with.min_rod_clearance_m, -0.005) << "rods interpenetrate";
+  const RunSummary now = run_closed_loop(o);
+  EXPECT_GT(now.flops, 5);
+  EXPECT_GT(now.min_rod_clearance_m, -0.005) << "rods interpenetrate";
+  o.pool = policies::load_pool_file(SB_TEST_DATA_DIR "/rod_crossing_default_pool.json");
+  const RunSummary old_pool = run_closed_loop(o);
+  EXPECT_GT(old_pool.min_rod_clearance_m, -0.005) << "rods interpenetrate";
   o.sim.contact.rod_rod = false;
   const RunSummary without = run_closed_loop(o);
   EXPECT_LT(without.min_rod_clearance_m, -0.005) << "without contact the rods cross (control)";

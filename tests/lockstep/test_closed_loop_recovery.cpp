@@ -116,11 +116,12 @@ TEST(ClosedLoopRecovery, TwoFaceRestTakesAFaceByTheSharedRuleAndRollsOn) {
 namespace sb::sim {
 namespace {
 
-// Face 5 toward (-61, -100) with the 0.3 m/s pool: the motors stall and the flop never completes
-// (1 flop in 60 s before the stalled-flop recovery).
+// Face 5 toward (-61, -100) with the 0.3 m/s pool of before the recoveries (kept as test data,
+// the committed pool is retrained): the motors stall and the flop never completes (1 flop in 60 s
+// before the stalled-flop recovery).
 RunOptions stalled_flop_case() {
   RunOptions o;
-  o.pool = policies::load_pool_file(SB_POOL_DIR "/evolved_0.3mps.json");
+  o.pool = policies::load_pool_file(SB_TEST_DATA_DIR "/stalling_0.3mps_pool.json");
   o.sim.motor.speed_mps = 0.3;
   o.sim.start.face_down = 5;
   o.targets = {{-61.0, -100.0}};
