@@ -9,6 +9,7 @@
 
 #include "firmware/control/agents.hpp"
 #include "firmware/protocol/signal_codec.hpp"
+#include "tests/unit/last_status.hpp"
 #include "tests/unit/strut_bench.hpp"
 
 namespace sb::fw::test {
@@ -18,17 +19,6 @@ constexpr int kSettleCycles = 150;  // enough to slew across the whole 0.5 m ran
 
 Vec3f edge_goal(int face, int slot) {
   return to_vec3f(topo::kFaceList[face].edge_outward_x6(slot));
-}
-
-proto::StrutStatusMsg last_status(const StrutBench& b) {
-  const hal::CanFrame* f =
-      b.can.last_sent(proto::message(proto::MsgId::kStrutStatus).can_id(b.node.strut_id()));
-  proto::StrutStatusMsg s;
-  EXPECT_NE(f, nullptr);
-  if (f != nullptr) {
-    EXPECT_TRUE(proto::decode(*f, s));
-  }
-  return s;
 }
 
 void expect_commands_near(const std::array<float, 4>& got, const std::array<float, 4>& want) {

@@ -8,6 +8,7 @@
 #include <bit>
 
 #include "firmware/control/flop_edge.hpp"
+#include "tests/unit/last_status.hpp"
 #include "tests/unit/strut_bench.hpp"
 
 namespace sb::fw::test {
@@ -16,17 +17,6 @@ namespace {
 constexpr unsigned kFaceless348 = (1u << 3) | (1u << 4) | (1u << 8);
 const RecoveryConfig kRecovery{};
 constexpr int kCyclesPerSecond = 100;
-
-proto::StrutStatusMsg last_status(const StrutBench& b) {
-  const hal::CanFrame* f =
-      b.can.last_sent(proto::message(proto::MsgId::kStrutStatus).can_id(b.node.strut_id()));
-  proto::StrutStatusMsg s;
-  EXPECT_NE(f, nullptr);
-  if (f != nullptr) {
-    EXPECT_TRUE(proto::decode(*f, s));
-  }
-  return s;
-}
 
 // Cycles until the board runs `kind`, at most `limit`; returns the cycles taken.
 int cycles_until(StrutBench& b, RecoveryKind kind, int limit) {
