@@ -11,6 +11,10 @@
 
 namespace sb::sim {
 
+// Simulated seconds the robot settles on its start face before the boards start (lockstep runs,
+// training episodes and the HIL server alike).
+inline constexpr double kStartSettle_s = 2.0;
+
 // Thrown for any invalid configuration; what() starts with the offending key, e.g.
 // "motor.speed_mps: must be > 0 (got -1)".
 class ConfigError : public std::runtime_error {

@@ -45,7 +45,8 @@ struct ServerOptions {
   std::uint64_t seed = 1;
   std::vector<Target> targets{{100.0, 0.0}};
   double reach_radius_m = 1.0;
-  double settle_s = 2.0;        // simulated, before the first real-time cycle (as `superball run`)
+  double settle_s =
+      kStartSettle_s;           // simulated, before the first real-time cycle (as `superball run`)
   double duration_s = 0.0;      // of armed running; 0: until stopped
   double wait_boards_s = 10.0;  // arm once all six boards are alive, or after this long anyway
   double drop_probability = 0.0;  // fault injection: share of the server's own frames not sent

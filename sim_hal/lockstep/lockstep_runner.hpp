@@ -44,8 +44,8 @@ struct RunOptions {
   fw::FirmwareConfig firmware;
   std::vector<Target> targets{{100.0, 0.0}};
   double reach_radius_m = 1.0;
-  double duration_s = 60.0;  // of closed-loop control, after settling
-  double settle_s = 2.0;     // the robot settles on its start face before the boards start
+  double duration_s = 60.0;          // of closed-loop control, after settling
+  double settle_s = kStartSettle_s;  // the robot settles on its start face before the boards start
   std::uint64_t seed = 1;
   BusFaults bus_faults;
   JitterOptions jitter;

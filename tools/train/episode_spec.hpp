@@ -12,8 +12,8 @@ namespace sb::train {
 struct EpisodeConfig {
   sim::SimConfig sim;        // terrain kind, motor speed, ... (start and faults are overwritten)
   double duration_s = 60.0;  // paper §V: 60 s episodes
-  double settle_s = 2.0;     // before the clock starts, as the lockstep runner does
-  double goal_distance_m = 100.0;  // far enough that no 60 s episode reaches it
+  double settle_s = sim::kStartSettle_s;  // before the clock starts, as the lockstep runner does
+  double goal_distance_m = 100.0;         // far enough that no 60 s episode reaches it
   bool broken_muscle_random = false;
   // Scale a flop team's forward progress by the share of the episode its cables spent within the
   // motors' stall tension, so pools that roll by straining the cables lose to ones that do not.
