@@ -39,6 +39,12 @@ expect fail not_json "progress 4.2" "not a JSON object"
 expect fail errors "$(jq -c '.errors = ["strut-fw 3 ended on its own"]' <<<"$healthy")" "ended on its own"
 expect fail board_missing_at_start "$(jq -c '.all_alive_at_start = false' <<<"$healthy")" "not all 6 boards"
 expect fail board_died "$(jq -c '.struts_alive_min = 5' <<<"$healthy")" "not all 6 boards"
+blip='[{"alive": false, "strut": 3, "t_s": 24.30}, {"alive": true, "strut": 3, "t_s": 24.31}]'
+expect pass status_blip "$(jq -c --argjson e "$blip" '.struts_alive_min = 5 | .struts_alive = 6 | .duration_s = 60 | .alive_events = $e' <<<"$healthy")"
+gone='[{"alive": false, "strut": 3, "t_s": 20.0}, {"alive": true, "strut": 3, "t_s": 22.0}]'
+expect fail board_gone_2s "$(jq -c --argjson e "$gone" '.struts_alive_min = 5 | .struts_alive = 6 | .duration_s = 60 | .alive_events = $e' <<<"$healthy")" "longest outage 2"
+dead='[{"alive": false, "strut": 1, "t_s": 50.0}]'
+expect fail board_dead_at_end "$(jq -c --argjson e "$dead" '.struts_alive_min = 5 | .struts_alive = 5 | .duration_s = 60 | .alive_events = $e' <<<"$healthy")" "5 alive at the end"
 expect fail no_processes "$(jq -c 'del(.processes)' <<<"$healthy")" "no board processes"
 expect fail no_progress_key "$(jq -c 'del(.progress_toward_goal_m)' <<<"$healthy")" "no progress"
 expect fail stood_still "$(jq -c '.progress_toward_goal_m = 0.05' <<<"$healthy")" "not above 0.3"
