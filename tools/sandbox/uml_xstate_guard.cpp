@@ -28,6 +28,7 @@
 #include <cerrno>
 #include <csignal>  // also struct _xstate, the buffer linux.uml uses
 #include <cstddef>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 
@@ -58,10 +59,11 @@ bool host_takes_uml_xstate() {
 
 bool refuse_xstate_requests() {
   constexpr auto kArgLow = [](unsigned i) {
-    return static_cast<unsigned>(offsetof(seccomp_data, args) + 8 * i);  // little endian
+    return static_cast<unsigned>(offsetof(seccomp_data, args) + sizeof(std::uint64_t) * i);
   };
   // ptrace(GETREGSET or SETREGSET, pid, NT_X86_XSTATE, ...) -> EIO; everything else runs. The low
-  // 32 bits of the request and the note type are the whole values.
+  // 32 bits of the request and the note type are the whole values (x86-64 is little-endian: the
+  // low word of an argument comes first).
   std::array<sock_filter, 14> prog{{
       BPF_STMT(BPF_LD | BPF_W | BPF_ABS, offsetof(seccomp_data, arch)),
       BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, AUDIT_ARCH_X86_64, 1, 0),
