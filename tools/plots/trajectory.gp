@@ -8,6 +8,9 @@ set terminal pngcairo size 900,700 noenhanced
 set output png
 set datafile separator ','
 set key autotitle columnhead
+# Below the plot: inside, the key sat on the data and its target symbol looked like a target.
+set key outside below horizontal
+set bmargin 6
 set title title_text
 set xlabel 'x (m)'
 set ylabel 'y (m)'
