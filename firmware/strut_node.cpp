@@ -33,6 +33,11 @@ StrutNode::StrutNode(int strut_id, const StrutHardware& hardware, const Pool& bu
                                  config.face_landing_window_us}),
       guard_(config.rest_length, config.max_target_step_m),
       recovery_(config.recovery) {
+  // The settle window in cycles, within what the ring holds.
+  const std::uint32_t period_us = config_.cycle_period_us > 0 ? config_.cycle_period_us : 1u;
+  const std::uint32_t window = config_.recovery.settled_window_us / period_us;
+  settle_window_cycles_ =
+      window < 1 ? 1 : (window > kSettleRing - 1 ? kSettleRing - 1 : static_cast<int>(window));
   // Quantise and validate the built-in pool exactly as a stored one, so both report the same
   // CRC for the same targets.
   const Pool normalised = make_pool(builtin_pool.version, builtin_pool.targets_m);
@@ -203,11 +208,7 @@ FaceEstimate StrutNode::follow_leader(FaceEstimate mine, std::uint64_t now_us) {
       if (mine.known()) return mine;
       continue;
     }
-    if (reported_rx_us_[s] == 0 ||
-        older_than(reported_rx_us_[s], now_us, config_.status_timeout_us) ||
-        reported_face_[s] == kNoFace) {
-      continue;
-    }
+    if (!peer_fresh(s, now_us) || reported_face_[s] == kNoFace) continue;
     if (reported_face_[s] != mine.face && faces_.follow(reported_face_[s], now_us)) {
       return faces_.estimate();
     }
@@ -216,24 +217,26 @@ FaceEstimate StrutNode::follow_leader(FaceEstimate mine, std::uint64_t now_us) {
   return mine;
 }
 
+bool StrutNode::peer_fresh(int strut, std::uint64_t now_us) const {
+  return reported_rx_us_[strut] != 0 &&
+         !older_than(reported_rx_us_[strut], now_us, config_.status_timeout_us);
+}
+
 bool StrutNode::note_settled(
     const std::array<hal::MuscleFeedback, topo::kMusclesPerStrut>& feedback, bool feedback_ok) {
   if (!feedback_ok) {
     settle_count_ = 0;
     return false;
   }
-  const std::uint32_t period_us = config_.cycle_period_us > 0 ? config_.cycle_period_us : 1u;
-  std::uint32_t window = config_.recovery.settled_window_us / period_us;
-  if (window < 1) window = 1;
-  if (window > kSettleRing - 1) window = kSettleRing - 1;
+  const int window = settle_window_cycles_;
   auto& slot = settle_ring_[static_cast<std::size_t>(settle_head_)];
   for (int k = 0; k < topo::kMusclesPerStrut; ++k) slot[k] = feedback[k].rest_length_m;
   const int newest = settle_head_;
   settle_head_ = (settle_head_ + 1) % kSettleRing;
-  if (settle_count_ <= static_cast<int>(window)) ++settle_count_;
-  if (settle_count_ <= static_cast<int>(window)) return false;
-  const auto& old = settle_ring_[static_cast<std::size_t>(
-      (newest - static_cast<int>(window) + kSettleRing) % kSettleRing)];
+  if (settle_count_ <= window) ++settle_count_;
+  if (settle_count_ <= window) return false;
+  const auto& old =
+      settle_ring_[static_cast<std::size_t>((newest - window + kSettleRing) % kSettleRing)];
   for (int k = 0; k < topo::kMusclesPerStrut; ++k) {
     const float moved = slot[k] - old[k];
     if (moved > config_.recovery.settled_tolerance_m ||
@@ -247,10 +250,7 @@ bool StrutNode::note_settled(
 bool StrutNode::all_settled(std::uint64_t now_us) const {
   if (!settled_published_) return false;
   for (int s = 0; s < topo::kRods; ++s) {
-    if (s == strut_ || reported_rx_us_[s] == 0 ||
-        older_than(reported_rx_us_[s], now_us, config_.status_timeout_us)) {
-      continue;  // a silent board's drives are held: they do not move
-    }
+    if (s == strut_ || !peer_fresh(s, now_us)) continue;  // a silent board's drives are held
     if (!reported_settled_[s]) return false;
   }
   return true;

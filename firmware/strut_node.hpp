@@ -102,6 +102,8 @@ class StrutNode {
   // Whether no muscle moved more than settled_tolerance_m over the settle window.
   bool note_settled(const std::array<hal::MuscleFeedback, topo::kMusclesPerStrut>& feedback,
                     bool feedback_ok);
+  // Strut's status frame arrived, and within status_timeout_us.
+  bool peer_fresh(int strut, std::uint64_t now_us) const;
   // Own (as published last cycle) and every fresh peer's drives_settled.
   bool all_settled(std::uint64_t now_us) const;
   void load_pool();
@@ -136,6 +138,7 @@ class StrutNode {
   // Rest lengths of the last kSettleRing cycles, per muscle, for the settled test.
   static constexpr int kSettleRing = 16;
   std::array<std::array<float, topo::kMusclesPerStrut>, kSettleRing> settle_ring_{};
+  int settle_window_cycles_ = 1;
   int settle_count_ = 0;  // valid entries, up to the window
   int settle_head_ = 0;
   bool settled_ = false;            // this cycle's

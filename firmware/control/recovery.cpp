@@ -1,5 +1,7 @@
 #include "firmware/control/recovery.hpp"
 
+#include <utility>
+
 #include "firmware/control/flop_edge.hpp"
 #include "firmware/state/contact_assembler.hpp"
 
@@ -71,12 +73,8 @@ RecoveryDecision RecoverySupervisor::start(const RecoveryInputs& in) {
   for (int i = 0; i < candidate_count_; ++i) {
     score[i] = rank_flop_slots(candidates_[i], in.goal_body).best_cos;
     for (int j = i; j > 0 && score[j] > score[j - 1]; --j) {
-      const float s = score[j];
-      score[j] = score[j - 1];
-      score[j - 1] = s;
-      const std::int8_t c = candidates_[j];
-      candidates_[j] = candidates_[j - 1];
-      candidates_[j - 1] = c;
+      std::swap(score[j], score[j - 1]);
+      std::swap(candidates_[j], candidates_[j - 1]);
     }
   }
   return guess(0);
