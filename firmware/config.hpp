@@ -33,6 +33,11 @@ struct RecoveryConfig {
   // tried in recovery gets the same bounds.
   std::uint32_t flop_timeout_us = 1'500'000;
   std::uint32_t flop_hard_timeout_us = 20'000'000;
+  // A flop is stalled too when the robot tips onto an edge of its face and falls back onto the
+  // whole face this many times without reaching another (seen: 5 s of rocking on the pivots of
+  // one face, the drives never settled). Counted on the debounced contact word, so a flicker is
+  // no fall-back.
+  int flop_fallbacks = 3;
   // A board's drives are settled when no muscle's rest length moved more than settled_tolerance_m
   // over the last settled_window_us (at its target, or stalled against the load).
   std::uint32_t settled_window_us = 100'000;

@@ -99,7 +99,26 @@ RecoveryDecision RecoverySupervisor::step_guess(const RecoveryInputs& in) {
 bool RecoverySupervisor::stalled(std::uint64_t since_us, std::uint64_t now_us) const {
   const std::uint64_t settled_from = since_us > settled_since_us_ ? since_us : settled_since_us_;
   return (was_settled_ && reached(settled_from, now_us, config_.flop_timeout_us)) ||
-         reached(since_us, now_us, config_.flop_hard_timeout_us);
+         reached(since_us, now_us, config_.flop_hard_timeout_us) ||
+         fallbacks_ >= config_.flop_fallbacks;
+}
+
+void RecoverySupervisor::note_fallback(const RecoveryInputs& in) {
+  if (in.face == kNoFace) return;
+  if (in.face != fallback_face_) {
+    fallback_face_ = in.face;
+    lifted_ = false;
+    fallbacks_ = 0;
+  }
+  if (!in.have_word) return;
+  // A silent strut's endcaps count as down: only what is known can show a lift.
+  const unsigned face_known = topo::face_node_mask(in.face) & in.known;
+  if ((in.contacts & face_known) != face_known) {
+    lifted_ = true;
+  } else if (lifted_) {
+    lifted_ = false;
+    ++fallbacks_;
+  }
 }
 
 RecoveryDecision RecoverySupervisor::step_stall(const RecoveryInputs& in) {
@@ -111,6 +130,7 @@ RecoveryDecision RecoverySupervisor::step_stall(const RecoveryInputs& in) {
     if (!reached(phase_start_us_, in.now_us, config_.release_us)) return kNeutral;
     releasing_ = false;
     phase_start_us_ = in.now_us;
+    fallbacks_ = 0;
   } else if (stalled(phase_start_us_, in.now_us)) {
     if (attempt_ >= stall_edges_) return give_up(in.face);
     ++attempt_;
@@ -130,6 +150,7 @@ RecoveryDecision RecoverySupervisor::update(const RecoveryInputs& in) {
     face_since_us_ = in.now_us;
     settled_since_us_ = in.now_us;
   }
+  note_fallback(in);
   // Settled time runs from the first settled sample on this face.
   if (!in.drives_settled) {
     was_settled_ = false;
@@ -187,6 +208,7 @@ RecoveryDecision RecoverySupervisor::update(const RecoveryInputs& in) {
     stall_edges_ = topo::kFaceList[in.face].flop_edge_count();
     attempt_ = 1;
     releasing_ = true;
+    fallbacks_ = 0;
     phase_start_us_ = in.now_us;
     return kNeutral;
   }

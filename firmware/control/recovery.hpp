@@ -17,7 +17,8 @@
 //                    must lead to a face outside the candidates within guess_timeout_us, else the
 //                    next is tried; after the last, give up.
 //   stalled flop     on one face with every board's drives settled for flop_timeout_us (or
-//                    on it for flop_hard_timeout_us): release toward the neutral shape for
+//                    on it for flop_hard_timeout_us, or fallen back onto it flop_fallbacks
+//                    times from one of its edges): release toward the neutral shape for
 //                    release_us, then try the next best edge under the same bounds, and so on
 //                    through the face's other edges, the best one last; ends with any new face;
 //                    gives up after the last edge.
@@ -83,6 +84,8 @@ class RecoverySupervisor {
   RecoveryDecision step_stall(const RecoveryInputs& in);
   // The stalled-flop bounds, counted from since_us at the latest.
   bool stalled(std::uint64_t since_us, std::uint64_t now_us) const;
+  // Counts the robot falling back onto its named face from one of the face's edges.
+  void note_fallback(const RecoveryInputs& in);
   void finish(bool succeeded);
   RecoveryDecision give_up(int face);
 
@@ -104,6 +107,9 @@ class RecoverySupervisor {
   std::uint64_t face_since_us_ = 0;
   std::uint64_t settled_since_us_ = 0;  // on this face with the drives settled since
   bool was_settled_ = false;
+  int fallback_face_ = kNoFace;  // a brief unknown between two cycles on it does not reset this
+  bool lifted_ = false;          // an endcap of fallback_face_ is off the ground
+  int fallbacks_ = 0;
   bool unknown_tracked_ = false;
   std::uint64_t unknown_since_us_ = 0;
   RecoveryCounters counters_{};

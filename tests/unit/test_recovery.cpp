@@ -305,6 +305,68 @@ TEST(Recovery, StalledFlopCountsSettledTimeOnlyUpToTheHardBound) {
   EXPECT_EQ(g.step().action, kNeutral) << "on one face for the hard bound, settled or not";
 }
 
+// Tips the robot onto an edge of `face` (one endcap up) for `cycles`, then back down on all three;
+// returns the decision of the cycle it is down again.
+RecoveryDecision fall_back(Feed& f, int face, int cycles = 20) {
+  const unsigned whole = topo::face_node_mask(face);
+  f.in.face = face;  // the estimate keeps the face while two of its endcaps are down
+  f.in.have_word = true;
+  f.in.known = static_cast<std::uint16_t>(kAllNodesMask);
+  f.in.contacts = static_cast<std::uint16_t>(whole & ~(1u << topo::kFaceList[face].nodes[2]));
+  for (int i = 0; i < cycles; ++i) f.step();
+  f.in.contacts = static_cast<std::uint16_t>(whole);
+  return f.step();
+}
+
+TEST(Recovery, FallingBackOntoTheFaceIsAStalledFlopAtTheBoundAndNotOnceBefore) {
+  Feed f;
+  f.in.drives_settled = false;  // rocking: the drives never settle
+  f.in.goal_body = {1.0f, 0.0f, 0.0f};
+  for (int n = 1; n < kConfig.flop_fallbacks; ++n) {
+    EXPECT_EQ(fall_back(f, 4), RecoveryDecision{}) << "fall-back " << n;
+    for (int i = 0; i < 20; ++i) f.step();
+    EXPECT_EQ(f.sup.kind(), RecoveryKind::kNone);
+  }
+  EXPECT_EQ(fall_back(f, 4).action, kNeutral) << "fall-back " << kConfig.flop_fallbacks;
+  EXPECT_EQ(f.sup.kind(), RecoveryKind::kStalledFlop);
+}
+
+TEST(Recovery, FallBacksCountOnOneFaceOnlyAndABriefUnknownKeepsThem) {
+  Feed f;
+  f.in.drives_settled = false;
+  f.in.goal_body = {1.0f, 0.0f, 0.0f};
+  for (int n = 1; n < kConfig.flop_fallbacks; ++n) fall_back(f, 4);
+  f.in.face = kNoFace;  // a moment unknown between two cycles on face 4
+  f.step();
+  EXPECT_EQ(fall_back(f, 4).action, kNeutral) << "an unknown moment is no flop";
+
+  Feed g;
+  g.in.drives_settled = false;
+  g.in.goal_body = {1.0f, 0.0f, 0.0f};
+  for (int n = 1; n < kConfig.flop_fallbacks; ++n) fall_back(g, 4);
+  for (int n = 1; n < kConfig.flop_fallbacks; ++n) {
+    EXPECT_EQ(fall_back(g, 5), RecoveryDecision{}) << "a flop to face 5 started a new count";
+  }
+  EXPECT_EQ(g.sup.kind(), RecoveryKind::kNone);
+}
+
+TEST(Recovery, AnAttemptThatFallsBackEndsAtTheBoundAndTheNextEdgeIsTried) {
+  Feed f;
+  f.in.drives_settled = false;
+  f.in.goal_body = {1.0f, 0.0f, 0.0f};
+  for (int n = 1; n < kConfig.flop_fallbacks; ++n) fall_back(f, 0);
+  ASSERT_EQ(fall_back(f, 0).action, kNeutral);
+  const std::uint64_t released = f.in.now_us;
+  EXPECT_EQ(f.step_until(released, kConfig.release_us).edge_rank, 1);
+  for (int n = 1; n < kConfig.flop_fallbacks; ++n) {
+    const RecoveryDecision d = fall_back(f, 0);
+    EXPECT_EQ(d.action, kRoll);
+    EXPECT_EQ(d.edge_rank, 1) << "still the second edge after " << n;
+  }
+  EXPECT_EQ(fall_back(f, 0).action, kNeutral) << "released before the next edge";
+  EXPECT_EQ(f.sup.attempt(), 2);
+}
+
 TEST(Recovery, StaleDataStartsNothingAndEndsARecoveryWithoutCallingItASuccess) {
   Feed f;
   f.unknown_with(kFaceless348);
