@@ -10,11 +10,15 @@ option(SUPERBALL_WERROR "Treat warnings as errors (the ci preset turns it on)" O
 set(SUPERBALL_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address;undefined")
 set(SUPERBALL_POOL_FILE "${CMAKE_SOURCE_DIR}/policies/pools/default.json"
     CACHE FILEPATH "Policy pool compiled into strut-fw as generated tables")
+set(SUPERBALL_ROBOT_PUBLIC_KEY ""
+    CACHE FILEPATH "Public key file (superball keys generate) strut-fw trusts; empty: the build's test key")
 
 include(cmake/ProjectDefaults.cmake)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+# Ed25519 for signed pools: the hal/linux verifier and the host's signing tools (never sb_firmware).
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET GLOBAL libsodium)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 CONFIG QUIET)

@@ -5,7 +5,9 @@ target_compile_features(sb_topology INTERFACE cxx_std_20)
 
 # Protocol, state estimation, pooling agents, safety and StrutNode: no heap, no exceptions.
 add_library(sb_firmware STATIC
+  control/key_record.cpp
   control/pool.cpp
+  control/pool_trust.cpp
   control/recovery.cpp
   protocol/messages.cpp
   safety/target_guard.cpp

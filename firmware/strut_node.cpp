@@ -74,27 +74,19 @@ bool StrutNode::init() {
 }
 
 void StrutNode::load_pool() {
-  pool_ = builtin_;
-  telemetry_.pool_source = PoolSource::kBuiltIn;
-  const int slot = hw_.store.active_slot();
-  PoolError error = PoolError::kNoActiveSlot;
-  if (slot >= hal::kPolicySlots) {
-    error = PoolError::kEmpty;
-  } else if (slot >= 0) {
-    std::size_t n = hw_.store.read(slot, slot_buffer_);
-    if (n > slot_buffer_.size()) n = slot_buffer_.size();
-    Pool stored;
-    error = parse_pool(std::span<const std::uint8_t>(slot_buffer_.data(), n), config_.rest_length,
-                       stored);
-    if (error == PoolError::kOk) {
-      pool_ = stored;
-      telemetry_.pool_source = PoolSource::kStore;
-    }
-  }
-  // A board without any stored pool is normal; one whose stored pool is unusable is not.
-  pool_fault_ = (error != PoolError::kOk && error != PoolError::kNoActiveSlot) ||
-                (telemetry_.pool_source == PoolSource::kBuiltIn && !builtin_valid_);
-  telemetry_.pool_error = error;
+  const PoolError key_error = load_rotated_key(hw_.store, trust_);
+  const BootPool boot = select_boot_pool(hw_.store, config_.rest_length, trust_, slot_buffer_);
+  pool_ = boot.slot >= 0 ? boot.record.pool : builtin_;
+  telemetry_.pool_source = boot.slot >= 0 ? PoolSource::kStore : PoolSource::kBuiltIn;
+  // A board without any stored pool is normal; one whose newest pool or second key is unusable
+  // (or whose store cannot be opened) is not, even when it runs an older stored pool.
+  const bool key_bad = key_error != PoolError::kOk && key_error != PoolError::kEmpty;
+  pool_fault_ = (boot.error != PoolError::kOk && boot.error != PoolError::kNoActiveSlot) ||
+                key_bad || (telemetry_.pool_source == PoolSource::kBuiltIn && !builtin_valid_);
+  telemetry_.pool_error =
+      (boot.error == PoolError::kOk || boot.error == PoolError::kNoActiveSlot) && key_bad
+          ? key_error
+          : boot.error;
   telemetry_.pool_version = pool_.version;
   telemetry_.pool_crc32 = pool_.crc32;
 }

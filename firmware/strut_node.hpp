@@ -11,6 +11,7 @@
 #include "firmware/control/agents.hpp"
 #include "firmware/control/flop_edge.hpp"
 #include "firmware/control/pool.hpp"
+#include "firmware/control/pool_trust.hpp"
 #include "firmware/control/recovery.hpp"
 #include "firmware/control/recovery_kind.hpp"
 #include "firmware/protocol/frame_sink.hpp"
@@ -91,6 +92,16 @@ class StrutNode {
   // Attach it before init(): only then is the filter for the endcap frames set.
   void set_frame_sink(FrameSink* sink) { sink_ = sink; }
 
+  // How stored pools are verified: without it (the default) the board trusts no key and so runs
+  // only its built-in pool. Set it before init(), which also adopts the store's rotated key.
+  void set_pool_trust(const hal::SignatureVerifier* verifier, const hal::PublicKey& robot_key) {
+    trust_.verifier = verifier;
+    trust_.robot_key = robot_key;
+  }
+  // The keys in use (robot key, and the store's second key once init() accepted it): what an
+  // upload checks a record against (store_pool_record).
+  const PoolTrust& pool_trust() const { return trust_; }
+
  private:
   void drain_bus(std::uint64_t now_us);
   void handle_frame(const hal::CanFrame& frame, std::uint64_t now_us);
@@ -115,6 +126,7 @@ class StrutNode {
   Pool builtin_;
   bool builtin_valid_ = false;
   Pool pool_{};
+  PoolTrust trust_{};
   bool pool_fault_ = false;
   bool initialised_ = false;
 

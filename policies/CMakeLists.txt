@@ -62,3 +62,56 @@ target_include_directories(sb_builtin_pool PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sb_builtin_pool PUBLIC sb_topology)
 # For tests that compare the compiled table with its file: $<TARGET_PROPERTY:...,SUPERBALL_POOL_FILE>.
 set_target_properties(sb_builtin_pool PROPERTIES SUPERBALL_POOL_FILE ${SUPERBALL_POOL_FILE_ABS})
+
+# ---- signed pools ---------------------------------------------------------------------------
+# Signing on the host (libsodium): key files, signed pool records, key-rotation records.
+add_library(sb_pool_signing STATIC pool_signing.cpp)
+superball_defaults(sb_pool_signing)
+target_link_libraries(sb_pool_signing PUBLIC sb_policies_io PRIVATE PkgConfig::SODIUM)
+
+add_executable(superball-testkey tools/make_test_key.cpp)
+superball_defaults(superball-testkey)
+target_link_libraries(superball-testkey PRIVATE sb_pool_signing)
+
+add_executable(superball-keytable generator/key_main.cpp)
+superball_defaults(superball-keytable)
+target_link_libraries(superball-keytable PRIVATE sb_pool_signing CLI11::CLI11)
+
+# A key pair for the tests, made once per build directory (no key is ever committed). Its command
+# does not depend on the generator's file, so rebuilding the generator keeps the key.
+set(_test_key_dir ${CMAKE_CURRENT_BINARY_DIR}/test-key)
+add_custom_command(
+  OUTPUT ${_test_key_dir}/public.key ${_test_key_dir}/secret.key
+  COMMAND ${CMAKE_COMMAND} -E rm -rf ${_test_key_dir}
+  COMMAND superball-testkey ${_test_key_dir}
+  COMMENT "Generating the build's test key pair (tests only; not a robot's key)"
+  VERBATIM)
+add_custom_target(superball_test_key DEPENDS ${_test_key_dir}/public.key)
+
+# The robot's public key, compiled in like the pool table (policies/generated_key.hpp).
+if(SUPERBALL_ROBOT_PUBLIC_KEY)
+  cmake_path(ABSOLUTE_PATH SUPERBALL_ROBOT_PUBLIC_KEY BASE_DIRECTORY ${PROJECT_SOURCE_DIR}
+             NORMALIZE OUTPUT_VARIABLE _robot_key)
+  if(NOT EXISTS ${_robot_key})
+    message(FATAL_ERROR "SUPERBALL_ROBOT_PUBLIC_KEY ${_robot_key} does not exist")
+  endif()
+  set(_robot_key_label ${_robot_key})
+else()
+  set(_robot_key ${_test_key_dir}/public.key)
+  set(_robot_key_label "build-time test key")
+  message(STATUS "strut-fw trusts this build's test key; set SUPERBALL_ROBOT_PUBLIC_KEY for a robot")
+endif()
+add_custom_command(
+  OUTPUT ${_generated_dir}/robot_key.cpp
+  COMMAND superball-keytable --key ${_robot_key} --out ${_generated_dir}
+          --source-label ${_robot_key_label}
+  DEPENDS superball-keytable ${_robot_key}
+  COMMENT "Generating the robot public key table from ${_robot_key_label}"
+  VERBATIM)
+add_library(sb_robot_key STATIC ${_generated_dir}/robot_key.cpp generated_key.hpp)
+superball_embedded_defaults(sb_robot_key)
+target_include_directories(sb_robot_key PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sb_robot_key PUBLIC sb_hal)
+# For tests that sign with the key strut-fw trusts: $<TARGET_PROPERTY:sb_robot_key,...>.
+set_target_properties(sb_robot_key PROPERTIES SUPERBALL_TEST_KEY_DIR ${_test_key_dir}
+                                              SUPERBALL_ROBOT_PUBLIC_KEY ${_robot_key})

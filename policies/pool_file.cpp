@@ -8,6 +8,7 @@
 #include <initializer_list>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <sstream>
 #include <system_error>
 
@@ -165,6 +166,19 @@ class Reader {
     return out;
   }
 
+  // Exactly 2 * N lowercase or uppercase hex digits.
+  template <std::size_t N>
+  void hex_field(const Json& object, const char* key, const std::string& path,
+                 std::array<std::uint8_t, N>& out) const {
+    const std::string text = string_field(object, key, path);
+    bool ok = text.size() == 2 * N;
+    for (std::size_t i = 0; ok && i < N; ++i) {
+      const auto r = std::from_chars(text.data() + 2 * i, text.data() + 2 * i + 2, out[i], 16);
+      ok = r.ec == std::errc{} && r.ptr == text.data() + 2 * i + 2;
+    }
+    if (!ok) fail(path + " must be " + std::to_string(2 * N) + " hex digits");
+  }
+
   std::uint32_t crc(const Json& object) const {
     const Json& j = field(object, "crc32", "crc32");
     const std::string text = j.is_string() ? j.get<std::string>() : std::string();
@@ -240,7 +254,8 @@ PoolFile parse_pool_file(std::string_view json_text, std::string_view source) {
   if (format != kPoolFileFormat) {
     in.fail("unknown format \"" + format + "\", expected \"" + std::string(kPoolFileFormat) + "\"");
   }
-  in.only_fields(doc, {"format", "version", "description", "origin", "targets_m", "crc32"}, "");
+  in.only_fields(
+      doc, {"format", "version", "description", "origin", "targets_m", "crc32", "signature"}, "");
 
   PoolFile file;
   const auto version = static_cast<std::uint32_t>(
@@ -263,6 +278,14 @@ PoolFile parse_pool_file(std::string_view json_text, std::string_view source) {
     in.fail("crc32 " + hex32(written) + " does not match the targets (" + hex32(file.pool.crc32) +
             ")");
   }
+  if (const auto it = doc.find("signature"); it != doc.end()) {
+    in.expect_object(*it, "signature");
+    in.only_fields(*it, {"key_id", "ed25519"}, "signature.");
+    PoolFileSignature sig;
+    in.hex_field(*it, "key_id", "signature.key_id", sig.key_id);
+    in.hex_field(*it, "ed25519", "signature.ed25519", sig.ed25519);
+    file.signature = sig;
+  }
   return file;
 }
 
@@ -281,9 +304,7 @@ fw::Pool load_pool_file(const std::filesystem::path& path) {
 
 namespace {
 
-std::string format_checked(const fw::Pool& pool, const PoolMetadata& metadata) {
-  const fw::Pool q = fw::make_pool(pool.version, pool.targets_m);
-
+Json origin_json(const PoolMetadata& metadata) {
   Json origin;
   origin["kind"] = metadata.origin.kind;
   origin["command"] = metadata.origin.command;
@@ -292,6 +313,23 @@ std::string format_checked(const fw::Pool& pool, const PoolMetadata& metadata) {
   if (!metadata.origin.fitness_json.empty()) {
     origin["fitness"] = object_from_text(metadata.origin.fitness_json, "origin.fitness_json");
   }
+  return origin;
+}
+
+std::string hex_bytes(std::span<const std::uint8_t> bytes) {
+  std::string out;
+  for (const std::uint8_t b : bytes) {
+    std::array<char, 3> buf{};
+    std::snprintf(buf.data(), buf.size(), "%02x", b);
+    out += buf.data();
+  }
+  return out;
+}
+
+std::string format_checked(const fw::Pool& pool, const PoolMetadata& metadata,
+                           const std::optional<PoolFileSignature>& signature) {
+  const fw::Pool q = fw::make_pool(pool.version, pool.targets_m);
+  const Json origin = origin_json(metadata);
 
   std::string out = "{\n";
   out += "  \"format\": " + Json(std::string(kPoolFileFormat)).dump() + ",\n";
@@ -312,8 +350,14 @@ std::string format_checked(const fw::Pool& pool, const PoolMetadata& metadata) {
     out += std::string("\n    ]") + (k + 1 < sb::pool::kCanonicalStates ? "," : "") + "\n";
   }
   out += "  },\n";
-  out += "  \"crc32\": \"" + hex32(q.crc32) + "\"\n";
-  out += "}\n";
+  out += "  \"crc32\": \"" + hex32(q.crc32) + "\"";
+  if (signature) {
+    out += ",\n  \"signature\": {\n";
+    out += "    \"key_id\": \"" + hex_bytes(signature->key_id) + "\",\n";
+    out += "    \"ed25519\": \"" + hex_bytes(signature->ed25519) + "\"\n";
+    out += "  }";
+  }
+  out += "\n}\n";
 
   // Refuse to write what would not load back (a target out of range, say).
   parse_pool_file(out, "pool to save");
@@ -323,11 +367,26 @@ std::string format_checked(const fw::Pool& pool, const PoolMetadata& metadata) {
 }  // namespace
 
 std::string format_pool_file(const fw::Pool& pool, const PoolMetadata& metadata) {
+  return format_pool_file(PoolFile{pool, metadata, std::nullopt});
+}
+
+std::string format_pool_file(const PoolFile& file) {
   try {
-    return format_checked(pool, metadata);
+    return format_checked(file.pool, file.metadata, file.signature);
   } catch (const Json::exception& e) {
     // Invalid UTF-8 in a string, say: dump() refuses it.
     fail("pool to save", without_tag(e.what()));
+  }
+}
+
+std::string provenance_text(const PoolMetadata& metadata) {
+  try {
+    Json j;
+    j["description"] = metadata.description;
+    j["origin"] = origin_json(metadata);
+    return j.dump();
+  } catch (const Json::exception& e) {
+    fail("pool provenance", without_tag(e.what()));
   }
 }
 

@@ -6,6 +6,7 @@
 // build step or a CLI can print what() and stop.
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -31,9 +32,17 @@ struct PoolMetadata {
   PoolOrigin origin;
 };
 
+// The optional "signature" field: the Ed25519 signature of the pool's store record (version,
+// targets, provenance; see policies/pool_signing.hpp) and the id of the key that made it.
+struct PoolFileSignature {
+  fw::KeyId key_id{};
+  hal::Signature ed25519{};
+};
+
 struct PoolFile {
   fw::Pool pool;  // targets quantised to the firmware's 0.1 mm, crc32 = fw::pool_targets_crc32
   PoolMetadata metadata;
+  std::optional<PoolFileSignature> signature;  // absent: unsigned (boards refuse to store it)
 };
 
 class PoolFileError : public std::runtime_error {
@@ -52,6 +61,12 @@ PoolFile parse_pool_file(std::string_view json_text, std::string_view source);
 // them (pool.crc32 is not trusted). Throws PoolFileError when the pool or the metadata would not
 // load back (target out of range, config_json not an object, ...).
 std::string format_pool_file(const fw::Pool& pool, const PoolMetadata& metadata);
+// The same, with the file's signature when it has one.
+std::string format_pool_file(const PoolFile& file);
+
+// The canonical text of description and origin (compact JSON, the file's key order) whose SHA-256
+// is the provenance digest in the store record: edit any of it and the signature breaks.
+std::string provenance_text(const PoolMetadata& metadata);
 
 // Writes format_pool_file() to a temporary beside `path` and renames it over `path`, so a failure
 // leaves the old file intact.

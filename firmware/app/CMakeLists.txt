@@ -8,7 +8,8 @@ add_library(sb_strut_fw_app STATIC
   strut_fw.cpp
 )
 superball_embedded_defaults(sb_strut_fw_app)
-target_link_libraries(sb_strut_fw_app PUBLIC sb_firmware sb_can_drives sb_hal_linux sb_builtin_pool)
+target_link_libraries(sb_strut_fw_app PUBLIC sb_firmware sb_can_drives sb_hal_linux sb_builtin_pool
+                                             sb_robot_key)
 
 add_executable(strut-fw main.cpp)
 superball_embedded_defaults(strut-fw)

@@ -1,8 +1,6 @@
 #include "hal/linux/file_policy_store.hpp"
 
 #include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -18,6 +16,10 @@ constexpr std::array<const char*, kPolicySlots> kSlotNames = {"slot0.bin", "slot
 constexpr std::array<const char*, kPolicySlots> kSlotTempNames = {"slot0.bin.tmp", "slot1.bin.tmp"};
 constexpr const char* kMarkerName = "active";
 constexpr const char* kMarkerTempName = "active.tmp";
+constexpr const char* kKeyName = "key.bin";
+constexpr const char* kKeyTempName = "key.bin.tmp";
+// The longest valid marker, "1 0\n", and one byte more to tell a longer file from it.
+constexpr std::size_t kMarkerReadBytes = 5;
 // A short read or write moves at least one byte, and nothing here is larger than this.
 constexpr int kMaxIoCalls = static_cast<int>(kPolicySlotBytes) + 2;
 
@@ -26,10 +28,10 @@ bool valid_slot(int slot) {
 }
 
 // Reads up to out.size() bytes; returns how many, or -1 with errno set.
-ssize_t read_all(int fd, std::span<std::uint8_t> out) {
+ssize_t read_all(FileOps& ops, int fd, std::span<std::uint8_t> out) {
   std::size_t got = 0;
   for (int call = 0; call < kMaxIoCalls && got < out.size(); ++call) {
-    const ssize_t n = ::read(fd, out.data() + got, out.size() - got);
+    const ssize_t n = ops.read(fd, out.data() + got, out.size() - got);
     if (n < 0 && errno == EINTR) continue;
     if (n < 0) return -1;
     if (n == 0) break;
@@ -38,10 +40,10 @@ ssize_t read_all(int fd, std::span<std::uint8_t> out) {
   return static_cast<ssize_t>(got);
 }
 
-int write_all(int fd, std::span<const std::uint8_t> bytes) {
+int write_all(FileOps& ops, int fd, std::span<const std::uint8_t> bytes) {
   std::size_t put = 0;
   for (int call = 0; call < kMaxIoCalls && put < bytes.size(); ++call) {
-    const ssize_t n = ::write(fd, bytes.data() + put, bytes.size() - put);
+    const ssize_t n = ops.write(fd, bytes.data() + put, bytes.size() - put);
     if (n < 0 && errno == EINTR) continue;
     if (n < 0) return errno;
     put += static_cast<std::size_t>(n);
@@ -49,15 +51,19 @@ int write_all(int fd, std::span<const std::uint8_t> bytes) {
   return put == bytes.size() ? 0 : EIO;
 }
 
+bool slot_digit(std::uint8_t c) {
+  return c >= '0' && c < '0' + kPolicySlots;
+}
+
 }  // namespace
 
-FilePolicyStoreOpenResult FilePolicyStore::open(const char* directory) {
+FilePolicyStoreOpenResult FilePolicyStore::open(const char* directory, FileOps& ops) {
   FilePolicyStoreOpenResult result;
   if (directory == nullptr || directory[0] == '\0') {
     set_open_error(result.error, EINVAL, "policy store: no directory given");
     return result;
   }
-  const int fd = ::open(directory, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  const int fd = ops.open_directory(directory);
   if (fd < 0) {
     const int err = errno;
     if (err == ENOENT) {
@@ -70,69 +76,86 @@ FilePolicyStoreOpenResult FilePolicyStore::open(const char* directory) {
     }
     return result;
   }
-  if (faccessat(fd, ".", W_OK, AT_EACCESS) != 0) {
+  if (ops.access_writable(fd) != 0) {
     const int err = errno;
-    close(fd);
+    ops.close(fd);
     set_open_error(result.error, err, "policy store directory '%s' is not writable: %s", directory,
                    std::strerror(err));
     return result;
   }
   // What a crash mid-write left behind; the rename never happened, so the old file stands.
-  for (const char* tmp : kSlotTempNames) unlinkat(fd, tmp, 0);
-  unlinkat(fd, kMarkerTempName, 0);
+  for (const char* tmp : kSlotTempNames) ops.unlinkat(fd, tmp);
+  ops.unlinkat(fd, kMarkerTempName);
+  ops.unlinkat(fd, kKeyTempName);
 
-  result.store.reset(new (std::nothrow) FilePolicyStore(fd));
+  result.store.reset(new (std::nothrow) FilePolicyStore(ops, fd));
   if (!result.store) {
-    close(fd);
+    ops.close(fd);
     set_open_error(result.error, ENOMEM, "policy store '%s': out of memory", directory);
     return result;
   }
-  result.store->active_slot_ = result.store->read_marker();
+  result.store->read_marker();
   return result;
 }
 
-FilePolicyStore::FilePolicyStore(int dir_fd) : dir_fd_(dir_fd) {}
+FilePolicyStore::FilePolicyStore(FileOps& ops, int dir_fd) : ops_(ops), dir_fd_(dir_fd) {}
 
 FilePolicyStore::~FilePolicyStore() {
-  if (dir_fd_ >= 0) close(dir_fd_);
+  if (dir_fd_ >= 0) ops_.close(dir_fd_);
 }
 
-int FilePolicyStore::read_marker() const {
-  const int fd = openat(dir_fd_, kMarkerName, O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return -1;
-  std::array<std::uint8_t, 4> text{};
-  const ssize_t n = read_all(fd, text);
-  close(fd);
-  const bool newline_ok = n == 1 || (n == 2 && text[1] == '\n');
-  if (!newline_ok || text[0] < '0' || text[0] >= '0' + kPolicySlots) return -1;
-  return text[0] - '0';
+void FilePolicyStore::read_marker() {
+  order_[0] = order_[1] = -1;
+  std::array<std::uint8_t, kMarkerReadBytes> text{};
+  const std::size_t n = read_file(kMarkerName, text);
+  // The newline is optional; anything else but one or two distinct slot digits is no marker.
+  std::size_t len = n;
+  if (len > 0 && text[len - 1] == '\n') --len;
+  if (len == 1 && slot_digit(text[0])) {
+    order_[0] = text[0] - '0';
+  } else if (len == 3 && slot_digit(text[0]) && text[1] == ' ' && slot_digit(text[2]) &&
+             text[0] != text[2]) {
+    order_[0] = text[0] - '0';
+    order_[1] = text[2] - '0';
+  }
 }
 
-std::size_t FilePolicyStore::read(int slot, std::span<std::uint8_t> out) const {
-  if (!valid_slot(slot)) return 0;
-  const int fd = openat(dir_fd_, kSlotNames[slot], O_RDONLY | O_CLOEXEC);
+std::size_t FilePolicyStore::read_file(const char* name, std::span<std::uint8_t> out) const {
+  const int fd = ops_.openat(dir_fd_, name, O_RDONLY, 0);
   if (fd < 0) return 0;
   // One byte more than a slot holds tells an oversize file from a full one.
   std::array<std::uint8_t, kPolicySlotBytes + 1> buffer{};
-  const ssize_t n = read_all(fd, buffer);
-  close(fd);
+  const ssize_t n = read_all(ops_, fd, buffer);
+  ops_.close(fd);
   if (n <= 0 || static_cast<std::size_t>(n) > kPolicySlotBytes) return 0;
   const auto stored = static_cast<std::size_t>(n);
   std::copy_n(buffer.begin(), std::min(stored, out.size()), out.begin());
   return stored;
 }
 
+std::size_t FilePolicyStore::read(int slot, std::span<std::uint8_t> out) const {
+  if (!valid_slot(slot)) return 0;
+  return read_file(kSlotNames[slot], out);
+}
+
 bool FilePolicyStore::write(int slot, std::span<const std::uint8_t> bytes) {
-  if (!valid_slot(slot) || bytes.size() > kPolicySlotBytes) {
-    last_errno_ = valid_slot(slot) ? EFBIG : EINVAL;
+  if (!valid_slot(slot)) {
+    last_errno_ = EINVAL;
     return false;
   }
+  if (bytes.size() > kPolicySlotBytes) {
+    last_errno_ = EFBIG;
+    return false;
+  }
+  if (slot == order_[0]) {
+    last_errno_ = EBUSY;  // the board may be running it; only the inactive slot is written
+    return false;
+  }
+  // Out of the fallback order before its content changes, so no crash can leave new, never
+  // activated content as the fallback.
+  if (slot == order_[1] && !write_order(order_[0], -1)) return false;
   last_errno_ = replace_file(kSlotNames[slot], kSlotTempNames[slot], bytes);
-  if (last_errno_ == 0) return true;
-  // Best effort: whatever is left must not look like the content the caller asked for.
-  unlinkat(dir_fd_, kSlotNames[slot], 0);
-  fsync(dir_fd_);
-  return false;
+  return last_errno_ == 0;
 }
 
 bool FilePolicyStore::activate(int slot) {
@@ -140,28 +163,64 @@ bool FilePolicyStore::activate(int slot) {
     last_errno_ = EINVAL;
     return false;
   }
-  const std::array<std::uint8_t, 2> text = {static_cast<std::uint8_t>('0' + slot), '\n'};
-  last_errno_ = replace_file(kMarkerName, kMarkerTempName, text);
-  // After a failure the marker on disk is the old one or, if only the directory fsync failed,
-  // the new one: believe the disk.
-  active_slot_ = last_errno_ == 0 ? slot : read_marker();
+  return write_order(slot, order_[0] == slot ? order_[1] : order_[0]);
+}
+
+bool FilePolicyStore::activate_builtin() {
+  return write_order(-1, -1);
+}
+
+bool FilePolicyStore::write_order(int newest, int previous) {
+  std::array<std::uint8_t, 4> text{};
+  std::size_t n = 0;
+  if (newest >= 0) {
+    text[n++] = static_cast<std::uint8_t>('0' + newest);
+    if (previous >= 0) {
+      text[n++] = ' ';
+      text[n++] = static_cast<std::uint8_t>('0' + previous);
+    }
+  }
+  text[n++] = '\n';
+  last_errno_ = replace_file(kMarkerName, kMarkerTempName, std::span(text.data(), n));
+  if (last_errno_ == 0) {
+    order_[0] = newest;
+    order_[1] = previous;
+  } else {
+    // After a failure the marker on disk is the old one or, if only the directory fsync failed,
+    // the new one: believe the disk.
+    read_marker();
+  }
+  return last_errno_ == 0;
+}
+
+std::size_t FilePolicyStore::read_key_record(std::span<std::uint8_t> out) const {
+  return read_file(kKeyName, out);
+}
+
+bool FilePolicyStore::write_key_record(std::span<const std::uint8_t> bytes) {
+  if (bytes.size() > kKeyRecordMaxBytes) {
+    last_errno_ = EFBIG;
+    return false;
+  }
+  last_errno_ = replace_file(kKeyName, kKeyTempName, bytes);
   return last_errno_ == 0;
 }
 
 int FilePolicyStore::replace_file(const char* name, const char* tmp_name,
                                   std::span<const std::uint8_t> bytes) {
-  const int fd = openat(dir_fd_, tmp_name, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int fd = ops_.openat(dir_fd_, tmp_name, O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (fd < 0) return errno;
-  int err = write_all(fd, bytes);
-  if (err == 0 && fsync(fd) != 0) err = errno;
-  if (close(fd) != 0 && err == 0) err = errno;
-  if (err == 0 && renameat(dir_fd_, tmp_name, dir_fd_, name) != 0) err = errno;
+  int err = write_all(ops_, fd, bytes);
+  if (err == 0 && ops_.fsync(fd) != 0) err = errno;
+  if (ops_.close(fd) != 0 && err == 0) err = errno;
+  if (err == 0 && ops_.renameat(dir_fd_, tmp_name, name) != 0) err = errno;
   if (err != 0) {
-    unlinkat(dir_fd_, tmp_name, 0);
+    // Only the temp file goes: the file it was to replace is untouched.
+    ops_.unlinkat(dir_fd_, tmp_name);
     return err;
   }
   // The rename is durable only once the directory entry is on disk.
-  return fsync(dir_fd_) == 0 ? 0 : errno;
+  return ops_.fsync(dir_fd_) == 0 ? 0 : errno;
 }
 
 }  // namespace sb::hal

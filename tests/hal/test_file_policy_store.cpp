@@ -1,5 +1,7 @@
-// The file-backed A/B policy store: round trips, persistence, refusals, and crash safety (a
-// writer killed at random points never leaves a torn slot or marker).
+// The file-backed A/B policy store: round trips, persistence, the activation order, refusals, and
+// crash safety: a writer killed at random points, and a power cut (page cache lost) at every byte
+// of an upload, never leave a torn slot or marker, nor new content as the fallback.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -17,6 +19,7 @@
 
 #include "hal/linux/file_policy_store.hpp"
 #include "tests/hal/allocation_counter.hpp"
+#include "tests/hal/crash_disk.hpp"
 #include "tests/hal/temp_dir.hpp"
 
 namespace sb::hal {
@@ -84,8 +87,8 @@ TEST(FilePolicyStore, WriteReadActivate) {
   EXPECT_EQ(store->active_slot(), 1);
   ASSERT_TRUE(store->activate(0));
   EXPECT_EQ(store->active_slot(), 0);
-  ASSERT_TRUE(store->write(0, bytes(7, 0x07)));  // shorter content replaces, not overlays
-  EXPECT_EQ(read_slot(*store, 0), bytes(7, 0x07));
+  ASSERT_TRUE(store->write(1, bytes(7, 0x07)));  // shorter content replaces, not overlays
+  EXPECT_EQ(read_slot(*store, 1), bytes(7, 0x07));
 }
 
 TEST(FilePolicyStore, ContentAndActiveSlotPersistAcrossInstances) {
@@ -177,7 +180,14 @@ TEST(FilePolicyStore, CorruptOrUnreadableMarkerMeansNoActiveSlot) {
   auto store = open_store(dir);
   ASSERT_TRUE(store);
   EXPECT_EQ(store->active_slot(), -1);
-  for (const std::string content : {"0", "1\n"}) {
+  for (const std::string content : {"0 0\n", "1 2\n", "1  0\n", "1 0 \n"}) {
+    TempDir bad_dir;
+    put_file(bad_dir.file("active"), content);
+    auto bad_store = open_store(bad_dir);
+    ASSERT_TRUE(bad_store);
+    EXPECT_EQ(bad_store->active_slot(), -1) << "marker '" << content << "'";
+  }
+  for (const std::string content : {"0", "1\n", "1 0\n", "0 1"}) {
     TempDir ok_dir;
     put_file(ok_dir.file("active"), content);
     auto ok_store = open_store(ok_dir);
@@ -186,7 +196,7 @@ TEST(FilePolicyStore, CorruptOrUnreadableMarkerMeansNoActiveSlot) {
   }
 }
 
-TEST(FilePolicyStore, StorageFailureReturnsFalseAndEmptiesTheSlot) {
+TEST(FilePolicyStore, StorageFailureReturnsFalseAndKeepsTheOldSlot) {
   TempDir dir;
   auto store = open_store(dir);
   ASSERT_TRUE(store);
@@ -195,10 +205,237 @@ TEST(FilePolicyStore, StorageFailureReturnsFalseAndEmptiesTheSlot) {
   std::filesystem::create_directory(dir.file("slot1.bin.tmp"));
   EXPECT_FALSE(store->write(1, bytes(31, 0x31)));
   EXPECT_EQ(store->last_errno(), EISDIR);
-  EXPECT_TRUE(read_slot(*store, 1).empty());
+  EXPECT_EQ(read_slot(*store, 1), bytes(30, 0x30)) << "a failed write deletes nothing";
   std::filesystem::create_directory(dir.file("active.tmp"));
   ASSERT_TRUE(store->activate(0) == false);
   EXPECT_EQ(store->active_slot(), -1);  // what the disk says
+}
+
+TEST(FilePolicyStore, TheActiveSlotIsNeverWritten) {
+  TempDir dir;
+  auto store = open_store(dir);
+  ASSERT_TRUE(store);
+  ASSERT_TRUE(store->write(0, bytes(20, 0x20)));
+  ASSERT_TRUE(store->activate(0));
+  EXPECT_FALSE(store->write(0, bytes(21, 0x21)));
+  EXPECT_EQ(store->last_errno(), EBUSY);
+  EXPECT_EQ(read_slot(*store, 0), bytes(20, 0x20));
+  EXPECT_TRUE(store->write(1, bytes(22, 0x22))) << "the inactive one is";
+}
+
+TEST(FilePolicyStore, ActivationOrderIsNewestFirstAndPersists) {
+  TempDir dir;
+  {
+    auto store = open_store(dir);
+    ASSERT_TRUE(store);
+    ASSERT_TRUE(store->write(0, bytes(10, 0xA0)));
+    ASSERT_TRUE(store->activate(0));
+    EXPECT_EQ(store->previous_slot(), -1);
+    ASSERT_TRUE(store->write(1, bytes(10, 0xB1)));
+    EXPECT_EQ(store->active_slot(), 0) << "writing does not activate";
+    ASSERT_TRUE(store->activate(1));
+    EXPECT_EQ(store->active_slot(), 1);
+    EXPECT_EQ(store->previous_slot(), 0);
+    ASSERT_TRUE(store->activate(1));  // again: nothing changes
+    EXPECT_EQ(store->previous_slot(), 0);
+  }
+  {
+    auto store = open_store(dir);
+    ASSERT_TRUE(store);
+    EXPECT_EQ(store->active_slot(), 1);
+    EXPECT_EQ(store->previous_slot(), 0);
+    // Rollback: the previous slot becomes active, and the other one its fallback.
+    ASSERT_TRUE(store->activate(0));
+    EXPECT_EQ(store->previous_slot(), 1);
+    // Rewriting the fallback takes it out of the order: new content is never a fallback.
+    ASSERT_TRUE(store->write(1, bytes(10, 0xC1)));
+    EXPECT_EQ(store->active_slot(), 0);
+    EXPECT_EQ(store->previous_slot(), -1);
+  }
+  {
+    auto store = open_store(dir);
+    ASSERT_TRUE(store);
+    EXPECT_EQ(store->previous_slot(), -1);
+    ASSERT_TRUE(store->activate_builtin());
+    EXPECT_EQ(store->active_slot(), -1);
+  }
+  auto store = open_store(dir);
+  ASSERT_TRUE(store);
+  EXPECT_EQ(store->active_slot(), -1);
+  EXPECT_EQ(read_slot(*store, 0), bytes(10, 0xA0)) << "rolling back to built-in deletes nothing";
+}
+
+TEST(FilePolicyStore, KeyRecordRoundTripsAndFailuresKeepTheOldOne) {
+  TempDir dir;
+  {
+    auto store = open_store(dir);
+    ASSERT_TRUE(store);
+    std::array<std::uint8_t, 8> out{};
+    EXPECT_EQ(store->read_key_record(out), 0u);
+    ASSERT_TRUE(store->write_key_record(bytes(120, 0x4B)));
+    EXPECT_FALSE(store->write_key_record(bytes(kKeyRecordMaxBytes + 1, 0x4C)));
+    std::filesystem::create_directory(dir.file("key.bin.tmp"));
+    EXPECT_FALSE(store->write_key_record(bytes(120, 0x4D)));
+    std::filesystem::remove(dir.file("key.bin.tmp"));
+  }
+  auto store = open_store(dir);
+  ASSERT_TRUE(store);
+  std::array<std::uint8_t, kKeyRecordMaxBytes> out{};
+  ASSERT_EQ(store->read_key_record(out), 120u);
+  EXPECT_EQ(std::vector<std::uint8_t>(out.begin(), out.begin() + 120), bytes(120, 0x4B));
+}
+
+// A filesystem mounted read-only: what root meets too (a mode does not stop root).
+class ReadOnlyFs final : public FileOps {
+ public:
+  int open_directory(const char* path) override { return real.open_directory(path); }
+  int openat(int d, const char* n, int f, mode_t m) override { return real.openat(d, n, f, m); }
+  ssize_t read(int fd, void* b, std::size_t n) override { return real.read(fd, b, n); }
+  ssize_t write(int fd, const void* b, std::size_t n) override { return real.write(fd, b, n); }
+  int fsync(int fd) override { return real.fsync(fd); }
+  int close(int fd) override { return real.close(fd); }
+  int renameat(int d, const char* a, const char* b) override { return real.renameat(d, a, b); }
+  int unlinkat(int d, const char* n) override { return real.unlinkat(d, n); }
+  int access_writable(int /*dir_fd*/) override {
+    errno = EROFS;
+    return -1;
+  }
+  FileOps& real = posix_file_ops();
+};
+
+TEST(FilePolicyStore, ReadOnlyDirectoryIsAClearError) {
+  TempDir dir;
+  ReadOnlyFs read_only;
+  auto result = FilePolicyStore::open(dir.path().c_str(), read_only);
+  EXPECT_FALSE(result.store);
+  EXPECT_EQ(result.error.errno_value, EROFS);
+  EXPECT_EQ(std::string(result.error.message()), "policy store directory '" + dir.path().string() +
+                                                     "' is not writable: Read-only file system");
+  if (geteuid() == 0) return;  // root writes through any mode; the rest needs a plain user
+  std::filesystem::create_directory(dir.file("ro"));
+  chmod(dir.file("ro").c_str(), 0555);
+  auto mode = FilePolicyStore::open(dir.file("ro").c_str());
+  EXPECT_FALSE(mode.store);
+  EXPECT_EQ(mode.error.errno_value, EACCES);
+  chmod(dir.file("ro").c_str(), 0755);
+}
+
+// ---- a power cut at every byte (test::CrashDisk) ------------------------------------------------
+
+// The size of a signed pool record (firmware/control/pool.hpp); the store does not look inside.
+constexpr std::size_t kRecordBytes = 232;
+
+struct Outcome {
+  int active = -1;
+  int previous = -1;
+  std::vector<std::uint8_t> slot0, slot1;
+};
+
+Outcome reboot(test::CrashDisk& disk, bool keep_unsynced_entries) {
+  disk.power_cycle(keep_unsynced_entries);
+  auto result = FilePolicyStore::open("disk", disk);
+  EXPECT_TRUE(result.store) << result.error.message();
+  if (!result.store) return {};
+  return {result.store->active_slot(), result.store->previous_slot(), read_slot(*result.store, 0),
+          read_slot(*result.store, 1)};
+}
+
+// Slot 0 = A active, then an upload of B into slot 1 and its activation, cut after every unit
+// (each byte of both files, each create, fsync, rename and unlink) with the page cache lost.
+TEST(FilePolicyStoreCrash, UploadCutAtEveryByteLeavesTheOldOrTheNewPool) {
+  const auto a = bytes(kRecordBytes, 0xA5);
+  const auto b = bytes(kRecordBytes, 0xB6);
+  auto upload = [&](FilePolicyStore& s) {
+    if (s.write(1, b)) s.activate(1);
+  };
+  test::CrashDisk base;
+  {
+    auto s = FilePolicyStore::open("disk", base);
+    ASSERT_TRUE(s.store);
+    ASSERT_TRUE(s.store->write(0, a) && s.store->activate(0));
+  }
+  base.power_cycle();
+  long total = 0;
+  {
+    test::CrashDisk probe = base;
+    auto s = FilePolicyStore::open("disk", probe);
+    ASSERT_TRUE(s.store);
+    probe.arm(-1);
+    upload(*s.store);
+    total = probe.units_used();
+  }
+  ASSERT_GT(total, static_cast<long>(kRecordBytes));
+  for (const bool keep : {false, true}) {
+    int saw_old = 0, saw_new = 0;
+    for (long n = 0; n <= total; ++n) {
+      test::CrashDisk disk = base;
+      {
+        auto s = FilePolicyStore::open("disk", disk);
+        ASSERT_TRUE(s.store);
+        disk.arm(n);
+        upload(*s.store);
+      }
+      const Outcome o = reboot(disk, keep);
+      const std::string at = "cut at unit " + std::to_string(n) + (keep ? " (entries kept)" : "");
+      if (o.active == 0) {
+        EXPECT_EQ(o.slot0, a) << at;
+        EXPECT_EQ(o.previous, -1) << at;
+        ++saw_old;
+      } else {
+        ASSERT_EQ(o.active, 1) << at;
+        EXPECT_EQ(o.slot1, b) << at;
+        EXPECT_EQ(o.previous, 0) << at;
+        EXPECT_EQ(o.slot0, a) << at;
+        ++saw_new;
+      }
+    }
+    EXPECT_GT(saw_old, static_cast<int>(kRecordBytes)) << "every cut inside the slot write";
+    EXPECT_GE(saw_new, 1) << "the uncut upload";
+  }
+}
+
+// Slot 1 active over slot 0; rewriting slot 0 (the fallback) is cut at every unit. Slot 1 stays
+// active and whole; slot 0 is the fallback only while it still holds exactly the old pool.
+TEST(FilePolicyStoreCrash, RewritingTheFallbackCutAtEveryByteNeverMakesNewContentAFallback) {
+  const auto a = bytes(kRecordBytes, 0xA5);
+  const auto b = bytes(kRecordBytes, 0xB6);
+  const auto c = bytes(kRecordBytes - 10, 0xC7);
+  test::CrashDisk base;
+  {
+    auto s = FilePolicyStore::open("disk", base);
+    ASSERT_TRUE(s.store);
+    ASSERT_TRUE(s.store->write(0, a) && s.store->activate(0));
+    ASSERT_TRUE(s.store->write(1, b) && s.store->activate(1));
+  }
+  base.power_cycle();
+  long total = 0;
+  {
+    test::CrashDisk probe = base;
+    auto s = FilePolicyStore::open("disk", probe);
+    ASSERT_TRUE(s.store);
+    probe.arm(-1);
+    ASSERT_TRUE(s.store->write(0, c));
+    total = probe.units_used();
+  }
+  for (const bool keep : {false, true}) {
+    for (long n = 0; n <= total; ++n) {
+      test::CrashDisk disk = base;
+      {
+        auto s = FilePolicyStore::open("disk", disk);
+        ASSERT_TRUE(s.store);
+        disk.arm(n);
+        s.store->write(0, c);
+      }
+      const Outcome o = reboot(disk, keep);
+      const std::string at = "cut at unit " + std::to_string(n) + (keep ? " (entries kept)" : "");
+      EXPECT_EQ(o.active, 1) << at;
+      EXPECT_EQ(o.slot1, b) << at;
+      if (o.previous == 0) {
+        EXPECT_EQ(o.slot0, a) << at;
+      }
+      EXPECT_TRUE(o.slot0 == a || o.slot0 == c) << at << ": slot 0 torn, " << o.slot0.size();
+    }
+  }
 }
 
 std::vector<int>* g_escaped = nullptr;  // keeps the compiler from eliding the allocation
@@ -238,8 +475,9 @@ TEST(FilePolicyStore, ReadWriteActivateDoNotAllocate) {
   EXPECT_EQ(allocations, 0);
 }
 
-// A child process rewrites slot 0 and the marker as fast as it can and is SIGKILLed at a random
-// moment inside a write; whatever it was doing, the next open sees one whole version of each file.
+// A child process uploads into the inactive slot and activates it, alternating small and large
+// content, as fast as it can, and is SIGKILLed at a random moment; whatever it was doing, the
+// next open sees one whole version of each file, and the active slot holds a whole pool.
 TEST(FilePolicyStore, KillMidWriteLeavesOldOrNewNeverTorn) {
   TempDir dir;
   const auto small = bytes(100, 0xAA);
@@ -253,6 +491,7 @@ TEST(FilePolicyStore, KillMidWriteLeavesOldOrNewNeverTorn) {
     const auto t0 = std::chrono::steady_clock::now();
     ASSERT_TRUE(store->write(0, small));
     ASSERT_TRUE(store->activate(0));
+    ASSERT_TRUE(store->write(1, large));
     cycle_us = static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
                                               std::chrono::steady_clock::now() - t0)
                                               .count()) +
@@ -270,8 +509,9 @@ TEST(FilePolicyStore, KillMidWriteLeavesOldOrNewNeverTorn) {
       auto result = FilePolicyStore::open(dir.path().c_str());
       if (!result.store) _exit(3);
       for (int i = 0;; ++i) {
-        result.store->write(0, (i % 2) ? large : small);
-        result.store->activate(i % 2);
+        const int slot = 1 - result.store->active_slot();
+        if (!result.store->write(slot, slot == 0 ? small : large)) _exit(5);
+        if (!result.store->activate(slot)) _exit(6);
         if (::write(progress[1], "x", 1) != 1) _exit(4);
       }
     }
@@ -287,16 +527,17 @@ TEST(FilePolicyStore, KillMidWriteLeavesOldOrNewNeverTorn) {
 
     auto store = open_store(dir);
     ASSERT_TRUE(store);
-    const auto got = read_slot(*store, 0);
-    EXPECT_TRUE(got == small || got == large)
-        << "round " << round << ": " << got.size() << " bytes";
-    saw_small += got == small;
-    saw_large += got == large;
-    EXPECT_TRUE(store->active_slot() == 0 || store->active_slot() == 1)
-        << "round " << round << ": active " << store->active_slot();
+    const int active = store->active_slot();
+    ASSERT_TRUE(active == 0 || active == 1) << "round " << round << ": active " << active;
+    EXPECT_EQ(read_slot(*store, active), active == 0 ? small : large) << "round " << round;
+    const auto other = read_slot(*store, 1 - active);
+    EXPECT_TRUE(other == small || other == large)
+        << "round " << round << ": " << other.size() << " bytes";
+    saw_small += active == 0;
+    saw_large += active == 1;
   }
   EXPECT_EQ(killed, 40);
-  // Both versions turned up, so the kills really landed at different points of the cycle.
+  // Both slots turned up active, so the kills really landed at different points of the cycle.
   EXPECT_GT(saw_small, 0);
   EXPECT_GT(saw_large, 0);
 }

@@ -138,9 +138,12 @@ class FakeEndcap : public hal::EndcapSensor {
   bool valid = true;
 };
 
+// Keeps hal::PolicyStore's contract as FilePolicyStore does (the active slot is never written,
+// activation order with one previous slot, a key record), in memory.
 class FakeStore : public hal::PolicyStore {
  public:
   int active_slot() const override { return active; }
+  int previous_slot() const override { return previous; }
   std::size_t read(int slot, std::span<std::uint8_t> out) const override {
     if (slot < 0 || slot >= hal::kPolicySlots) return 0;
     const std::size_t n = std::min(out.size(), sizes[slot]);
@@ -149,19 +152,41 @@ class FakeStore : public hal::PolicyStore {
   }
   bool write(int slot, std::span<const std::uint8_t> bytes) override {
     if (slot < 0 || slot >= hal::kPolicySlots || bytes.size() > hal::kPolicySlotBytes) return false;
+    if (slot == active) return false;
+    if (slot == previous) previous = -1;
     std::memcpy(slots[slot].data(), bytes.data(), bytes.size());
     sizes[slot] = bytes.size();
     return true;
   }
   bool activate(int slot) override {
     if (slot < 0 || slot >= hal::kPolicySlots) return false;
+    if (slot != active) previous = active;
     active = slot;
+    return true;
+  }
+  bool activate_builtin() override {
+    active = previous = -1;
+    return true;
+  }
+  std::size_t read_key_record(std::span<std::uint8_t> out) const override {
+    const std::size_t n = std::min(out.size(), key_size);
+    std::memcpy(out.data(), key_record.data(), n);
+    return key_size;
+  }
+  bool write_key_record(std::span<const std::uint8_t> bytes) override {
+    if (bytes.size() > key_record.size()) return false;
+    std::memcpy(key_record.data(), bytes.data(), bytes.size());
+    key_size = bytes.size();
     return true;
   }
 
   int active = -1;
+  int previous = -1;
   std::array<std::array<std::uint8_t, hal::kPolicySlotBytes>, hal::kPolicySlots> slots{};
   std::array<std::size_t, hal::kPolicySlots> sizes{};
+  std::array<std::uint8_t, hal::kKeyRecordMaxBytes> key_record{};
+  std::size_t key_size = 0;
+};
 };
 
 }  // namespace sb::fw::test

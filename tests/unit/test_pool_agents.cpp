@@ -157,7 +157,7 @@ class PoolRecord : public testing::Test {
 
   Pool pool;
   Pool out;
-  std::array<std::uint8_t, hal::kPolicySlotBytes> bytes{};
+  std::array<std::uint8_t, kPoolRecordBytes> bytes{};
 };
 
 TEST_F(PoolRecord, RoundTripsExactlyAndFitsASlot) {
@@ -192,10 +192,10 @@ TEST_F(PoolRecord, RejectionsSayWhy) {
   bytes[0] = 'X';
   EXPECT_EQ(parse(bytes), PoolError::kBadMagic);
   bytes[0] = 'S';
-  bytes[4] = 2;
+  bytes[4] = 3;
   reseal();
   EXPECT_EQ(parse(bytes), PoolError::kBadFormat) << "unknown format version";
-  bytes[4] = 1;
+  bytes[4] = 2;
   bytes[6] = 47;
   reseal();
   EXPECT_EQ(parse(bytes), PoolError::kBadFormat) << "wrong target count";

@@ -9,6 +9,7 @@
 
 #include "firmware/control/agents.hpp"
 #include "firmware/protocol/signal_codec.hpp"
+#include "tests/unit/fake_verifier.hpp"
 #include "tests/unit/last_status.hpp"
 #include "tests/unit/strut_bench.hpp"
 
@@ -296,10 +297,12 @@ TEST(StrutNode, FlopKeepsThePolicyUntilTheNewFaceLands) {
 
 TEST(StrutNode, FallsBackToTheBuiltInPoolOnACorruptStore) {
   const Pool stored = make_pool(8, ramp_targets(1.05f, -0.009f));
-  std::array<std::uint8_t, kPoolRecordBytes> record{};
-  ASSERT_EQ(serialize_pool(stored, record), kPoolRecordBytes);
+  const FakeVerifier verifier;
+  const hal::PublicKey key = fake_key(1);
+  auto record = fake_signed_record(stored, key);
   {
     StrutBench b(2);
+    b.node.set_pool_trust(&verifier, key);
     b.store.write(1, record);
     b.store.activate(1);
     b.node.init();

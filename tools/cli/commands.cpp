@@ -17,6 +17,8 @@ void register_all_commands(CLI::App& app) {
   register_run_command(app);
   register_hil_command(app);
   register_train_command(app);
+  register_keys_command(app);
+  register_pool_command(app);
 }
 
 }  // namespace sb::cli

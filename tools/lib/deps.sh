@@ -3,7 +3,7 @@
 superball_packages=(
   cmake ninja-build g++ pkg-config
   libbullet-dev libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev
-  nlohmann-json3-dev libcli11-dev libtbb-dev
+  nlohmann-json3-dev libcli11-dev libtbb-dev libsodium-dev
   gnuplot-nox python3-canmatrix jq
   user-mode-linux kmod can-utils iproute2 procps
   clang-format clang-tidy
