@@ -27,6 +27,9 @@ superball_test(test_safety unit/test_safety.cpp)
 target_link_libraries(test_safety PRIVATE sb_firmware)
 superball_test(test_strut_node unit/test_strut_node.cpp)
 target_link_libraries(test_strut_node PRIVATE sb_firmware)
+# Signed pools on the fake verifier: what a board writes and what it runs at boot.
+superball_test(test_pool_trust unit/test_pool_trust.cpp)
+target_link_libraries(test_pool_trust PRIVATE sb_firmware)
 # Own binary: it replaces the global operator new/delete to count heap use.
 superball_test(test_strut_node_alloc unit/test_strut_node_alloc.cpp)
 target_link_libraries(test_strut_node_alloc PRIVATE sb_firmware)
@@ -76,6 +79,14 @@ target_compile_definitions(test_pool_file PRIVATE
   SB_SEED_POOL_FILE="${PROJECT_SOURCE_DIR}/policies/pools/seed_handwritten.json"
   SB_POOLGEN="$<TARGET_FILE:superball-poolgen>"
   SB_SEEDPOOL="$<TARGET_FILE:superball-seedpool>")
+
+# Signed pools with libsodium: key files, signing, the board's check, rotation, the CLI verbs.
+superball_test(test_pool_signing policies/test_pool_signing.cpp)
+target_link_libraries(test_pool_signing PRIVATE sb_pool_signing sb_hal_linux)
+add_dependencies(test_pool_signing superball_cli)
+target_compile_definitions(test_pool_signing PRIVATE
+  SB_DEFAULT_POOL_FILE="${PROJECT_SOURCE_DIR}/policies/pools/default.json"
+  SB_SUPERBALL="$<TARGET_FILE:superball_cli>")
 
 # ---- CAN protocol tools, CAN drives, strut-fw (tests in tests/protocol) -------------------------
 # tools/protocol is added here until tools/CMakeLists.txt adds it itself (then this is skipped).

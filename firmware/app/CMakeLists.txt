@@ -3,6 +3,7 @@
 add_library(sb_strut_fw_app STATIC
   args.cpp
   batched_can_port.cpp
+  board_store.cpp
   run_stats.cpp
   shutdown_signal.cpp
   strut_fw.cpp

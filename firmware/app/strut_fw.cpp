@@ -3,20 +3,17 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <memory>
 
 #include "firmware/app/batched_can_port.hpp"
+#include "firmware/app/board_store.hpp"
 #include "firmware/app/cycle_clock.hpp"
 #include "firmware/app/cycle_pacer.hpp"
-#include "firmware/app/null_policy_store.hpp"
 #include "firmware/app/run_stats.hpp"
 #include "firmware/app/shutdown_signal.hpp"
-#include "firmware/app/unavailable_policy_store.hpp"
 #include "firmware/drives/can_endcap_sensor_pair.hpp"
 #include "firmware/drives/can_muscle_drive_bank.hpp"
 #include "firmware/drives/frame_fanout.hpp"
 #include "firmware/strut_node.hpp"
-#include "hal/linux/file_policy_store.hpp"
 #include "hal/linux/monotonic_clock.hpp"
 #include "hal/linux/socketcan_port.hpp"
 #include "hal/linux/sodium_signature_verifier.hpp"
@@ -45,19 +42,22 @@ bool report(const StrutFwArgs& args, const RunStats& stats) {
   return std::fclose(f) == 0 && ok;
 }
 
-// One line when the store's pool is not the one running, so a log says why at once.
-void report_pool(const StrutTelemetry& t) {
+}  // namespace
+
+void trust_robot_key(StrutNode& node, const hal::SignatureVerifier& verifier) {
+  node.set_pool_trust(&verifier, policies::kRobotPublicKey);
+}
+
+void report_pool(const StrutTelemetry& t, std::FILE* log) {
   if (t.pool_error == PoolError::kOk || t.pool_error == PoolError::kNoActiveSlot ||
       t.pool_error == PoolError::kStoreUnavailable) {
     return;  // nothing stored, or already said when the store failed to open
   }
-  std::fprintf(stderr, "strut-fw: stored pool refused (%s); running the %s pool version %u\n",
+  std::fprintf(log, "strut-fw: policy store content refused (%s); running the %s pool version %u\n",
                to_string(t.pool_error),
                t.pool_source == PoolSource::kStore ? "previous stored" : "built-in",
                static_cast<unsigned>(t.pool_version));
 }
-
-}  // namespace
 
 int run_strut_fw(const StrutFwArgs& args) {
   hal::SocketCanOpenResult opened = hal::SocketCanPort::open(args.bus);
@@ -65,21 +65,7 @@ int run_strut_fw(const StrutFwArgs& args) {
     std::fprintf(stderr, "strut-fw: %s\n", opened.error.message());
     return kExitSetup;
   }
-  std::unique_ptr<hal::FilePolicyStore> file_store;
-  NullPolicyStore no_store;
-  UnavailablePolicyStore unavailable_store;
-  hal::PolicyStore* store = &no_store;
-  if (args.store_dir != nullptr) {
-    hal::FilePolicyStoreOpenResult s = hal::FilePolicyStore::open(args.store_dir);
-    if (s.store) {
-      file_store = std::move(s.store);
-      store = file_store.get();
-    } else {
-      // A board with a broken store still rolls: on its built-in pool, with the fault bit set.
-      std::fprintf(stderr, "strut-fw: %s; running the built-in pool\n", s.error.message());
-      store = &unavailable_store;
-    }
-  }
+  BoardStore board_store(args.store_dir, stderr);
   if (!install_shutdown_handlers()) {
     std::fprintf(stderr, "strut-fw: cannot install SIGTERM/SIGINT handlers: %s\n",
                  std::strerror(errno));
@@ -95,16 +81,16 @@ int run_strut_fw(const StrutFwArgs& args) {
   CanEndcapSensorPair endcaps(args.strut, cycle_clock, config.status_timeout_us);
   FrameFanout<2> sink({&drives, &endcaps});
   const StrutHardware hw{port, cycle_clock, drives.drive_pointers(), endcaps.sensor_pointers(),
-                         *store};
+                         board_store.store()};
   StrutNode node(args.strut, hw, policies::kBuiltinPool, config);
   const hal::SodiumSignatureVerifier verifier;
-  node.set_pool_trust(&verifier, policies::kRobotPublicKey);
+  trust_robot_key(node, verifier);
   node.set_frame_sink(&sink);  // before init(): it also sets the endcap frames' filter
   if (!node.init()) {
     std::fprintf(stderr, "strut-fw: warning: %s refused the CAN filters; running unfiltered\n",
                  args.bus);
   }
-  report_pool(node.telemetry());
+  report_pool(node.telemetry(), stderr);
 
   const std::uint64_t start_us = clock.now_us();
   const bool timed = args.duration_s > 0.0;

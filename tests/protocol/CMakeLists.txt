@@ -36,6 +36,13 @@ endif()
 # strut-fw: argument parsing, schedule, stats; and the process's own failure modes.
 superball_test(test_strut_fw_app test_strut_fw_app.cpp)
 target_link_libraries(test_strut_fw_app PRIVATE sb_strut_fw_app)
+# strut-fw's store and key as the process composes them, with the build's test key.
+superball_test(test_strut_fw_store test_strut_fw_store.cpp)
+target_link_libraries(test_strut_fw_store PRIVATE sb_strut_fw_app sb_pool_signing)
+add_dependencies(test_strut_fw_store superball_test_key)
+target_compile_definitions(test_strut_fw_store PRIVATE
+  SB_TEST_KEY_DIR="$<TARGET_PROPERTY:sb_robot_key,SUPERBALL_TEST_KEY_DIR>"
+  SB_DEFAULT_POOL_FILE="${PROJECT_SOURCE_DIR}/policies/pools/default.json")
 add_test(NAME strut_fw.bus_cannot_open
          COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:strut-fw>;--bus;nosuchcan0;--strut;0"
                  -DEXPECT_RC=2 -DEXPECT_TEXT=nosuchcan0

@@ -1,0 +1,204 @@
+// strut-fw's store and trust as the process composes them (BoardStore, trust_robot_key,
+// report_pool), on real directories, the libsodium verifier and the robot key compiled into this
+// build (the build-time test key unless SUPERBALL_ROBOT_PUBLIC_KEY names another): a store that
+// cannot be opened is one line and the built-in pool with the fault, never an exit; a bad,
+// unsigned or foreign slot falls back with the fault; a pool signed by the test key, or by a key
+// rotated in by it, runs.
+#include <gtest/gtest.h>
+#include <stdio.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "firmware/app/board_store.hpp"
+#include "firmware/app/strut_fw.hpp"
+#include "hal/linux/sodium_signature_verifier.hpp"
+#include "policies/generated_key.hpp"
+#include "policies/generated_pool.hpp"
+#include "policies/pool_signing.hpp"
+#include "tests/hal/temp_dir.hpp"
+#include "tests/unit/firmware_fakes.hpp"
+
+namespace sb::fw::app {
+namespace {
+
+namespace fs = std::filesystem;
+using sb::test::TempDir;
+
+// What a stdio stream received, for the one-line messages.
+class CapturedLog {
+ public:
+  CapturedLog() : file_(std::tmpfile()) {}
+  ~CapturedLog() {
+    if (file_ != nullptr) std::fclose(file_);
+  }
+  std::FILE* get() { return file_; }
+  std::string text() {
+    std::fflush(file_);
+    std::rewind(file_);
+    std::string out;
+    for (int c; (c = std::fgetc(file_)) != EOF;) out += static_cast<char>(c);
+    return out;
+  }
+
+ private:
+  std::FILE* file_;
+};
+
+// One board on fakes, except for the store and the trust, which are strut-fw's.
+struct Board {
+  explicit Board(hal::PolicyStore& store)
+      : drives{fw::test::FakeDrive{clock}, fw::test::FakeDrive{clock}, fw::test::FakeDrive{clock},
+               fw::test::FakeDrive{clock}},
+        node(0,
+             StrutHardware{can,
+                           clock,
+                           {&drives[0], &drives[1], &drives[2], &drives[3]},
+                           {&endcaps[0], &endcaps[1]},
+                           store},
+             policies::kBuiltinPool) {
+    trust_robot_key(node, verifier);
+    node.init();
+    clock.advance_us(10'000);
+    node.step();
+  }
+  const StrutTelemetry& t() const { return node.telemetry(); }
+
+  hal::SodiumSignatureVerifier verifier;
+  fw::test::FakeCanPort can;
+  fw::test::FakeClock clock;
+  std::array<fw::test::FakeDrive, 4> drives;
+  std::array<fw::test::FakeEndcap, 2> endcaps{};
+  StrutNode node;
+};
+
+class StrutFwStore : public testing::Test {
+ protected:
+  void SetUp() override {
+    const fs::path test_key = SB_TEST_KEY_DIR;
+    if (policies::read_public_key(test_key) != policies::kRobotPublicKey) {
+      GTEST_SKIP() << "this build trusts " << policies::kRobotPublicKeySource
+                   << ", not its test key: the signed cases need the key's secret";
+    }
+    robot = policies::read_key_pair(test_key);
+    file = policies::read_pool_file(SB_DEFAULT_POOL_FILE);
+    file.pool = make_pool(77, file.pool.targets_m);  // not the built-in version
+  }
+  std::vector<std::uint8_t> signed_by(const policies::KeyPair& key) {
+    policies::PoolFile f = file;
+    policies::sign_pool_file(f, key);
+    return policies::pool_record_bytes(f);
+  }
+  // Slot 0 holds `record` and is active, as an upload and activation leave it.
+  void install(const std::vector<std::uint8_t>& record) {
+    auto opened = hal::FilePolicyStore::open(dir.path().c_str());
+    ASSERT_TRUE(opened.store) << opened.error.message();
+    ASSERT_TRUE(opened.store->write(0, record));
+    ASSERT_TRUE(opened.store->activate(0));
+  }
+
+  TempDir dir;
+  policies::KeyPair robot;
+  policies::PoolFile file;
+};
+
+TEST(StrutFwStoreOpen, AStoreThatCannotBeOpenedIsOneLineAndTheBuiltInPoolWithTheFault) {
+  TempDir dir;
+  std::ofstream(dir.file("plain")) << "x";
+  for (const std::string& path : {dir.file("missing"), dir.file("plain")}) {
+    CapturedLog log;
+    BoardStore store(path.c_str(), log.get());
+    EXPECT_FALSE(store.store().available());
+    const std::string line = log.text();
+    EXPECT_EQ(std::count(line.begin(), line.end(), '\n'), 1) << line;
+    EXPECT_NE(line.find(path), std::string::npos) << line;
+    EXPECT_NE(line.find("running the built-in pool"), std::string::npos) << line;
+    Board b(store.store());
+    EXPECT_EQ(b.t().pool_source, PoolSource::kBuiltIn);
+    EXPECT_EQ(b.t().pool_error, PoolError::kStoreUnavailable);
+    EXPECT_TRUE(b.t().fault_word & kFaultPoolInvalid);
+    EXPECT_EQ(b.t().pool_version, policies::kBuiltinPool.version);
+    EXPECT_EQ(b.t().cycle_count, 1u) << "it runs";
+  }
+  CapturedLog log;
+  BoardStore none(nullptr, log.get());
+  EXPECT_TRUE(none.store().available()) << "no --store: normal, not a fault";
+  Board b(none.store());
+  EXPECT_EQ(b.t().fault_word & kFaultPoolInvalid, 0);
+  EXPECT_EQ(log.text(), "");
+}
+
+TEST_F(StrutFwStore, APoolSignedByTheRobotKeyRuns) {
+  install(signed_by(robot));
+  CapturedLog log;
+  BoardStore store(dir.path().c_str(), log.get());
+  Board b(store.store());
+  EXPECT_EQ(b.t().pool_source, PoolSource::kStore);
+  EXPECT_EQ(b.t().pool_error, PoolError::kOk);
+  EXPECT_EQ(b.t().pool_version, 77u);
+  EXPECT_EQ(b.t().fault_word & kFaultPoolInvalid, 0);
+  report_pool(b.t(), log.get());
+  EXPECT_EQ(log.text(), "");
+}
+
+TEST_F(StrutFwStore, UnsignedForeignOrCorruptSlotsFallBackWithTheFaultAndOneLine) {
+  const policies::KeyPair stranger = policies::generate_key_pair(dir.file("stranger"));
+  std::vector<std::uint8_t> corrupt = signed_by(robot);
+  corrupt[fw::kPoolTargetsOffset + 5] ^= 0x20;
+  struct Case {
+    std::vector<std::uint8_t> record;
+    PoolError error;
+    const char* says;
+  };
+  for (const Case& c : {Case{policies::pool_record_bytes(file), PoolError::kUnsigned, "unsigned"},
+                        Case{signed_by(stranger), PoolError::kUnknownSigner, "untrusted key"},
+                        Case{corrupt, PoolError::kBadCrc, "bad CRC"}}) {
+    TempDir store_dir;
+    {
+      auto opened = hal::FilePolicyStore::open(store_dir.path().c_str());
+      ASSERT_TRUE(opened.store);
+      ASSERT_TRUE(opened.store->write(1, c.record));
+      ASSERT_TRUE(opened.store->activate(1));
+    }
+    CapturedLog log;
+    BoardStore store(store_dir.path().c_str(), log.get());
+    Board b(store.store());
+    EXPECT_EQ(b.t().pool_source, PoolSource::kBuiltIn) << c.says;
+    EXPECT_EQ(b.t().pool_error, c.error) << c.says;
+    EXPECT_TRUE(b.t().fault_word & kFaultPoolInvalid) << c.says;
+    EXPECT_EQ(b.t().pool_version, policies::kBuiltinPool.version);
+    report_pool(b.t(), log.get());
+    const std::string line = log.text();
+    EXPECT_NE(line.find(c.says), std::string::npos) << line;
+    EXPECT_NE(line.find("running the built-in pool"), std::string::npos) << line;
+  }
+}
+
+TEST_F(StrutFwStore, APoolSignedByARotatedInKeyRunsOnceTheKeyRecordIsStored) {
+  const policies::KeyPair second = policies::generate_key_pair(dir.file("second"));
+  install(signed_by(second));
+  {
+    BoardStore store(dir.path().c_str(), stderr);
+    Board b(store.store());
+    EXPECT_EQ(b.t().pool_error, PoolError::kUnknownSigner);
+    // What the upload will do with a key record: the board's check, then the store's write.
+    PoolTrust trust = b.node.pool_trust();
+    EXPECT_EQ(store_key_record(store.store(),
+                               policies::make_key_record(second.public_key, 1, robot), trust),
+              PoolError::kOk);
+  }
+  BoardStore store(dir.path().c_str(), stderr);
+  Board b(store.store());
+  EXPECT_EQ(b.t().pool_source, PoolSource::kStore);
+  EXPECT_EQ(b.t().pool_error, PoolError::kOk);
+  EXPECT_EQ(b.t().pool_version, 77u);
+}
+
+}  // namespace
+}  // namespace sb::fw::app
