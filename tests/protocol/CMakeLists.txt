@@ -62,6 +62,19 @@ math(EXPR _strut_fw_smoke_timeout "${SUPERBALL_VCAN_TIMEOUT_S} + 30")
 set_tests_properties(vcan.strut_fw_smoke PROPERTIES LABELS vcan RUN_SERIAL TRUE
                      TIMEOUT ${_strut_fw_smoke_timeout})
 
+# strut-fw's store on vcan0: missing and read-only store directories, a foreign and a trusted
+# signed slot. The trusted case signs with the build's test key, so only when that is compiled in.
+if(NOT SUPERBALL_ROBOT_PUBLIC_KEY)
+  add_test(NAME vcan.strut_fw_store
+           COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan-sandbox --timeout ${SUPERBALL_VCAN_TIMEOUT_S}
+                   -- ${CMAKE_CURRENT_SOURCE_DIR}/strut_fw_store_vcan.sh $<TARGET_FILE:strut-fw>
+                   $<TARGET_FILE:superball_cli>
+                   $<TARGET_PROPERTY:sb_robot_key,SUPERBALL_TEST_KEY_DIR>
+                   ${PROJECT_SOURCE_DIR}/policies/pools/default.json)
+  set_tests_properties(vcan.strut_fw_store PROPERTIES LABELS vcan RUN_SERIAL TRUE
+                       TIMEOUT ${_strut_fw_smoke_timeout})
+endif()
+
 # The decode verb of superball-protocol-gen on a small capture.
 add_test(NAME protocol.decode_cli
          COMMAND superball-protocol-gen decode --dbc ${PROJECT_SOURCE_DIR}/docs/superball.dbc
