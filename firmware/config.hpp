@@ -3,11 +3,13 @@
 // Defaults follow docs/ARCHITECTURE.md and the paper (100 Hz control, 0.6-1.1 m rest lengths).
 #include <cstdint>
 
+#include "hal/muscle_drive.hpp"
+
 namespace sb::fw {
 
 struct RestLengthLimits {
-  float min_m = 0.6f;
-  float max_m = 1.1f;
+  float min_m = static_cast<float>(hal::kMinRestLength_m);
+  float max_m = static_cast<float>(hal::kMaxRestLength_m);
 };
 
 // Recoveries (control/recovery.hpp): what the boards do when a stable situation that no policy
@@ -76,6 +78,10 @@ struct FirmwareConfig {
 
   // A drive's feedback is missing when it is invalid or older than this.
   std::uint32_t feedback_timeout_us = 100'000;
+
+  // An endcap sensor that misses readings (no answer in its period) keeps its last valid one
+  // this long, three cycles: a missed sample is no fault, a sensor silent for longer is.
+  std::uint32_t sensor_timeout_us = 30'000;
 
   // Received frames handled per step; the rest wait for the next cycle (bounded step time).
   int max_rx_frames_per_cycle = 64;

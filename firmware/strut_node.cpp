@@ -159,10 +159,16 @@ void StrutNode::drain_bus(std::uint64_t now_us) {
   }
 }
 
-bool StrutNode::read_endcaps() {
+bool StrutNode::read_endcaps(std::uint64_t now_us) {
   std::array<hal::ContactReading, kEndcapsPerStrut> r{};
   for (int e = 0; e < kEndcapsPerStrut; ++e) {
     if (hw_.endcaps[e] != nullptr) r[e] = hw_.endcaps[e]->read();
+    if (r[e].valid) {
+      last_valid_reading_[e] = r[e];
+    } else if (last_valid_reading_[e].valid &&
+               !older_than(last_valid_reading_[e].stamp_us, now_us, config_.sensor_timeout_us)) {
+      r[e] = last_valid_reading_[e];
+    }
   }
   own_lo_ = r[0].in_contact;
   own_hi_ = r[1].in_contact;
@@ -290,7 +296,7 @@ void StrutNode::step() {
   // the other boards hold exactly those, so on a clean bus all six evaluate the same 12-bit word in
   // the same cycle and never disagree about the state, even while the robot lands on a new face.
   if (published_) contacts_.set_own(own_lo_, own_hi_, own_valid_, published_us_);
-  const bool sensors_ok = read_endcaps();
+  const bool sensors_ok = read_endcaps(now_us);
   published_ = true;
   published_us_ = now_us;
   const ContactSnapshot snap = contacts_.snapshot(now_us);

@@ -105,7 +105,7 @@ class StrutNode {
  private:
   void drain_bus(std::uint64_t now_us);
   void handle_frame(const hal::CanFrame& frame, std::uint64_t now_us);
-  bool read_endcaps();
+  bool read_endcaps(std::uint64_t now_us);
   bool read_feedback(std::uint64_t now_us,
                      std::array<hal::MuscleFeedback, topo::kMusclesPerStrut>& feedback);
   FaceEstimate follow_leader(FaceEstimate mine, std::uint64_t now_us);
@@ -143,6 +143,7 @@ class StrutNode {
   bool own_lo_ = false;
   bool own_hi_ = false;
   bool own_valid_ = false;
+  std::array<hal::ContactReading, kEndcapsPerStrut> last_valid_reading_{};
   // The face each strut last reported in its status frame, and when it arrived.
   std::array<int, topo::kRods> reported_face_{kNoFace, kNoFace, kNoFace, kNoFace, kNoFace, kNoFace};
   std::array<std::uint64_t, topo::kRods> reported_rx_us_{};

@@ -133,9 +133,12 @@ class FakeDrive : public hal::MuscleDrive {
 
 class FakeEndcap : public hal::EndcapSensor {
  public:
-  hal::ContactReading read() const override { return {in_contact, valid, 0}; }
+  hal::ContactReading read() const override {
+    return {in_contact, valid, clock != nullptr ? clock->now_us() : 0};
+  }
   bool in_contact = false;
   bool valid = true;
+  const FakeClock* clock = nullptr;  // stamps readings when set
 };
 
 // Keeps hal::PolicyStore's contract as FilePolicyStore does (the active slot is never written,
@@ -186,7 +189,6 @@ class FakeStore : public hal::PolicyStore {
   std::array<std::size_t, hal::kPolicySlots> sizes{};
   std::array<std::uint8_t, hal::kKeyRecordMaxBytes> key_record{};
   std::size_t key_size = 0;
-};
 };
 
 }  // namespace sb::fw::test

@@ -28,7 +28,9 @@ struct StrutBench {
                            {&drives[0], &drives[1], &drives[2], &drives[3]},
                            {&endcaps[0], &endcaps[1]},
                            store},
-             builtin, config) {}
+             builtin, config) {
+    for (FakeEndcap& e : endcaps) e.clock = &clock;
+  }
 
   // The ground touches exactly the nodes in contacts: own endcaps read them, the other boards
   // report them (unless silenced) in a status frame this cycle.

@@ -67,7 +67,15 @@ TEST(StrutNode, StatusFrameCarriesOwnContactsSequenceAndPoolIdentity) {
   b.cycle();
   EXPECT_EQ(last_status(b).sequence, static_cast<std::uint8_t>(seq + 1));
   EXPECT_EQ(b.can.sent_total, 2u) << "exactly one frame per cycle";
+  // A sensor that misses readings keeps its last valid one for sensor_timeout_us, then is a fault.
   b.endcaps[0].valid = false;
+  const std::uint32_t hold_cycles = FirmwareConfig{}.sensor_timeout_us / 10'000;
+  for (std::uint32_t k = 1; k <= hold_cycles; ++k) {
+    b.cycle();
+    EXPECT_TRUE(last_status(b).contact_valid) << "missed reading " << k;
+    EXPECT_TRUE(last_status(b).contact_hi);
+    EXPECT_FALSE(b.node.telemetry().fault_word & kFaultSensorInvalid);
+  }
   b.cycle();
   EXPECT_FALSE(last_status(b).contact_valid);
   EXPECT_TRUE(b.node.telemetry().fault_word & kFaultSensorInvalid);
