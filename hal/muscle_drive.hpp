@@ -5,6 +5,12 @@
 
 namespace sb::hal {
 
+// The travel of SUPERball's muscles: the shortest and longest rest length a drive can reel to
+// (NTRT's Iscen controller). The firmware's limits (fw::RestLengthLimits) and the virtual
+// winches (sim::MotorConfig) both default to it.
+inline constexpr double kMinRestLength_m = 0.6;
+inline constexpr double kMaxRestLength_m = 1.1;
+
 struct MuscleFeedback {
   float rest_length_m = 0.0f;
   float length_m = 0.0f;

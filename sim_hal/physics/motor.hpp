@@ -12,14 +12,15 @@
 
 namespace sb::sim {
 
+// What one motor obeys, made from the config by motor_limits() (the defaults live there).
 struct MotorLimits {
   MotorModel model = MotorModel::kIdeal;
-  double speed_mps = 0.2;  // already multiplied by the global speed scale
-  double min_rest_length_m = 0.6;
-  double max_rest_length_m = 1.1;
-  double stall_tension_N = 300.0;
-  double no_load_speed_mps = 0.25;  // already multiplied by the global speed scale
-  double holding_tension_N = 300.0;
+  double speed_mps = 0.0;  // already multiplied by the global speed scale
+  double min_rest_length_m = 0.0;
+  double max_rest_length_m = 0.0;
+  double stall_tension_N = 0.0;
+  double no_load_speed_mps = 0.0;  // already multiplied by the global speed scale
+  double holding_tension_N = 0.0;
   double lag_time_constant_s = 0.0;
 };
 
