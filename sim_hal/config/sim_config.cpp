@@ -65,6 +65,14 @@ void probability(const std::string& key, double v) {
 void time_point(const std::string& key, double v) {
   non_negative(key, v);
 }
+// A randomisation range: min <= max, both inside [lo, hi].
+void range(const std::string& key, const std::array<double, 2>& r, double lo, double hi) {
+  if (!(r[0] >= lo && r[1] <= hi)) {
+    fail(key, "must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]",
+         r[0] < lo ? r[0] : r[1]);
+  }
+  if (!(r[0] <= r[1])) fail(key, "must be [min, max] with min <= max", r[0]);
+}
 void cable_index(const std::string& key, int c) {
   if (c < 0 || c >= topo::kCables) fail(key, "must be a cable index in [0, 23]", c);
 }
@@ -118,6 +126,15 @@ void validate(const SimConfig& c) {
   probability("contact.dropout_probability", c.contact.dropout_probability);
   non_negative("contact.force_noise_N", c.contact.force_noise_N);
   non_negative("contact.latency_s", c.contact.latency_s);
+
+  const RandomiseConfig& r = c.randomise;
+  const double kHuge = 1e9;
+  range("randomise.damping_Ns_per_m", r.damping_Ns_per_m, 0.0, kHuge);
+  range("randomise.stiffness_N_per_m", r.stiffness_N_per_m, 1e-9, kHuge);
+  range("randomise.endcap_mass_share", r.endcap_mass_share, 0.0, 1.0);
+  range("randomise.friction", r.friction, 0.0, kHuge);
+  range("randomise.sensor_noise_scale", r.sensor_noise_scale, 0.0, kHuge);
+  probability("randomise.winch_probability", r.winch_probability);
 
   // Steeper than 100 % is a wall, not terrain the robot is meant to roll on.
   non_negative("terrain.grade", c.terrain.grade);

@@ -9,6 +9,8 @@
 #include <string_view>
 #include <vector>
 
+#include "hal/muscle_drive.hpp"
+
 namespace sb::sim {
 
 // Simulated seconds the robot settles on its start face before the boards start (lockstep runs,
@@ -61,9 +63,9 @@ struct MotorConfig {
   // "ideal" stays the default so the committed pools keep the model they were trained on.
   MotorModel model = MotorModel::kIdeal;
   double speed_mps = 0.2;  // rest-length rate limit; paper §VI trains at 0.2, also runs 0.3, 0.02
-  double speed_scale = 1.0;        // global fault knob: every motor runs at speed_mps·speed_scale
-  double min_rest_length_m = 0.6;  // NTRT Iscen controller
-  double max_rest_length_m = 1.1;
+  double speed_scale = 1.0;  // global fault knob: every motor runs at speed_mps·speed_scale
+  double min_rest_length_m = hal::kMinRestLength_m;
+  double max_rest_length_m = hal::kMaxRestLength_m;
   // 3 N·m motor on a 1 cm spool (paper Table I): above this tension a motor cannot shorten its
   // cable any further, it can still pay cable out. The winch's stall point too.
   double stall_tension_N = 300.0;
@@ -95,13 +97,21 @@ struct ContactConfig {
   // spheres, and the hills' shaft contact points carried no load. On, so that it stays honest
   // when a model change makes shaft contacts bear weight.
   bool endcap_sphere_only = true;
-  // Sensor faults, all off by default this session; seeded, per reading (one control period).
-  double force_noise_N = 0.0;           // std dev of Gaussian noise added to the mean force
-  double noise_flip_probability = 0.0;  // per reading: the contact bit is inverted
-  double dropout_probability = 0.0;     // per reading: the sensor does not answer (valid = false)
-  // Age of a reading when it is reported: a whole number of control periods, at most
-  // kMaxSensorLatencyPeriods.
-  double latency_s = 0.0;
+  // Sensor imperfections, on by default; seeded, per reading (one control period).
+  // Gaussian noise on the mean force: 1 N is 2 % of what a resting endcap carries (~59 N), the
+  // single-part force repeatability (1σ) of a force-sensing resistor (Interlink FSR 400 Series
+  // Data Sheet: ±2 % single part, ±6 % part to part). Against the 5 N threshold it makes a false
+  // contact on an unloaded endcap a 4σ event.
+  double force_noise_N = 1.0;
+  // No datasheet gives these; assumed, and the sensitivity table shows what they cost. A bit
+  // inverted between the sensor and its frame (chatter, EMI) in 1 of 1,000 readings, and a read
+  // that does not answer in its period (ADC/I2C timeout) in 1 of 1,000.
+  double noise_flip_probability = 0.001;
+  double dropout_probability = 0.001;
+  // Age of a reading when it is reported, a whole number of control periods (at most
+  // kMaxSensorLatencyPeriods): one period, a sample averaged over a period and sent the next.
+  // The sensor's own response (FSR rise time < 3 µs) is negligible.
+  double latency_s = 0.01;
 };
 
 inline constexpr int kMaxSensorLatencyPeriods = 32;
@@ -150,6 +160,21 @@ struct StartConfig {
   double y_m = 0.0;
 };
 
+// Model errors that `superball train --randomise` draws once per episode, from the episode's seed,
+// so that a pool learns to roll across them: uniform in each [min, max]. The rows of the
+// sensitivity table (docs/RESULTS.md). The simulator itself never reads these.
+struct RandomiseConfig {
+  std::array<double, 2> damping_Ns_per_m{67.0,
+                                         200.0};  // critical (rod.endcap_mass_share 0) .. NTRT
+  std::array<double, 2> stiffness_N_per_m{500.0, 3000.0};  // paper Table I passive .. §VI
+  std::array<double, 2> endcap_mass_share{0.0, 0.5};
+  std::array<double, 2> friction{0.6, 1.0};
+  // Multiplies the contact's force noise, flip and dropout rates (probabilities stay at most 1;
+  // latency stays).
+  std::array<double, 2> sensor_noise_scale{0.0, 2.0};
+  double winch_probability = 0.5;  // the episode's motor is the winch curve, else the ideal one
+};
+
 struct SimConfig {
   RodConfig rod;
   CableConfig cable;
@@ -158,6 +183,7 @@ struct SimConfig {
   TerrainConfig terrain;
   FaultConfig faults;
   StartConfig start;
+  RandomiseConfig randomise;
   double control_rate_hz = 100.0;  // paper Table I; contacts are sampled at this rate
   double physics_dt_s = 0.001;     // fixed step; must divide the control period
   double gravity_mps2 = 9.81;

@@ -102,6 +102,14 @@ void config_fields(V& v, Config& c) {
     g.field("x_m", s.x_m);
     g.field("y_m", s.y_m);
   });
+  v.group("randomise", c.randomise, [](auto& g, auto& r) {
+    g.field("damping_Ns_per_m", r.damping_Ns_per_m);
+    g.field("stiffness_N_per_m", r.stiffness_N_per_m);
+    g.field("endcap_mass_share", r.endcap_mass_share);
+    g.field("friction", r.friction);
+    g.field("sensor_noise_scale", r.sensor_noise_scale);
+    g.field("winch_probability", r.winch_probability);
+  });
   v.field("control_rate_hz", c.control_rate_hz);
   v.field("physics_dt_s", c.physics_dt_s);
   v.field("gravity_mps2", c.gravity_mps2);
@@ -148,11 +156,13 @@ class JsonReader {
     }
   }
 
-  void field(const char* key, std::array<double, 3>& out) {
+  template <std::size_t N>
+  void field(const char* key, std::array<double, N>& out) {
+    const std::string expected = "expected an array of " + std::to_string(N) + " numbers";
     if (const json* v = take(key)) {
-      if (!v->is_array() || v->size() != 3) fail(key, "expected an array of 3 numbers");
-      for (std::size_t i = 0; i < 3; ++i) {
-        if (!(*v)[i].is_number()) fail(key, "expected an array of 3 numbers");
+      if (!v->is_array() || v->size() != N) fail(key, expected);
+      for (std::size_t i = 0; i < N; ++i) {
+        if (!(*v)[i].is_number()) fail(key, expected);
         out[i] = (*v)[i].get<double>();
       }
     }

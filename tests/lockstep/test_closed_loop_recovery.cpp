@@ -29,8 +29,21 @@ struct RestStart {
   std::array<double, topo::kCables> rest_lengths_m{};
 };
 
+// These situations were recorded before the endcap sensors had noise, flips, dropout and
+// latency; they are recreated in the model they were recorded in (a light contact of the
+// two-face rest flickers under 1 N of noise).
+SimConfig recorded_model() {
+  SimConfig c;
+  c.contact.force_noise_N = 0.0;
+  c.contact.noise_flip_probability = 0.0;
+  c.contact.dropout_probability = 0.0;
+  c.contact.latency_s = 0.0;
+  return c;
+}
+
 RunOptions base_options(double duration_s) {
   RunOptions o;
+  o.sim = recorded_model();
   o.pool = policies::kBuiltinPool;
   o.duration_s = duration_s;
   o.targets = {{40.0, 25.0}};
@@ -121,6 +134,7 @@ namespace {
 // before the stalled-flop recovery).
 RunOptions stalled_flop_case() {
   RunOptions o;
+  o.sim = recorded_model();
   o.pool = policies::load_pool_file(SB_TEST_DATA_DIR "/stalling_0.3mps_pool.json");
   o.sim.motor.speed_mps = 0.3;
   o.sim.start.face_down = 5;

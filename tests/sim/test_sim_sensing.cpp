@@ -11,8 +11,19 @@
 namespace sb::sim {
 namespace {
 
-TEST(SimContactSensors, ThresholdAppliesToTheMeanOverThePeriod) {
+// The defaults have noise, flips, dropout and a period of latency; each test adds back only the
+// imperfection it measures.
+SimConfig ideal_sensors() {
   SimConfig config;
+  config.contact.force_noise_N = 0.0;
+  config.contact.noise_flip_probability = 0.0;
+  config.contact.dropout_probability = 0.0;
+  config.contact.latency_s = 0.0;
+  return config;
+}
+
+TEST(SimContactSensors, ThresholdAppliesToTheMeanOverThePeriod) {
+  SimConfig config = ideal_sensors();
   config.contact.sensor_threshold_N = 5.0;
   ContactSensors sensors(config, 1);
   for (int step = 0; step < 10; ++step) {
@@ -41,7 +52,7 @@ TEST(SimContactSensors, NoReadingBeforeTheFirstSample) {
 }
 
 SimConfig settled_config() {
-  SimConfig config;
+  SimConfig config = ideal_sensors();
   config.start.face_down = 4;
   return config;
 }
@@ -145,7 +156,7 @@ TEST(SimContactSensors, LatencyDelaysEveryReadingByWholePeriods) {
 }
 
 TEST(SimContactSensors, EndcapSphereOnlyIgnoresShaftContacts) {
-  SimConfig config;
+  SimConfig config = ideal_sensors();
   config.contact.endcap_sphere_only = true;
   config.contact.sensor_threshold_N = 5.0;
   ContactSensors sensors(config, 1);
