@@ -52,22 +52,25 @@ std::filesystem::path scratch(const std::string& name) {
 }
 
 // A real check: the population as a whole must get better, not only its luckiest team. With this
-// seed (ci build) generation 0's mean is -0.01 m and generations 3-4 average 0.88 m; the best
-// team goes from 1.4 m to 3.9 m (10 s episodes).
+// seed (ci build, the default sensor noise) generation 0's mean is 0.05 m and the last two
+// generations average 0.86 m; the best team goes from 1.9 m to 2.3 m (10 s episodes). Five
+// generations were enough before the sensors had noise.
 TEST(Training, FitnessImprovesOverAFewGenerations) {
-  Trainer trainer(tiny(ControllerKind::kFlop, 5, 12, 6, 10.0));
+  constexpr int kGenerations = 7;
+  Trainer trainer(tiny(ControllerKind::kFlop, kGenerations, 12, 6, 10.0));
   std::vector<GenerationStats> curve;
   while (!trainer.finished()) curve.push_back(trainer.run_generation(2));
-  ASSERT_EQ(curve.size(), 5u);
+  ASSERT_EQ(curve.size(), static_cast<std::size_t>(kGenerations));
   double best_later = -1e9;
   for (std::size_t g = 1; g < curve.size(); ++g) {
     best_later = std::max(best_later, curve[g].best_fitness_m);
   }
   EXPECT_GT(best_later, curve[0].mean_fitness_m);
   EXPECT_GT(best_later, curve[0].best_fitness_m) << "a later generation must beat generation 0";
-  const double late_mean_m = 0.5 * (curve[3].mean_fitness_m + curve[4].mean_fitness_m);
+  const double late_mean_m =
+      0.5 * (curve[kGenerations - 2].mean_fitness_m + curve[kGenerations - 1].mean_fitness_m);
   EXPECT_GT(late_mean_m, curve[0].mean_fitness_m + 0.4)
-      << "generation 0 mean " << curve[0].mean_fitness_m << ", generations 3-4 " << late_mean_m;
+      << "generation 0 mean " << curve[0].mean_fitness_m << ", last two " << late_mean_m;
   const Validation v = trainer.validate(2);
   EXPECT_GT(v.chosen.fitness_m, curve[0].mean_fitness_m);
   EXPECT_GE(v.chosen.fitness_m, v.other.fitness_m);
@@ -209,6 +212,61 @@ TEST(Training, EpisodesRandomiseStartGoalAndOptionalFaults) {
   const std::vector<EpisodeSpec> v = validation_episodes(config, 8);
   ASSERT_EQ(v.size(), 8u);
   EXPECT_NE(v[0].start_face, v[1].start_face);
+}
+
+TEST(Training, RandomiseDrawsEachModelErrorInItsRangeFromTheEpisodeSeed) {
+  EpisodeConfig config;
+  const sim::SimConfig nominal = episode_sim_config(config, draw_episode(config, 5));
+  EXPECT_FALSE(draw_episode(config, 5).randomised) << "without --randomise, the nominal model";
+  EXPECT_EQ(nominal.cable.damping_Ns_per_m, config.sim.cable.damping_Ns_per_m);
+  EXPECT_EQ(nominal.cable.stiffness_N_per_m, config.sim.cable.stiffness_N_per_m);
+  EXPECT_EQ(nominal.contact.force_noise_N, config.sim.contact.force_noise_N);
+  EXPECT_EQ(nominal.motor.model, config.sim.motor.model);
+
+  config.randomise = true;
+  const sim::RandomiseConfig& r = config.sim.randomise;
+  const auto inside = [](double v, const std::array<double, 2>& range) {
+    return v >= range[0] && v <= range[1];
+  };
+  int winch = 0;
+  double min_damping = 1e9;
+  double max_damping = 0;
+  constexpr int kEpisodes = 400;
+  for (std::uint64_t seed = 0; seed < kEpisodes; ++seed) {
+    const EpisodeSpec e = draw_episode(config, seed);
+    ASSERT_TRUE(e.randomised);
+    const sim::SimConfig c = episode_sim_config(config, e);
+    EXPECT_TRUE(inside(c.cable.damping_Ns_per_m, r.damping_Ns_per_m));
+    EXPECT_TRUE(inside(c.cable.stiffness_N_per_m, r.stiffness_N_per_m));
+    EXPECT_TRUE(inside(c.rod.endcap_mass_share, r.endcap_mass_share));
+    EXPECT_TRUE(inside(c.contact.friction, r.friction));
+    EXPECT_TRUE(inside(e.model.sensor_noise_scale, r.sensor_noise_scale));
+    EXPECT_DOUBLE_EQ(c.contact.force_noise_N,
+                     config.sim.contact.force_noise_N * e.model.sensor_noise_scale);
+    EXPECT_DOUBLE_EQ(c.contact.dropout_probability,
+                     config.sim.contact.dropout_probability * e.model.sensor_noise_scale);
+    EXPECT_NO_THROW(sim::validate(c));
+    winch += c.motor.model == sim::MotorModel::kWinch ? 1 : 0;
+    min_damping = std::min(min_damping, c.cable.damping_Ns_per_m);
+    max_damping = std::max(max_damping, c.cable.damping_Ns_per_m);
+    // The model draw comes after the old draws: randomising reshuffles nothing else.
+    EpisodeConfig plain = config;
+    plain.randomise = false;
+    EXPECT_EQ(draw_episode(plain, seed).start_face, e.start_face);
+    EXPECT_EQ(draw_episode(plain, seed).goal_angle_rad, e.goal_angle_rad);
+  }
+  EXPECT_NEAR(winch, kEpisodes / 2, 60) << "winch_probability 0.5";
+  EXPECT_LT(min_damping, r.damping_Ns_per_m[0] + 10) << "the whole range is drawn";
+  EXPECT_GT(max_damping, r.damping_Ns_per_m[1] - 10);
+  const sim::SimConfig a = episode_sim_config(config, draw_episode(config, 11));
+  EXPECT_EQ(sim::to_json_text(a),
+            sim::to_json_text(episode_sim_config(config, draw_episode(config, 11))))
+      << "the same seed, the same model";
+  EXPECT_NE(a.cable.stiffness_N_per_m,
+            episode_sim_config(config, draw_episode(config, 12)).cable.stiffness_N_per_m);
+  for (const EpisodeSpec& v : validation_episodes(config, 8)) {
+    EXPECT_FALSE(v.randomised) << "validation stays on the nominal model";
+  }
 }
 
 TEST(Training, OutputDirectoryHoldsPoolCurvePlotAndCheckpoint) {

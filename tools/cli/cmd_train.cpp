@@ -78,11 +78,26 @@ std::string duration_text(double s) {
 // Options that define a run come from the checkpoint on --resume; giving them again would
 // silently mean nothing, so it is an error.
 void refuse_with_resume(const CLI::App& cmd) {
-  for (const char* name :
-       {"--teams", "--population", "--episode-s", "--seed", "--terrain", "--max-grade",
-        "--broken-muscle", "--motor-speed", "--set", "--config", "--sigma", "--keep",
-        "--validation-episodes", "--controller", "--settle-s", "--goal-distance",
-        "--sine-frequency", "--sine-max-amplitude", "--jitter"}) {
+  for (const char* name : {"--teams",
+                           "--population",
+                           "--episode-s",
+                           "--seed",
+                           "--terrain",
+                           "--max-grade",
+                           "--broken-muscle",
+                           "--motor-speed",
+                           "--set",
+                           "--config",
+                           "--sigma",
+                           "--keep",
+                           "--validation-episodes",
+                           "--controller",
+                           "--settle-s",
+                           "--goal-distance",
+                           "--sine-frequency",
+                           "--sine-max-amplitude",
+                           "--jitter",
+                           "--randomise"}) {
     if (cmd.count(name) > 0) {
       throw std::runtime_error(
           std::string("--resume takes the run's options from its checkpoint; ") + name +
@@ -310,6 +325,10 @@ void register_train_command(CLI::App& app) {
   cmd->add_option("--motor-speed", a->motor_speed_mps, "motor rest-length speed (m/s)");
   cmd->add_flag("--jitter", o.episode.jitter,
                 "flop: HIL's timing in every episode (board phases, late frames; as run --jitter)");
+  cmd->add_flag("--randomise", o.episode.randomise,
+                "flop: draw damping, stiffness, endcap masses, friction, sensor noise and the "
+                "motor model per episode from the config's randomise ranges (validation stays "
+                "nominal)");
   cmd->add_flag("--penalise-over-stall", o.episode.penalise_over_stall,
                 "flop (sine ignores it): scale progress by the share of the episode within the "
                 "motors' stall tension");

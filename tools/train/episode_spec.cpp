@@ -1,5 +1,6 @@
 #include "tools/train/episode_spec.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -33,6 +34,19 @@ EpisodeSpec draw_episode(const EpisodeConfig& config, std::uint64_t episode_seed
   // Drawn whether used or not, so that switching an option does not reshuffle the others.
   const int cable = static_cast<int>(rng.below(topo::kCables));
   const std::uint64_t hills = rng.next_u64();
+  const sim::RandomiseConfig& r = config.sim.randomise;
+  const auto in = [&rng](const std::array<double, 2>& range) {
+    return rng.uniform(range[0], range[1]);
+  };
+  ModelDraw m;
+  m.damping_Ns_per_m = in(r.damping_Ns_per_m);
+  m.stiffness_N_per_m = in(r.stiffness_N_per_m);
+  m.endcap_mass_share = in(r.endcap_mass_share);
+  m.friction = in(r.friction);
+  m.sensor_noise_scale = in(r.sensor_noise_scale);
+  m.winch = rng.uniform(0.0, 1.0) < r.winch_probability;
+  s.randomised = config.randomise;
+  if (s.randomised) s.model = m;
   s.broken_cable = config.broken_muscle_random ? cable : -1;
   s.hills_seed =
       config.sim.terrain.kind == sim::TerrainKind::kHills ? hills : config.sim.terrain.hills.seed;
@@ -70,6 +84,19 @@ sim::SimConfig episode_sim_config(const EpisodeConfig& config, const EpisodeSpec
   c.start.x_m = 0.0;
   c.start.y_m = 0.0;
   c.terrain.hills.seed = spec.hills_seed;
+  if (spec.randomised) {
+    const ModelDraw& m = spec.model;
+    c.cable.damping_Ns_per_m = m.damping_Ns_per_m;
+    c.cable.stiffness_N_per_m = m.stiffness_N_per_m;
+    c.rod.endcap_mass_share = m.endcap_mass_share;
+    c.contact.friction = m.friction;
+    c.contact.force_noise_N *= m.sensor_noise_scale;
+    c.contact.noise_flip_probability =
+        std::min(1.0, c.contact.noise_flip_probability * m.sensor_noise_scale);
+    c.contact.dropout_probability =
+        std::min(1.0, c.contact.dropout_probability * m.sensor_noise_scale);
+    c.motor.model = m.winch ? sim::MotorModel::kWinch : sim::MotorModel::kIdeal;
+  }
   if (spec.broken_cable >= 0) {
     c.faults.broken_cables.push_back({.cable = spec.broken_cable, .time_s = 0.0});
   }

@@ -21,6 +21,19 @@ struct EpisodeConfig {
   // HIL's timing in the lockstep runner (sim::apply_jitter): board phases and late frames, so a
   // pool is not tuned to a perfectly lockstep bus.
   bool jitter = false;
+  // Draw the model errors of sim.randomise once per episode (train --randomise). Validation
+  // episodes keep the nominal model, so their figures compare with an unrandomised run's.
+  bool randomise = false;
+};
+
+// One episode's draw from sim::RandomiseConfig.
+struct ModelDraw {
+  double damping_Ns_per_m = 0.0;
+  double stiffness_N_per_m = 0.0;
+  double endcap_mass_share = 0.0;
+  double friction = 0.0;
+  double sensor_noise_scale = 1.0;
+  bool winch = false;
 };
 
 struct EpisodeSpec {
@@ -30,10 +43,13 @@ struct EpisodeSpec {
   double goal_angle_rad = 0.0;  // azimuth of the goal seen from the start, from +x
   int broken_cable = -1;        // -1: none
   std::uint64_t hills_seed = 1;
+  bool randomised = false;  // model holds this episode's draw
+  ModelDraw model{};
 };
 
 // Uniform start face (0-19), yaw and goal direction in [0, 2 pi), a uniform broken cable when
-// config.broken_muscle_random, a fresh hill field when the terrain is hills.
+// config.broken_muscle_random, a fresh hill field when the terrain is hills, the model errors
+// when config.randomise.
 EpisodeSpec draw_episode(const EpisodeConfig& config, std::uint64_t episode_seed);
 
 // The fixed validation set: `count` episodes cycling closed and open start faces, spreading
@@ -41,7 +57,8 @@ EpisodeSpec draw_episode(const EpisodeConfig& config, std::uint64_t episode_seed
 // seed, so validation figures of different runs compare).
 std::vector<EpisodeSpec> validation_episodes(const EpisodeConfig& config, int count);
 
-// The simulator config of one episode: config.sim with the spec's start, fault and hill seed.
+// The simulator config of one episode: config.sim with the spec's start, fault, hill seed and,
+// when randomised, its model draw.
 sim::SimConfig episode_sim_config(const EpisodeConfig& config, const EpisodeSpec& spec);
 
 }  // namespace sb::train

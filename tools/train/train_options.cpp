@@ -52,6 +52,7 @@ std::string to_json_text(const TrainOptions& o) {
         {"broken_muscle_random", o.episode.broken_muscle_random},
         {"penalise_over_stall", o.episode.penalise_over_stall},
         {"jitter", o.episode.jitter},
+        {"randomise", o.episode.randomise},
         {"sim", nlohmann::ordered_json::parse(sim::to_json_text(o.episode.sim))}}},
       {"sine",
        {{"max_amplitude_m", o.sine.max_amplitude_m},
@@ -82,6 +83,7 @@ TrainOptions parse_train_options(const std::string& json_text) {
   // Absent from checkpoints written before the option existed.
   o.episode.penalise_over_stall = e.value("penalise_over_stall", false);
   o.episode.jitter = e.value("jitter", false);
+  o.episode.randomise = e.value("randomise", false);
   o.episode.sim = sim::parse_sim_config(e.at("sim").dump());
   const nlohmann::json& s = j.at("sine");
   o.sine.max_amplitude_m = s.at("max_amplitude_m").get<double>();
