@@ -133,7 +133,7 @@ TEST_F(Signing, ASignedPoolPassesTheBoardsCheckAndSurvivesTheFile) {
   sign_pool_file(by_other, other);
   EXPECT_EQ(board_check(pool_record_bytes(by_other)), fw::PoolError::kUnknownSigner);
   std::vector<std::uint8_t> bytes = pool_record_bytes(back);
-  bytes[fw::kPoolTargetsOffset + 2 * 17] ^= 0x01;
+  bytes[fw::kPoolTargetsOffset + std::size_t{2} * 17] ^= 0x01;
   reseal(bytes);
   EXPECT_EQ(board_check(bytes), fw::PoolError::kBadSignature);
 }

@@ -22,6 +22,7 @@
 #include "policies/generated_key.hpp"
 #include "policies/generated_pool.hpp"
 #include "policies/pool_signing.hpp"
+#include "tests/hal/crash_disk.hpp"
 #include "tests/hal/temp_dir.hpp"
 #include "tests/unit/firmware_fakes.hpp"
 
@@ -198,6 +199,56 @@ TEST_F(StrutFwStore, APoolSignedByARotatedInKeyRunsOnceTheKeyRecordIsStored) {
   EXPECT_EQ(b.t().pool_source, PoolSource::kStore);
   EXPECT_EQ(b.t().pool_error, PoolError::kOk);
   EXPECT_EQ(b.t().pool_version, 77u);
+}
+
+// An upload (check, write the inactive slot, activate) cut by a power failure at every byte and
+// every metadata step, the page cache lost: the board that boots afterwards runs the old pool or
+// the new one, verified, never anything else, and reports no fault.
+TEST_F(StrutFwStore, APowerCutAtEveryByteOfAnUploadBootsTheOldOrTheNewPool) {
+  file.pool = make_pool(1, file.pool.targets_m);
+  const std::vector<std::uint8_t> old_record = signed_by(robot);
+  file.pool = make_pool(2, file.pool.targets_m);
+  const std::vector<std::uint8_t> new_record = signed_by(robot);
+  sb::test::CrashDisk base;
+  {
+    auto s = hal::FilePolicyStore::open("disk", base);
+    ASSERT_TRUE(s.store);
+    ASSERT_TRUE(s.store->write(0, old_record) && s.store->activate(0));
+  }
+  base.power_cycle();
+  auto upload = [&](sb::test::CrashDisk& disk, long cut) {
+    auto s = hal::FilePolicyStore::open("disk", disk);
+    ASSERT_TRUE(s.store);
+    disk.arm(cut);
+    Board b(*s.store);  // the running board that receives the upload
+    const int slot = inactive_slot(*s.store);
+    if (store_pool_record(*s.store, slot, new_record, RestLengthLimits{}, b.node.pool_trust()) ==
+        PoolError::kOk) {
+      s.store->activate(slot);
+    }
+  };
+  sb::test::CrashDisk probe = base;
+  upload(probe, -1);
+  const long total = probe.units_used();
+  ASSERT_GT(total, static_cast<long>(fw::kPoolRecordBytes));
+  int saw_old = 0, saw_new = 0;
+  for (long cut = 0; cut <= total; ++cut) {
+    sb::test::CrashDisk disk = base;
+    upload(disk, cut);
+    disk.power_cycle();
+    auto s = hal::FilePolicyStore::open("disk", disk);
+    ASSERT_TRUE(s.store);
+    Board b(*s.store);
+    EXPECT_EQ(b.t().pool_source, PoolSource::kStore) << "cut at " << cut;
+    EXPECT_EQ(b.t().pool_error, PoolError::kOk) << "cut at " << cut;
+    EXPECT_EQ(b.t().fault_word & kFaultPoolInvalid, 0) << "cut at " << cut;
+    const std::uint32_t v = b.t().pool_version;
+    EXPECT_TRUE(v == 1 || v == 2) << "cut at " << cut << ": version " << v;
+    saw_old += v == 1;
+    saw_new += v == 2;
+  }
+  EXPECT_GT(saw_old, static_cast<int>(fw::kPoolRecordBytes));
+  EXPECT_GE(saw_new, 1);
 }
 
 }  // namespace
