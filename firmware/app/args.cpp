@@ -14,7 +14,8 @@ const char* const kUsage =
     "usage: strut-fw --bus IFACE --strut N [--store DIR] [--duration S] [--stats-json FILE]\n"
     "  --bus IFACE        SocketCAN interface (can0 on a board, vcan0 in HIL)\n"
     "  --strut N          this board's strut id, 0..5\n"
-    "  --store DIR        directory of the A/B policy-pool store (default: built-in pool only)\n"
+    "  --store DIR        directory of the A/B policy-pool store (default: built-in pool only;\n"
+    "                     one that cannot be opened: built-in pool and the pool fault bit)\n"
     "  --duration S       run S seconds, then stop (default: until SIGTERM/SIGINT)\n"
     "  --stats-json FILE  write the final statistics there (default: standard error)\n";
 

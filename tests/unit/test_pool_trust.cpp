@@ -68,6 +68,28 @@ TEST_F(PoolTrustTest, UnsignedOtherKeysAndNoVerifierAreRefused) {
   EXPECT_EQ(check(v1), PoolError::kUnsigned);
 }
 
+TEST_F(PoolTrustTest, ParsingIsStrict) {
+  const auto good = fake_signed_record(pool, kRobot);
+  std::array<std::uint8_t, kPoolRecordBytes + 1> longer{};
+  std::copy(good.begin(), good.end(), longer.begin());
+  EXPECT_EQ(check(longer), PoolError::kBadFormat) << "trailing bytes";
+  EXPECT_EQ(check(std::span(good).first(kPoolRecordBytes - 1)), PoolError::kTruncated);
+  for (const std::uint8_t c : {std::uint8_t{0x07}, std::uint8_t{0x80}}) {
+    auto bad_kind = good;
+    bad_kind[kPoolOriginKindOffset + 1] = c;  // not printable ASCII
+    reseal(bad_kind, kPoolCrcOffset);
+    EXPECT_EQ(check(bad_kind), PoolError::kBadFormat);
+  }
+  auto gap = good;
+  gap[kPoolOriginKindOffset + 5] = 'x';  // text after the NUL padding began ("test\0x")
+  reseal(gap, kPoolCrcOffset);
+  EXPECT_EQ(check(gap), PoolError::kBadFormat);
+  Pool content;
+  content.version = 5;
+  EXPECT_EQ(parse_pool(good, RestLengthLimits{}, content), PoolError::kOk);
+  EXPECT_EQ(content.version, 42u) << "parse_pool judges content, not trust";
+}
+
 // The CRC stops an accident; the signature stops an edit that fixes the CRC.
 TEST_F(PoolTrustTest, EveryResealedBitFlipInTheSignedBytesIsRefused) {
   const auto good = fake_signed_record(pool, kRobot);
