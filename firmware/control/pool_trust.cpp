@@ -92,6 +92,15 @@ PoolError load_rotated_key(const hal::PolicyStore& store, PoolTrust& trust) {
   return e;
 }
 
+PoolError read_stored_pool(const hal::PolicyStore& store, int slot, const RestLengthLimits& limits,
+                           const PoolTrust& trust, std::span<std::uint8_t> scratch,
+                           PoolRecord& out) {
+  if (slot < 0 || slot >= hal::kPolicySlots) return PoolError::kEmpty;
+  std::size_t n = store.read(slot, scratch);
+  if (n > scratch.size()) n = scratch.size();  // oversize: kept too long to be a record
+  return check_pool_record(scratch.first(n), limits, trust, &out);
+}
+
 BootPool select_boot_pool(const hal::PolicyStore& store, const RestLengthLimits& limits,
                           const PoolTrust& trust, std::span<std::uint8_t> scratch) {
   BootPool boot;
@@ -103,12 +112,7 @@ BootPool select_boot_pool(const hal::PolicyStore& store, const RestLengthLimits&
   for (int i = 0; i < 2; ++i) {
     const int slot = order[i];
     if (slot < 0) break;
-    PoolError e = PoolError::kEmpty;
-    if (slot < hal::kPolicySlots) {
-      std::size_t n = store.read(slot, scratch);
-      if (n > scratch.size()) n = scratch.size();
-      e = check_pool_record(scratch.first(n), limits, trust, &boot.record);
-    }
+    const PoolError e = read_stored_pool(store, slot, limits, trust, scratch, boot.record);
     // The newest slot's verdict is the one reported, whichever slot ends up running.
     if (i == 0) boot.error = e;
     if (e == PoolError::kOk) {

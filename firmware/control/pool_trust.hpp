@@ -53,6 +53,12 @@ PoolError store_key_record(hal::PolicyStore& store, std::span<const std::uint8_t
 // else why it was refused (the board then trusts the robot key alone).
 PoolError load_rotated_key(const hal::PolicyStore& store, PoolTrust& trust);
 
+// What `slot` holds, judged by check_pool_record (kEmpty for an empty or invalid slot): what an
+// activation checks against the version and CRC it was told. `scratch` holds one slot.
+PoolError read_stored_pool(const hal::PolicyStore& store, int slot, const RestLengthLimits& limits,
+                           const PoolTrust& trust, std::span<std::uint8_t> scratch,
+                           PoolRecord& out);
+
 struct BootPool {
   PoolError error = PoolError::kNoActiveSlot;  // why the newest activated slot is not run, or kOk
   int slot = -1;                               // the slot run; -1: the built-in pool

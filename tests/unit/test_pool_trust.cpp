@@ -177,6 +177,11 @@ TEST_F(PoolTrustTest, BootRunsTheNewestValidActivatedSlot) {
             PoolError::kOk);
   BootPool boot = select_boot_pool(store, limits, trust, scratch);
   EXPECT_EQ(boot.slot, 0) << "written but not activated: never run";
+  PoolRecord held;
+  ASSERT_EQ(read_stored_pool(store, 1, limits, trust, scratch, held), PoolError::kOk);
+  EXPECT_EQ(held.pool.version, 2u) << "what an activation compares with the version it is told";
+  EXPECT_EQ(held.pool.crc32, newer.crc32);
+  EXPECT_EQ(read_stored_pool(store, 2, limits, trust, scratch, held), PoolError::kEmpty);
   store.activate(1);
   boot = select_boot_pool(store, limits, trust, scratch);
   EXPECT_EQ(boot.slot, 1);
