@@ -52,6 +52,8 @@ RecoveryDecision RecoverySupervisor::start(const RecoveryInputs& in) {
   const std::uint32_t fitting = in.have_word ? faces_fitting(in.contacts, in.known) : 0u;
   attempt_ = 1;
   phase_start_us_ = in.now_us;
+  guess_taken_ = false;
+  off_rest_ = false;
   candidate_count_ = 0;
   candidate_mask_ = fitting;
   for (int f = 0; f < topo::kFaces; ++f) {
@@ -85,14 +87,33 @@ RecoveryDecision RecoverySupervisor::step_guess(const RecoveryInputs& in) {
     finish(true);  // the robot rolled off the rest onto a face of its own
     return kRollBest;
   }
+  if (in.face == candidates_[attempt_ - 1]) guess_taken_ = true;
+  if (in.face != kNoFace) {
+    off_rest_ = false;
+  } else if (guess_taken_ && !off_rest_) {
+    off_rest_ = true;
+    off_rest_since_us_ = in.now_us;
+  }
   if (reached(phase_start_us_, in.now_us, config_.guess_timeout_us)) {
+    if (off_rest_) {
+      // The guess was taken and the robot has left the rest since: a flop in progress is not cut
+      // short. If no face follows within the unknown bound it was no flop back onto the rest
+      // either; the faceless-rest recovery takes over from there.
+      if (!reached(off_rest_since_us_, in.now_us, config_.unknown_rest_timeout_us)) {
+        return guess(attempt_ - 1);
+      }
+      finish(true);
+      return kRollBest;
+    }
     if (attempt_ >= candidate_count_) return give_up(in.face);
     ++attempt_;
     phase_start_us_ = in.now_us;
+    guess_taken_ = false;
     return guess(attempt_ - 1);
   }
-  // The estimate can lose the guess (the contacts moved under it); take it again.
-  if (in.face == kNoFace) return guess(attempt_ - 1);
+  // The estimate can lose the guess (the contacts moved under it), or not take it in the cycle it
+  // was made (a flickering contact had the debouncer start over): take it again.
+  if (in.face != candidates_[attempt_ - 1]) return guess(attempt_ - 1);
   return kRollBest;
 }
 

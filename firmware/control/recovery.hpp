@@ -15,7 +15,9 @@
 //                    tried in the order of how well their best flop edge points to the goal
 //                    (ties: the lower face); each is taken as the estimate and rolled from, and
 //                    must lead to a face outside the candidates within guess_timeout_us, else the
-//                    next is tried; after the last, give up.
+//                    next is tried; after the last, give up. A flop under way at the bound (the
+//                    guess was taken, the face is unknown now) is waited for, up to
+//                    unknown_rest_timeout_us.
 //   stalled flop     on one face with every board's drives settled for flop_timeout_us (or
 //                    on it for flop_hard_timeout_us, or fallen back onto it flop_fallbacks
 //                    times from one of its edges): release toward the neutral shape for
@@ -101,6 +103,9 @@ class RecoverySupervisor {
   std::array<std::int8_t, topo::kFaces> candidates_{};
   int candidate_count_ = 0;
   std::uint32_t candidate_mask_ = 0;
+  bool guess_taken_ = false;  // the estimate has been this attempt's guess
+  bool off_rest_ = false;     // unknown since off_rest_since_us_, after the guess was taken
+  std::uint64_t off_rest_since_us_ = 0;
 
   int last_face_ = kNoFace;
   bool seen_face_ = false;

@@ -176,6 +176,7 @@ TEST(ClosedLoopRecovery, DeadStrutOnAMirrorFaceGuessesAndRollsOn) {
     ASSERT_GE(m.face, 0);
     SCOPED_TRACE("strut " + std::to_string(strut) + " dead on face " + std::to_string(m.face));
     RunOptions o = base_options(40.0);
+    o.sim = SimConfig{};  // no recorded pose: the default model, noisy sensors and all
     // Rocking between two faces, not stopping, is what a dead strut's held muscles do toward
     // some goals (docs/RESULTS.md); this one is rolled toward in every case.
     o.targets = {{100.0, 0.0}};

@@ -234,6 +234,47 @@ TEST(Recovery, AmbiguousFaceWithASilentStrutGuessesRetakesALostGuessAndSwitches)
   EXPECT_NE(second, first);
   EXPECT_NE(m.faces & (1u << second), 0u);
   EXPECT_EQ(f.sup.counters().started[3], 1u);
+  // The estimator did not take the switch (it kept the first face): the second guess again, every
+  // cycle until it does.
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(f.step().adopt_face, second) << "cycle " << i;
+  f.in.face = second;
+  EXPECT_EQ(f.step(), RecoveryDecision{});
+}
+
+TEST(Recovery, AGuessWhoseFlopIsUnderWayAtTheBoundIsWaitedForNotCutShort) {
+  const MirrorFaces m = first_mirror_faces();
+  Feed f;
+  f.in.goal_body = {0.0f, 1.0f, 0.0f};
+  f.unknown_with(m.contacts, m.known);
+  const int first =
+      f.step_until(f.in.now_us + kCycle_us, kConfig.unknown_rest_timeout_us).adopt_face;
+  ASSERT_EQ(f.sup.kind(), RecoveryKind::kAmbiguousFace);
+  const std::uint64_t guessed = f.in.now_us;
+  f.in.face = first;  // taken
+  f.step_until(guessed, kConfig.guess_timeout_us - 50 * kCycle_us);
+  f.in.face = kNoFace;  // tipping over an edge: the contacts fit no face for now
+  // Past the guess bound, up to the unknown bound from the tip: the same guess, no switch, no
+  // give-up.
+  const std::uint64_t tipped = f.in.now_us + kCycle_us;
+  EXPECT_TRUE(f.steps_decide(tipped, kConfig.unknown_rest_timeout_us - kCycle_us,
+                             RecoveryDecision{RecoveryAction::kRoll, 0, first}));
+  EXPECT_EQ(f.sup.attempt(), 1);
+  EXPECT_FALSE(f.sup.gave_up());
+  // No face came within the unknown bound: the robot left the rest; the recovery ends.
+  EXPECT_EQ(f.step(), RecoveryDecision{});
+  EXPECT_EQ(f.sup.kind(), RecoveryKind::kNone);
+  EXPECT_EQ(f.sup.counters().succeeded[3], 1u);
+  EXPECT_EQ(f.sup.counters().gave_up[3], 0u);
+
+  // A guess never taken is no flop under way: at the bound the next one is tried.
+  Feed g;
+  g.in.goal_body = {0.0f, 1.0f, 0.0f};
+  g.unknown_with(m.contacts, m.known);
+  g.step_until(g.in.now_us + kCycle_us, kConfig.unknown_rest_timeout_us);
+  const std::uint64_t g0 = g.in.now_us;
+  g.step_until(g0, kConfig.guess_timeout_us - kCycle_us);
+  EXPECT_NE(g.step().adopt_face, first);
+  EXPECT_EQ(g.sup.attempt(), 2);
 }
 
 TEST(Recovery, StalledFlopReleasesThenTriesTheNextEdgesAndTheBestLast) {
