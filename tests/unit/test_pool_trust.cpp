@@ -16,9 +16,8 @@ const hal::PublicKey kRobot = fake_key(1);
 const hal::PublicKey kSecond = fake_key(2);
 const hal::PublicKey kStranger = fake_key(3);
 
-template <std::size_t N>
-void reseal(std::array<std::uint8_t, N>& bytes, std::size_t crc_offset) {
-  const std::uint32_t crc = crc32(std::span<const std::uint8_t>(bytes).first(crc_offset));
+void reseal(std::span<std::uint8_t> bytes, std::size_t crc_offset) {
+  const std::uint32_t crc = crc32(bytes.first(crc_offset));
   for (std::size_t i = 0; i < 4; ++i)
     bytes[crc_offset + i] = static_cast<std::uint8_t>(crc >> (8 * i));
 }
