@@ -147,3 +147,6 @@ endif()
 
 # ---- code style: clang-format over every C++ file (clang-tidy is `tools/superball lint`) ------
 add_test(NAME lint.format COMMAND ${PROJECT_SOURCE_DIR}/tools/lint --format-only)
+
+# ---- policy-pool upload over CAN (firmware/upload, tools/upload) -------------------------------
+add_subdirectory(upload)

@@ -28,14 +28,13 @@ enum class MsgClass : std::uint8_t {
   kMuscleSetpoint = 4,
   kMuscleFeedback = 5,
   kHeartbeat = 6,
-  kPolicyUpload0 = 7,  // 7-9: reserved for the segmented policy-pool upload
-  kPolicyUpload1 = 8,
-  kPolicyUpload2 = 9,
+  kUploadRequest = 7,  // policy-pool upload, host to boards (upload/upload_server.hpp)
+  kUploadReply = 8,    // policy-pool upload, boards to host
+  kPolicyUpload2 = 9,  // reserved: the signed activation commands of the upload
   kHostControl = 10,
 };
 
-inline constexpr std::array<MsgClass, 3> kReservedClasses{
-    MsgClass::kPolicyUpload0, MsgClass::kPolicyUpload1, MsgClass::kPolicyUpload2};
+inline constexpr std::array<MsgClass, 1> kReservedClasses{MsgClass::kPolicyUpload2};
 
 constexpr std::uint16_t make_can_id(MsgClass c, int node) {
   return static_cast<std::uint16_t>((static_cast<unsigned>(c) << kNodeBits) |
@@ -79,7 +78,11 @@ constexpr std::string_view to_string(Sender s) {
 inline constexpr int kNavigatorNode = 8;
 inline constexpr int kVirtualRobotNode = 9;
 inline constexpr int kHostNode = 10;
-inline constexpr int kBroadcastTarget = 0xFF;    // host-control target meaning "every board"
+inline constexpr int kBroadcastTarget = 0xFF;  // host-control target meaning "every board"
+// Upload sessions: the sending host's node id, 0..kUploadSessions-1, is the instance of its
+// upload frames, so two hosts never send the same identifier.
+inline constexpr int kUploadSessions = 16;
+inline constexpr int kUploadDataBytes = 7;       // pool bytes per upload_data frame
 inline constexpr std::uint8_t kUnknown8 = 0xFF;  // face / flop state not known
 
 struct SignalDesc {
@@ -106,8 +109,14 @@ enum class MsgId : std::uint8_t {
   kMuscleTension,
   kHeartbeat,
   kHostControl,
+  kUploadBegin,
+  kUploadData,
+  kUploadEnd,
+  kUploadCancel,
+  kUploadAck,
+  kUploadAbort,
 };
-inline constexpr int kMessageCount = 9;
+inline constexpr int kMessageCount = 15;
 
 struct MessageDesc {
   MsgId key{};
@@ -270,6 +279,67 @@ inline constexpr std::array<MessageDesc, kMessageCount> kMessages{{
          uint_sig("key", 16, 16, "must be 0x5AFE, so a stray frame cannot clear an e-stop"),
      }},
      .comment = "Operator and simulator commands to the boards"},
+
+    {.key = MsgId::kUploadBegin, .name = "upload_begin", .msg_class = MsgClass::kUploadRequest,
+     .node_count = kUploadSessions, .sender = Sender::kHost, .period_ms = 0, .dlc = 8,
+     .signals = {{
+         uint_sig("targets", 0, 6, "bit r: strut r takes part in this transfer"),
+         uint_sig("size", 6, 10, "bytes of the pool record that follow"),
+         uint_sig("pool_version", 16, 16, "low 16 bits of the record's pool version"),
+         uint_sig("pool_crc32", 32, 32, "the record's pool CRC-32 (of its 96 target bytes)"),
+     }},
+     .comment = "Opens an upload of one pool record into the boards' inactive store slot; "
+                "the instance is the host's session (node id)"},
+
+    {.key = MsgId::kUploadData, .name = "upload_data", .msg_class = MsgClass::kUploadRequest,
+     .node_base = kUploadSessions, .node_count = kUploadSessions, .sender = Sender::kHost,
+     .period_ms = 0, .dlc = 8,
+     .signals = {{
+         uint_sig("sequence", 0, 7, "frame number 1..127: bytes 7(n-1) .. 7n-1 of the record"),
+         flag("ack_request", 7, "1: last frame of a block; every target answers upload_ack"),
+         uint_sig("data", 8, 56, "7 record bytes, the first in the lowest byte"),
+     }},
+     .comment = "One segment of the record, to every target of the session at once"},
+
+    {.key = MsgId::kUploadEnd, .name = "upload_end", .msg_class = MsgClass::kUploadRequest,
+     .node_base = 2 * kUploadSessions, .node_count = kUploadSessions, .sender = Sender::kHost,
+     .period_ms = 0, .dlc = 5,
+     .signals = {{
+         uint_sig("transfer_crc32", 0, 32, "CRC-32 of all size bytes sent"),
+         uint_sig("frames", 32, 7, "number of upload_data frames the record took"),
+     }},
+     .comment = "Closes the transfer: each target checks and stores the record, then answers"},
+
+    {.key = MsgId::kUploadCancel, .name = "upload_cancel", .msg_class = MsgClass::kUploadRequest,
+     .node_base = 3 * kUploadSessions, .node_count = kUploadSessions, .sender = Sender::kHost,
+     .period_ms = 0, .dlc = 2,
+     .signals = {{
+         uint_sig("targets", 0, 6, "bit r: strut r drops the session's transfer"),
+         uint_sig("reason", 8, 8, "upload abort reason (upload/upload_codes.hpp)"),
+     }},
+     .comment = "The host gives up a transfer; the boards drop it and write nothing"},
+
+    {.key = MsgId::kUploadAck, .name = "upload_ack", .msg_class = MsgClass::kUploadReply,
+     .node_count = 6, .sender = Sender::kStrutBoard, .period_ms = 0, .dlc = 4,
+     .signals = {{
+         uint_sig("session", 0, 8, "the session (host node id) answered"),
+         uint_sig("kind", 8, 8, "what is answered (upload/upload_codes.hpp)"),
+         uint_sig("last_good", 16, 8, "every frame up to this one arrived; the host resends "
+                                      "from the next"),
+         uint_sig("block_frames", 24, 8, "most frames the host may send before an ack_request"),
+     }},
+     .comment = "A board's answer to upload_begin, to an ack_request and to upload_end"},
+
+    {.key = MsgId::kUploadAbort, .name = "upload_abort", .msg_class = MsgClass::kUploadReply,
+     .node_base = 8, .node_count = 6, .sender = Sender::kStrutBoard, .period_ms = 0, .dlc = 4,
+     .signals = {{
+         uint_sig("session", 0, 8, "the session refused or dropped"),
+         uint_sig("reason", 8, 8, "upload abort reason (upload/upload_codes.hpp)"),
+         uint_sig("detail", 16, 8, "busy: the holder's session; refused: the PoolError; "
+                                   "bad sequence: the frame number"),
+         uint_sig("last_good", 24, 8, "frames received in order when it stopped"),
+     }},
+     .comment = "A board refuses or ends a transfer; nothing was written"},
 }};
 // clang-format on
 

@@ -81,6 +81,50 @@ constexpr int kTarget = signal_index(kId, "target");
 constexpr int kKey = signal_index(kId, "key");
 }  // namespace control
 
+namespace begin {
+constexpr MsgId kId = MsgId::kUploadBegin;
+constexpr int kTargets = signal_index(kId, "targets");
+constexpr int kSize = signal_index(kId, "size");
+constexpr int kVersion = signal_index(kId, "pool_version");
+constexpr int kCrc = signal_index(kId, "pool_crc32");
+}  // namespace begin
+
+namespace data {
+constexpr MsgId kId = MsgId::kUploadData;
+constexpr int kSequence = signal_index(kId, "sequence");
+constexpr int kAckRequest = signal_index(kId, "ack_request");
+constexpr int kData = signal_index(kId, "data");
+static_assert(message(kId).signals[kData].bit_length == 8 * kUploadDataBytes);
+}  // namespace data
+
+namespace end {
+constexpr MsgId kId = MsgId::kUploadEnd;
+constexpr int kCrc = signal_index(kId, "transfer_crc32");
+constexpr int kFrames = signal_index(kId, "frames");
+}  // namespace end
+
+namespace cancel {
+constexpr MsgId kId = MsgId::kUploadCancel;
+constexpr int kTargets = signal_index(kId, "targets");
+constexpr int kReason = signal_index(kId, "reason");
+}  // namespace cancel
+
+namespace ack {
+constexpr MsgId kId = MsgId::kUploadAck;
+constexpr int kSession = signal_index(kId, "session");
+constexpr int kKind = signal_index(kId, "kind");
+constexpr int kLastGood = signal_index(kId, "last_good");
+constexpr int kBlock = signal_index(kId, "block_frames");
+}  // namespace ack
+
+namespace abort_msg {
+constexpr MsgId kId = MsgId::kUploadAbort;
+constexpr int kSession = signal_index(kId, "session");
+constexpr int kReason = signal_index(kId, "reason");
+constexpr int kDetail = signal_index(kId, "detail");
+constexpr int kLastGood = signal_index(kId, "last_good");
+}  // namespace abort_msg
+
 // The three four-muscle frames list their muscles as signals 0..3 in order.
 template <MsgId M>
 constexpr bool muscles_are_signals_0_to_3() {
@@ -263,6 +307,128 @@ bool decode(const hal::CanFrame& frame, HostControlMsg& out) {
   out.command = static_cast<HostCommand>(f.u8(control::kCommand));
   out.target = f.u8(control::kTarget);
   out.key = f.u16(control::kKey);
+  return true;
+}
+
+bool encode(const UploadBeginMsg& m, hal::CanFrame& out) {
+  Fields<begin::kId> f;
+  f.instance = m.session;
+  f.set(begin::kTargets, m.targets);
+  f.set(begin::kSize, m.size);
+  f.set(begin::kVersion, m.pool_version);
+  f.set(begin::kCrc, m.pool_crc32);
+  return f.pack(out);
+}
+
+bool decode(const hal::CanFrame& frame, UploadBeginMsg& out) {
+  Fields<begin::kId> f;
+  if (!f.unpack(frame)) return false;
+  out.session = f.instance;
+  out.targets = f.u8(begin::kTargets);
+  out.size = f.u16(begin::kSize);
+  out.pool_version = f.u16(begin::kVersion);
+  out.pool_crc32 = static_cast<std::uint32_t>(f.get(begin::kCrc));
+  return true;
+}
+
+bool encode(const UploadDataMsg& m, hal::CanFrame& out) {
+  Fields<data::kId> f;
+  f.instance = m.session;
+  f.set(data::kSequence, m.sequence);
+  f.set(data::kAckRequest, m.ack_request);
+  std::uint64_t bytes = 0;
+  for (int i = kUploadDataBytes - 1; i >= 0; --i) bytes = (bytes << 8) | m.data[i];
+  f.set(data::kData, static_cast<std::int64_t>(bytes));
+  return f.pack(out);
+}
+
+bool decode(const hal::CanFrame& frame, UploadDataMsg& out) {
+  Fields<data::kId> f;
+  if (!f.unpack(frame)) return false;
+  out.session = f.instance;
+  out.sequence = f.u8(data::kSequence);
+  out.ack_request = f.flag(data::kAckRequest);
+  auto bytes = static_cast<std::uint64_t>(f.get(data::kData));
+  for (int i = 0; i < kUploadDataBytes; ++i) {
+    out.data[i] = static_cast<std::uint8_t>(bytes & 0xFFu);
+    bytes >>= 8;
+  }
+  return true;
+}
+
+bool encode(const UploadEndMsg& m, hal::CanFrame& out) {
+  Fields<end::kId> f;
+  f.instance = m.session;
+  f.set(end::kCrc, m.transfer_crc32);
+  f.set(end::kFrames, m.frames);
+  return f.pack(out);
+}
+
+bool decode(const hal::CanFrame& frame, UploadEndMsg& out) {
+  Fields<end::kId> f;
+  if (!f.unpack(frame)) return false;
+  out.session = f.instance;
+  out.transfer_crc32 = static_cast<std::uint32_t>(f.get(end::kCrc));
+  out.frames = f.u8(end::kFrames);
+  return true;
+}
+
+bool encode(const UploadCancelMsg& m, hal::CanFrame& out) {
+  Fields<cancel::kId> f;
+  f.instance = m.session;
+  f.set(cancel::kTargets, m.targets);
+  f.set(cancel::kReason, m.reason);
+  return f.pack(out);
+}
+
+bool decode(const hal::CanFrame& frame, UploadCancelMsg& out) {
+  Fields<cancel::kId> f;
+  if (!f.unpack(frame)) return false;
+  out.session = f.instance;
+  out.targets = f.u8(cancel::kTargets);
+  out.reason = f.u8(cancel::kReason);
+  return true;
+}
+
+bool encode(const UploadAckMsg& m, hal::CanFrame& out) {
+  Fields<ack::kId> f;
+  f.instance = m.strut;
+  f.set(ack::kSession, m.session);
+  f.set(ack::kKind, m.kind);
+  f.set(ack::kLastGood, m.last_good);
+  f.set(ack::kBlock, m.block_frames);
+  return f.pack(out);
+}
+
+bool decode(const hal::CanFrame& frame, UploadAckMsg& out) {
+  Fields<ack::kId> f;
+  if (!f.unpack(frame)) return false;
+  out.strut = f.instance;
+  out.session = f.u8(ack::kSession);
+  out.kind = f.u8(ack::kKind);
+  out.last_good = f.u8(ack::kLastGood);
+  out.block_frames = f.u8(ack::kBlock);
+  return true;
+}
+
+bool encode(const UploadAbortMsg& m, hal::CanFrame& out) {
+  Fields<abort_msg::kId> f;
+  f.instance = m.strut;
+  f.set(abort_msg::kSession, m.session);
+  f.set(abort_msg::kReason, m.reason);
+  f.set(abort_msg::kDetail, m.detail);
+  f.set(abort_msg::kLastGood, m.last_good);
+  return f.pack(out);
+}
+
+bool decode(const hal::CanFrame& frame, UploadAbortMsg& out) {
+  Fields<abort_msg::kId> f;
+  if (!f.unpack(frame)) return false;
+  out.strut = f.instance;
+  out.session = f.u8(abort_msg::kSession);
+  out.reason = f.u8(abort_msg::kReason);
+  out.detail = f.u8(abort_msg::kDetail);
+  out.last_good = f.u8(abort_msg::kLastGood);
   return true;
 }
 

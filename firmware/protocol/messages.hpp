@@ -93,6 +93,57 @@ struct HostControlMsg {
   constexpr bool operator==(const HostControlMsg&) const = default;
 };
 
+// The policy-pool upload (firmware/upload). `session` is the host's node id: the instance of the
+// host's frames, a field of the boards' answers. Codes are upload::AckKind / AbortReason values.
+struct UploadBeginMsg {
+  int session = 0;
+  std::uint8_t targets = 0;  // bit r: strut r
+  std::uint16_t size = 0;    // record bytes
+  std::uint16_t pool_version = 0;
+  std::uint32_t pool_crc32 = 0;
+  constexpr bool operator==(const UploadBeginMsg&) const = default;
+};
+
+struct UploadDataMsg {
+  int session = 0;
+  std::uint8_t sequence = 0;  // 1..127
+  bool ack_request = false;
+  std::array<std::uint8_t, kUploadDataBytes> data{};
+  constexpr bool operator==(const UploadDataMsg&) const = default;
+};
+
+struct UploadEndMsg {
+  int session = 0;
+  std::uint32_t transfer_crc32 = 0;
+  std::uint8_t frames = 0;
+  constexpr bool operator==(const UploadEndMsg&) const = default;
+};
+
+struct UploadCancelMsg {
+  int session = 0;
+  std::uint8_t targets = 0;
+  std::uint8_t reason = 0;
+  constexpr bool operator==(const UploadCancelMsg&) const = default;
+};
+
+struct UploadAckMsg {
+  int strut = 0;
+  std::uint8_t session = 0;
+  std::uint8_t kind = 0;
+  std::uint8_t last_good = 0;
+  std::uint8_t block_frames = 0;
+  constexpr bool operator==(const UploadAckMsg&) const = default;
+};
+
+struct UploadAbortMsg {
+  int strut = 0;
+  std::uint8_t session = 0;
+  std::uint8_t reason = 0;
+  std::uint8_t detail = 0;
+  std::uint8_t last_good = 0;
+  constexpr bool operator==(const UploadAbortMsg&) const = default;
+};
+
 // encode: false when the instance (strut / node) is out of the message's range.
 // decode: false when the frame is not that message or is too short.
 bool encode(const EstopMsg& m, hal::CanFrame& out);
@@ -104,6 +155,12 @@ bool encode(const MuscleRestLengthMsg& m, hal::CanFrame& out);
 bool encode(const MuscleTensionMsg& m, hal::CanFrame& out);
 bool encode(const HeartbeatMsg& m, hal::CanFrame& out);
 bool encode(const HostControlMsg& m, hal::CanFrame& out);
+bool encode(const UploadBeginMsg& m, hal::CanFrame& out);
+bool encode(const UploadDataMsg& m, hal::CanFrame& out);
+bool encode(const UploadEndMsg& m, hal::CanFrame& out);
+bool encode(const UploadCancelMsg& m, hal::CanFrame& out);
+bool encode(const UploadAckMsg& m, hal::CanFrame& out);
+bool encode(const UploadAbortMsg& m, hal::CanFrame& out);
 
 bool decode(const hal::CanFrame& f, EstopMsg& out);
 bool decode(const hal::CanFrame& f, StrutStatusMsg& out);
@@ -114,5 +171,11 @@ bool decode(const hal::CanFrame& f, MuscleRestLengthMsg& out);
 bool decode(const hal::CanFrame& f, MuscleTensionMsg& out);
 bool decode(const hal::CanFrame& f, HeartbeatMsg& out);
 bool decode(const hal::CanFrame& f, HostControlMsg& out);
+bool decode(const hal::CanFrame& f, UploadBeginMsg& out);
+bool decode(const hal::CanFrame& f, UploadDataMsg& out);
+bool decode(const hal::CanFrame& f, UploadEndMsg& out);
+bool decode(const hal::CanFrame& f, UploadCancelMsg& out);
+bool decode(const hal::CanFrame& f, UploadAckMsg& out);
+bool decode(const hal::CanFrame& f, UploadAbortMsg& out);
 
 }  // namespace sb::fw::proto

@@ -27,7 +27,8 @@ def main(path):
     def phys(decoded, name):
         return float(decoded[name].phys_value)
 
-    check(len(db.frames) == 49, f"expected 49 frames, got {len(db.frames)}")
+    # 49 rolling frames, 4 x 16 upload frames of the host sessions, 2 x 6 upload answers.
+    check(len(db.frames) == 125, f"expected 125 frames, got {len(db.frames)}")
     for r in range(6):
         f = frame(0x080 + r)
         check(f.name == f"STRUT_STATUS_STRUT{r}", f"0x{0x080 + r:03X} is {f.name}")
@@ -55,6 +56,13 @@ def main(path):
     check(phys(st, "fault_word") == 0x82, "fault_word")
     face = frame(0x081).signal_by_name("face")
     check(face.values.get(255) == "unknown", f"face values {face.values}")
+
+    # Upload data of session 10: frame 3, ack request, record bytes 1..7 in payload bytes 1..7.
+    data = frame(0x39A).decode(bytearray([0x83, 1, 2, 3, 4, 5, 6, 7]))
+    check(phys(data, "sequence") == 3 and phys(data, "ack_request") == 1, "upload_data header")
+    check(int(phys(data, "data")) == 0x07060504030201, f"upload_data data {phys(data, 'data')}")
+    abort = frame(0x40A).decode(bytearray([10, 1, 11, 0]))
+    check(abort["reason"].phys_value == 1 and phys(abort, "detail") == 11, "upload_abort busy")
 
     hb = db.frame_by_name("HEARTBEAT_NODE8")
     check(hb is not None and hb.transmitters == ["navigator"], "heartbeat of the navigator")

@@ -69,7 +69,14 @@ std::vector<std::string> receivers(const MessageDesc& m, int instance) {
     case MsgId::kMuscleSetpoint:
       return {"virtual_robot"};
     case MsgId::kHeartbeat:
+    case MsgId::kUploadAck:
+    case MsgId::kUploadAbort:
       return {"host"};
+    case MsgId::kUploadBegin:
+    case MsgId::kUploadData:
+    case MsgId::kUploadEnd:
+    case MsgId::kUploadCancel:
+      return all_struts();
   }
   return {kNoNode};
 }

@@ -3,6 +3,7 @@
 #include "firmware/control/recovery_kind.hpp"
 #include "firmware/protocol/messages.hpp"
 #include "firmware/safety/fault_word.hpp"
+#include "firmware/upload/upload_codes.hpp"
 
 namespace sb::protocol {
 namespace {
@@ -28,11 +29,31 @@ ValueTable recovery_kinds() {
   return t;
 }
 
+ValueTable abort_reasons(MsgId message, int signal) {
+  ValueTable t{message, signal, {}};
+  for (int r = 0; r < fw::upload::kAbortReasons; ++r) {
+    t.values.push_back({r, fw::upload::to_string(static_cast<fw::upload::AbortReason>(r))});
+  }
+  return t;
+}
+
+ValueTable ack_kinds() {
+  ValueTable t{MsgId::kUploadAck, signal_index(MsgId::kUploadAck, "kind"), {}};
+  for (const auto k :
+       {fw::upload::AckKind::kBegun, fw::upload::AckKind::kBlock, fw::upload::AckKind::kStored}) {
+    t.values.push_back({static_cast<std::int64_t>(k), fw::upload::to_string(k)});
+  }
+  return t;
+}
+
 }  // namespace
 
 std::vector<ValueTable> value_tables() {
   return {
       recovery_kinds(),
+      ack_kinds(),
+      abort_reasons(MsgId::kUploadAbort, signal_index(MsgId::kUploadAbort, "reason")),
+      abort_reasons(MsgId::kUploadCancel, signal_index(MsgId::kUploadCancel, "reason")),
       {MsgId::kStrutStatus,
        signal_index(MsgId::kStrutStatus, "face"),
        {{fw::proto::kUnknown8, "unknown"}}},
