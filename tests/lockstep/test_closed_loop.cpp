@@ -167,20 +167,25 @@ TEST(ClosedLoop, SameSeedSameTrajectory) {
 // The default pool of before rod-rod contact (kept as test data) rolled partly by passing rods
 // through each other: from face 3 toward (37, -81) two rods' axes met. With the contact the rods
 // touch but do not cross, for it and for the committed default pool; without it that old pool
-// crosses them, so the figure can show the failure.
+// crosses them, so the figure can show the failure. Touching rods sink a fraction of a millimetre
+// into each other before the contact solver parts them (sweeps: at most 0.2 mm), so 1 mm is the
+// bound.
+constexpr double kRestingOverlap_m = 0.001;
+
 TEST(ClosedLoop, RodsTouchButNeverPassThroughEachOtherWhileRolling) {
   RunOptions o = short_run(3, 30.0);
   o.targets = {{37.0, -81.0}};
   o.seed = 9;
   const RunSummary now = run_closed_loop(o);
   EXPECT_GT(now.flops, 5);
-  EXPECT_GT(now.min_rod_clearance_m, -0.005) << "rods interpenetrate";
+  EXPECT_GT(now.min_rod_clearance_m, -kRestingOverlap_m) << "rods interpenetrate";
   o.pool = policies::load_pool_file(SB_TEST_DATA_DIR "/rod_crossing_default_pool.json");
   const RunSummary old_pool = run_closed_loop(o);
-  EXPECT_GT(old_pool.min_rod_clearance_m, -0.005) << "rods interpenetrate";
+  EXPECT_GT(old_pool.min_rod_clearance_m, -kRestingOverlap_m) << "rods interpenetrate";
   o.sim.contact.rod_rod = false;
   const RunSummary without = run_closed_loop(o);
-  EXPECT_LT(without.min_rod_clearance_m, -0.005) << "without contact the rods cross (control)";
+  EXPECT_LT(without.min_rod_clearance_m, -kRestingOverlap_m)
+      << "without contact the rods cross (control)";
 }
 
 }  // namespace
