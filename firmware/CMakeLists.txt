@@ -14,6 +14,7 @@ add_library(sb_firmware STATIC
   state/contact_assembler.cpp
   state/face_estimator.cpp
   strut_node.cpp
+  upload/upload_server.cpp
 )
 superball_embedded_defaults(sb_firmware)
 target_include_directories(sb_firmware PUBLIC ${PROJECT_SOURCE_DIR})

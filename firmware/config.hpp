@@ -48,6 +48,16 @@ struct RecoveryConfig {
   std::uint32_t release_us = 1'000'000;
 };
 
+// The policy-pool upload over CAN (upload/upload_server.hpp).
+struct UploadConfig {
+  // An open transfer whose host sends nothing for this long is dropped (abort "timeout"), so a
+  // host that died never holds the board.
+  std::uint32_t frame_timeout_us = 1'000'000;
+  // Most upload_data frames the host may send before it asks for an acknowledgement; with the
+  // 64 frames a board drains per cycle this leaves room for a cycle's other traffic.
+  int block_frames = 16;
+};
+
 struct FirmwareConfig {
   RestLengthLimits rest_length{};
 
@@ -87,6 +97,8 @@ struct FirmwareConfig {
   int max_rx_frames_per_cycle = 64;
 
   RecoveryConfig recovery{};
+
+  UploadConfig upload{};
 };
 
 }  // namespace sb::fw

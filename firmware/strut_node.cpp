@@ -32,7 +32,8 @@ StrutNode::StrutNode(int strut_id, const StrutHardware& hardware, const Pool& bu
       faces_(FaceEstimatorConfig{config.face_debounce_samples, config.face_hold_timeout_us,
                                  config.face_landing_window_us}),
       guard_(config.rest_length, config.max_target_step_m),
-      recovery_(config.recovery) {
+      recovery_(config.recovery),
+      upload_(strut_id, hardware.can, hardware.store, trust_, config.rest_length, config.upload) {
   // The settle window in cycles, within what the ring holds.
   const std::uint32_t period_us = config_.cycle_period_us > 0 ? config_.cycle_period_us : 1u;
   const std::uint32_t window = config_.recovery.settled_window_us / period_us;
@@ -54,13 +55,14 @@ bool StrutNode::init() {
   using proto::message;
   using proto::MsgClass;
   using proto::MsgId;
-  const std::array<hal::CanFilter, 7> filters{
+  const std::array<hal::CanFilter, 8> filters{
       whole_class(MsgClass::kEstop),
       whole_class(MsgClass::kStrutStatus),
       exactly(message(MsgId::kGoal).can_id(0)),
       exactly(message(MsgId::kHostControl).can_id(0)),
       exactly(message(MsgId::kMuscleRestLength).can_id(strut_)),
       exactly(message(MsgId::kMuscleTension).can_id(strut_)),
+      whole_class(MsgClass::kUploadRequest),
       // Last: only a board with a sink (sensors on the bus) wakes for its endcap readings.
       exactly(message(MsgId::kEndcapContacts).can_id(strut_)),
   };
@@ -134,6 +136,12 @@ void StrutNode::handle_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
       }
       break;
     }
+    case proto::MsgId::kUploadBegin:
+    case proto::MsgId::kUploadData:
+    case proto::MsgId::kUploadEnd:
+    case proto::MsgId::kUploadCancel:
+      upload_.on_frame(frame, now_us);
+      break;
     case proto::MsgId::kMuscleRestLength:
     case proto::MsgId::kMuscleTension:
     case proto::MsgId::kEndcapContacts:
@@ -382,6 +390,9 @@ void StrutNode::step() {
   telemetry_.drives_settled = settled_;
 
   send_status();
+  // After the status frame, so a pool write (storage, signature) never delays it; only while no
+  // muscle is driven.
+  upload_.step(now_us, !may_move);
   settled_published_ = settled_;
   ++telemetry_.cycle_count;
 }

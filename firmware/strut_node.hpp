@@ -21,6 +21,7 @@
 #include "firmware/safety/target_guard.hpp"
 #include "firmware/state/contact_assembler.hpp"
 #include "firmware/state/face_estimator.hpp"
+#include "firmware/upload/upload_server.hpp"
 #include "hal/can_port.hpp"
 #include "hal/clock.hpp"
 #include "hal/endcap_sensor.hpp"
@@ -101,6 +102,8 @@ class StrutNode {
   // The keys in use (robot key, and the store's second key once init() accepted it): what an
   // upload checks a record against (store_pool_record).
   const PoolTrust& pool_trust() const { return trust_; }
+  // The policy-pool upload over CAN: what it received and stored.
+  const UploadServer& upload() const { return upload_; }
 
  private:
   void drain_bus(std::uint64_t now_us);
@@ -136,6 +139,7 @@ class StrutNode {
   TargetGuard guard_;
   RecoverySupervisor recovery_;
   FrameSink* sink_ = nullptr;
+  UploadServer upload_;
 
   proto::GoalMsg goal_{};
   bool have_goal_ = false;

@@ -371,6 +371,7 @@ TEST(StrutNode, FiltersAdmitExactlyTheFramesItNeeds) {
       const bool needed =
           m.key == proto::MsgId::kEstop || m.key == proto::MsgId::kStrutStatus ||
           m.key == proto::MsgId::kGoal || m.key == proto::MsgId::kHostControl ||
+          m.msg_class == proto::MsgClass::kUploadRequest ||
           ((m.key == proto::MsgId::kMuscleRestLength || m.key == proto::MsgId::kMuscleTension) &&
            k == strut);
       if (needed) want.insert(m.can_id(k));

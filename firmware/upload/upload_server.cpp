@@ -1,0 +1,204 @@
+#include "firmware/upload/upload_server.hpp"
+
+#include <span>
+
+#include "firmware/common/crc32.hpp"
+
+namespace sb::fw {
+
+using upload::AbortReason;
+using upload::AckKind;
+
+UploadServer::UploadServer(int strut, hal::CanPort& can, hal::PolicyStore& store,
+                           const PoolTrust& trust, const RestLengthLimits& limits,
+                           const UploadConfig& config)
+    : strut_(strut), can_(can), store_(store), trust_(trust), limits_(limits), config_(config) {
+  if (config_.block_frames < 1) config_.block_frames = 1;
+  if (config_.block_frames > kMaxUploadFrames) config_.block_frames = kMaxUploadFrames;
+}
+
+bool UploadServer::on_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
+  const proto::MessageDesc* m = proto::find_message(frame.id);
+  if (m == nullptr) return false;
+  switch (m->key) {
+    case proto::MsgId::kUploadBegin: {
+      proto::UploadBeginMsg msg;
+      if (proto::decode(frame, msg)) on_begin(msg, now_us);
+      return true;
+    }
+    case proto::MsgId::kUploadData: {
+      proto::UploadDataMsg msg;
+      if (proto::decode(frame, msg)) on_data(msg, now_us);
+      return true;
+    }
+    case proto::MsgId::kUploadEnd: {
+      proto::UploadEndMsg msg;
+      if (proto::decode(frame, msg)) on_end(msg, now_us);
+      return true;
+    }
+    case proto::MsgId::kUploadCancel: {
+      proto::UploadCancelMsg msg;
+      if (proto::decode(frame, msg) && msg.session == holder() &&
+          (msg.targets & (1u << strut_)) != 0) {
+        stats_.last_abort = AbortReason::kCancelled;
+        drop();
+      }
+      return true;
+    }
+    default:
+      return false;
+  }
+}
+
+void UploadServer::on_begin(const proto::UploadBeginMsg& m, std::uint64_t now_us) {
+  const bool targeted = (m.targets & (1u << strut_)) != 0;
+  if (!targeted) {
+    // The holder starting over without this board releases it.
+    if (m.session == holder()) drop();
+    return;
+  }
+  if (busy() && m.session != session_) {
+    abort(m.session, AbortReason::kBusy, static_cast<std::uint8_t>(session_));
+    return;
+  }
+  if (m.size == 0 || m.size > kMaxUploadBytes) {
+    if (m.session == holder()) drop();
+    abort(m.session, AbortReason::kBadSize, 0);
+    return;
+  }
+  if (!may_write_) {
+    if (m.session == holder()) drop();
+    abort(m.session, AbortReason::kRolling, 0);
+    return;
+  }
+  // A new transfer, or the holder starting its own over.
+  state_ = State::kReceiving;
+  session_ = m.session;
+  size_ = m.size;
+  frames_ = upload_frames_for(m.size);
+  next_ = 1;
+  announced_version_ = m.pool_version;
+  announced_crc32_ = m.pool_crc32;
+  last_rx_us_ = now_us;
+  buffer_.fill(0);
+  ++stats_.begun;
+  send_ack(AckKind::kBegun);
+}
+
+void UploadServer::on_data(const proto::UploadDataMsg& m, std::uint64_t now_us) {
+  if (state_ != State::kReceiving || m.session != session_) return;
+  last_rx_us_ = now_us;
+  if (m.sequence == 0 || m.sequence > frames_) {
+    abort(session_, AbortReason::kBadSequence, m.sequence);
+    return;
+  }
+  if (m.sequence < next_) {
+    ++stats_.duplicates;
+  } else if (m.sequence > next_) {
+    ++stats_.out_of_order;  // after a gap: dropped, the host resends from last_good + 1
+  } else {
+    const std::size_t offset = static_cast<std::size_t>(m.sequence - 1) *
+                               static_cast<std::size_t>(proto::kUploadDataBytes);
+    for (std::size_t i = 0; i < m.data.size() && offset + i < size_; ++i) {
+      buffer_[offset + i] = m.data[i];
+    }
+    ++next_;
+  }
+  if (m.ack_request) send_ack(AckKind::kBlock);
+}
+
+void UploadServer::on_end(const proto::UploadEndMsg& m, std::uint64_t now_us) {
+  if (state_ != State::kReceiving || m.session != session_) return;
+  last_rx_us_ = now_us;
+  const std::uint32_t crc = crc32(std::span<const std::uint8_t>(buffer_.data(), size_));
+  if (next_ != frames_ + 1 || m.frames != frames_ || m.transfer_crc32 != crc) {
+    abort(session_, AbortReason::kCrcMismatch, 0);
+    return;
+  }
+  state_ = State::kStoring;  // checked and written in step(): signatures and storage take time
+}
+
+void UploadServer::step(std::uint64_t now_us, bool may_write) {
+  may_write_ = may_write;
+  if (state_ == State::kStoring) {
+    store_record();
+    return;
+  }
+  if (state_ == State::kReceiving && now_us > last_rx_us_ &&
+      now_us - last_rx_us_ > config_.frame_timeout_us) {
+    abort(session_, AbortReason::kTimeout, 0);
+  }
+}
+
+void UploadServer::store_record() {
+  if (!may_write_) {
+    abort(session_, AbortReason::kRolling, 0);
+    return;
+  }
+  const std::span<const std::uint8_t> bytes(buffer_.data(), size_);
+  PoolRecord record;
+  // An unsigned record is judged below, by the same check the write makes.
+  const PoolError parsed = parse_pool_record(bytes, limits_, record);
+  if (parsed != PoolError::kOk && parsed != PoolError::kUnsigned) {
+    stats_.last_pool_error = parsed;
+    abort(session_, AbortReason::kRefused, static_cast<std::uint8_t>(parsed));
+    return;
+  }
+  if ((record.pool.version & 0xFFFFu) != announced_version_ ||
+      record.pool.crc32 != announced_crc32_) {
+    abort(session_, AbortReason::kNotAnnounced, 0);
+    return;
+  }
+  const int slot = inactive_slot(store_);
+  const PoolError stored = store_pool_record(store_, slot, bytes, limits_, trust_);
+  if (stored != PoolError::kOk) {
+    stats_.last_pool_error = stored;
+    abort(session_, AbortReason::kRefused, static_cast<std::uint8_t>(stored));
+    return;
+  }
+  ++stats_.stored;
+  stats_.last_stored_version = record.pool.version;
+  stats_.last_stored_crc32 = record.pool.crc32;
+  stats_.last_stored_slot = slot;
+  send_ack(AckKind::kStored);
+  drop();
+}
+
+void UploadServer::send_ack(AckKind kind) {
+  proto::UploadAckMsg m;
+  m.strut = strut_;
+  m.session = static_cast<std::uint8_t>(session_);
+  m.kind = static_cast<std::uint8_t>(kind);
+  m.last_good = last_good();
+  m.block_frames = static_cast<std::uint8_t>(config_.block_frames);
+  hal::CanFrame frame;
+  if (proto::encode(m, frame)) send(frame);
+}
+
+void UploadServer::abort(int session, AbortReason reason, std::uint8_t detail) {
+  proto::UploadAbortMsg m;
+  m.strut = strut_;
+  m.session = static_cast<std::uint8_t>(session);
+  m.reason = static_cast<std::uint8_t>(reason);
+  m.detail = detail;
+  m.last_good = session == holder() ? last_good() : 0;
+  hal::CanFrame frame;
+  if (proto::encode(m, frame)) send(frame);
+  ++stats_.aborted;
+  stats_.last_abort = reason;
+  if (session == holder()) drop();
+}
+
+void UploadServer::drop() {
+  state_ = State::kIdle;
+  session_ = -1;
+  size_ = 0;
+  frames_ = 0;
+  next_ = 1;
+}
+
+void UploadServer::send(const hal::CanFrame& frame) {
+  if (can_.send(frame, 0) != hal::CanStatus::kOk) ++stats_.tx_failures;
+}
+
+}  // namespace sb::fw

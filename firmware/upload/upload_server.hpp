@@ -1,0 +1,114 @@
+#pragma once
+// The board's side of the policy-pool upload (frames in protocol/message_table.hpp, classes 7-8),
+// after CANopen's SDO block download:
+//
+//   host                         board
+//   upload_begin(targets, size,  -> checks size, that no other session holds it, that the robot
+//     version, pool CRC)            holds; upload_ack(begun, block_frames) or upload_abort
+//   upload_data 1..n, the last   -> copies frame k to bytes 7(k-1).. when k is the next one
+//     of a block ack_request        expected; duplicates and frames after a gap are dropped;
+//                                   an ack_request is answered upload_ack(block, last_good)
+//   (host resends from last_good + 1)
+//   upload_end(transfer CRC, n)  -> CRC and count of what arrived, then in step(): the record
+//                                   must parse, be the one begin announced, pass
+//                                   check_pool_record, and the robot must still hold; then
+//                                   store_pool_record into the inactive slot, upload_ack(stored)
+//
+// One transfer at a time (a second session gets abort "busy" with the holder's session); a
+// holder silent for UploadConfig::frame_timeout_us is dropped (abort "timeout"). Only the bytes
+// received are written, exactly as received. Fixed buffers; nothing allocates, throws or waits
+// (sends never wait for the transmit queue: a lost answer costs the host a retry, not the board a
+// cycle). Activation is not here: a stored pool runs only once activated.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "firmware/config.hpp"
+#include "firmware/control/pool.hpp"
+#include "firmware/control/pool_trust.hpp"
+#include "firmware/protocol/messages.hpp"
+#include "firmware/upload/upload_codes.hpp"
+#include "hal/can_port.hpp"
+#include "hal/policy_store.hpp"
+
+namespace sb::fw {
+
+// Most upload_data frames a record may take (the sequence number's 7 bits) and the bytes a
+// transfer may carry (a store slot).
+inline constexpr int kMaxUploadFrames = 127;
+inline constexpr std::size_t kMaxUploadBytes = hal::kPolicySlotBytes;
+static_assert(kMaxUploadBytes <= static_cast<std::size_t>(kMaxUploadFrames) *
+                                     static_cast<std::size_t>(proto::kUploadDataBytes));
+
+constexpr int upload_frames_for(std::size_t bytes) {
+  return static_cast<int>((bytes + proto::kUploadDataBytes - 1) / proto::kUploadDataBytes);
+}
+
+struct UploadStats {
+  std::uint32_t begun = 0;
+  std::uint32_t stored = 0;
+  std::uint32_t aborted = 0;  // aborts this board sent (busy ones included)
+  std::uint32_t duplicates = 0;
+  std::uint32_t out_of_order = 0;
+  std::uint32_t tx_failures = 0;
+  upload::AbortReason last_abort = upload::AbortReason::kNone;
+  PoolError last_pool_error = PoolError::kOk;  // of the last kRefused
+  std::uint32_t last_stored_version = 0;       // of the last record stored
+  std::uint32_t last_stored_crc32 = 0;
+  int last_stored_slot = -1;
+};
+
+class UploadServer {
+ public:
+  // `trust` is the board's (StrutNode::pool_trust()), read when a record is checked, so a key
+  // adopted at init() counts.
+  UploadServer(int strut, hal::CanPort& can, hal::PolicyStore& store, const PoolTrust& trust,
+               const RestLengthLimits& limits, const UploadConfig& config);
+
+  // Handles an upload_begin / data / end / cancel frame; false for any other frame.
+  bool on_frame(const hal::CanFrame& frame, std::uint64_t now_us);
+
+  // Once per control cycle: the holder's timeout, and the check and write of a complete record.
+  // `may_write`: the robot holds (no muscle is being driven), so a pool may be written; it is
+  // also what the next upload_begin is judged by.
+  void step(std::uint64_t now_us, bool may_write);
+
+  bool busy() const { return state_ != State::kIdle; }
+  int holder() const { return busy() ? session_ : -1; }
+  const UploadStats& stats() const { return stats_; }
+
+ private:
+  enum class State : std::uint8_t { kIdle, kReceiving, kStoring };
+
+  void on_begin(const proto::UploadBeginMsg& m, std::uint64_t now_us);
+  void on_data(const proto::UploadDataMsg& m, std::uint64_t now_us);
+  void on_end(const proto::UploadEndMsg& m, std::uint64_t now_us);
+  void store_record();
+  void send_ack(upload::AckKind kind);
+  // Sends the abort to `session` and, when it is the holder's, drops the transfer.
+  void abort(int session, upload::AbortReason reason, std::uint8_t detail);
+  void drop();
+  std::uint8_t last_good() const { return static_cast<std::uint8_t>(next_ - 1); }
+  void send(const hal::CanFrame& frame);
+
+  int strut_;
+  hal::CanPort& can_;
+  hal::PolicyStore& store_;
+  const PoolTrust& trust_;
+  RestLengthLimits limits_;
+  UploadConfig config_;
+
+  State state_ = State::kIdle;
+  bool may_write_ = false;  // until the first step() says the robot holds
+  int session_ = -1;
+  std::uint16_t size_ = 0;
+  int frames_ = 0;
+  int next_ = 1;  // the frame expected next
+  std::uint16_t announced_version_ = 0;
+  std::uint32_t announced_crc32_ = 0;
+  std::uint64_t last_rx_us_ = 0;
+  std::array<std::uint8_t, kMaxUploadBytes> buffer_{};
+  UploadStats stats_{};
+};
+
+}  // namespace sb::fw
