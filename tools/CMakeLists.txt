@@ -23,7 +23,7 @@ target_include_directories(superball_cli PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(superball_cli PRIVATE sb_cli_parse sb_sim sb_lockstep sb_policies_io sb_builtin_pool CLI11::CLI11 nlohmann_json::nlohmann_json
                                             Threads::Threads sb_pool_signing sb_hal_linux)
 
-foreach(part protocol train)
+foreach(part protocol train upload)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

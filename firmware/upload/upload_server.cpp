@@ -51,10 +51,10 @@ bool UploadServer::on_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
 }
 
 void UploadServer::on_begin(const proto::UploadBeginMsg& m, std::uint64_t now_us) {
-  const bool targeted = (m.targets & (1u << strut_)) != 0;
-  if (!targeted) {
-    // The holder starting over without this board releases it.
-    if (m.session == holder()) drop();
+  // A begin repeated for the boards that missed it does not name the ones already under way, but
+  // shows that their host is alive; a host releases a board with upload_cancel.
+  if ((m.targets & (1u << strut_)) == 0) {
+    if (m.session == holder()) last_rx_us_ = now_us;
     return;
   }
   if (busy() && m.session != session_) {
