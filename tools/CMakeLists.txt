@@ -16,6 +16,7 @@ add_executable(superball_cli
   cli/run_summary_json.cpp
   cli/cmd_keys.cpp
   cli/cmd_pool.cpp
+  cli/cmd_upload.cpp
 )
 set_target_properties(superball_cli PROPERTIES OUTPUT_NAME superball)
 superball_defaults(superball_cli)
@@ -28,6 +29,7 @@ foreach(part protocol train upload)
     add_subdirectory(${part})
   endif()
 endforeach()
+target_link_libraries(superball_cli PRIVATE sb_upload_client sb_robot_key)
 
 # superball hil serve|run: the virtual robot on a real bus, and the six strut-fw processes.
 target_sources(superball_cli PRIVATE
