@@ -19,3 +19,33 @@ if(NOT SUPERBALL_ROBOT_PUBLIC_KEY)
   set_tests_properties(vcan.upload PROPERTIES LABELS vcan RUN_SERIAL TRUE
                        TIMEOUT ${_upload_vcan_timeout})
 endif()
+
+# libFuzzer over the board's UploadServer (fuzz_upload_server.cpp). clang builds it directly
+# (the tree's compiler may be GCC, which has no libFuzzer); the test is a short seeded run from
+# the committed corpus, new units going to a scratch directory so the corpus stays as committed.
+# A long run by hand: build/<dir>/tests/upload/fuzz_upload_server -max_total_time=600 DIR corpus
+find_program(SUPERBALL_CLANGXX NAMES clang++ clang++-14)
+if(SUPERBALL_CLANGXX)
+  set(_fuzz_bin ${CMAKE_CURRENT_BINARY_DIR}/fuzz_upload_server)
+  set(_fuzz_sources
+      ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_upload_server.cpp
+      ${PROJECT_SOURCE_DIR}/firmware/upload/upload_server.cpp
+      ${PROJECT_SOURCE_DIR}/firmware/protocol/messages.cpp
+      ${PROJECT_SOURCE_DIR}/firmware/control/pool.cpp
+      ${PROJECT_SOURCE_DIR}/firmware/control/pool_trust.cpp
+      ${PROJECT_SOURCE_DIR}/firmware/control/key_record.cpp)
+  file(GLOB _fuzz_headers ${PROJECT_SOURCE_DIR}/firmware/upload/*.hpp
+       ${PROJECT_SOURCE_DIR}/firmware/protocol/*.hpp ${PROJECT_SOURCE_DIR}/firmware/control/*.hpp
+       ${PROJECT_SOURCE_DIR}/tests/unit/*.hpp)
+  add_custom_command(
+    OUTPUT ${_fuzz_bin}
+    COMMAND ${SUPERBALL_CLANGXX} -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined
+            -fno-sanitize-recover=undefined -I${PROJECT_SOURCE_DIR} ${_fuzz_sources} -o ${_fuzz_bin}
+    DEPENDS ${_fuzz_sources} ${_fuzz_headers}
+    COMMENT "Building the UploadServer fuzzer with clang (libFuzzer, ASan, UBSan)"
+    VERBATIM)
+  add_custom_target(upload-fuzzer ALL DEPENDS ${_fuzz_bin})
+  add_test(NAME fuzz.upload_server
+           COMMAND sh -c "d=$(mktemp -d) && trap 'rm -rf \"$d\"' EXIT && \"$0\" -runs=30000 -seed=1 -print_final_stats=1 \"$d\" \"$1\""
+                   ${_fuzz_bin} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_corpus)
+endif()
