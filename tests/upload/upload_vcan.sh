@@ -3,7 +3,8 @@
 # store each; `superball upload` writes a pool signed by the build's test key into every board's
 # inactive slot, byte for byte the record `pool sign --record` makes; an unsigned pool and a
 # malformed file are refused before the first frame; a board that is not running is reported
-# timed out with a non-zero exit while the others are written.
+# timed out with a non-zero exit while the others are written; `hil run --store` gives the boards
+# their stores.
 #   upload_vcan.sh STRUT_FW SUPERBALL TEST_KEY_DIR POOL_JSON
 set -euo pipefail
 strut_fw=$1 superball=$2 test_key=$3 pool=$4
@@ -67,4 +68,23 @@ rc=0
 [ "$rc" -ne 0 ] || fail "a dead board: exit 0: $(cat "$work/five.txt")"
 grep -q "^strut 5: timed out" "$work/five.txt" || fail "strut 5: $(cat "$work/five.txt")"
 [ "$(grep -c ': ok$' "$work/five.txt")" -eq 5 ] || fail "five boards: $(cat "$work/five.txt")"
+
+# hil run --store: each board gets DIR/strutN; with the uploaded record active there, all six
+# run it (a real activation over CAN is not there yet: the marker is written by hand).
+for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+wait 2>/dev/null || true
+pids=()
+for s in 0 1 2 3 4 5; do
+  mkdir -p "$work/hil/strut$s"
+  cp "$work/expected.bin" "$work/hil/strut$s/slot0.bin"
+  printf '0\n' >"$work/hil/strut$s/active"
+done
+"$superball" hil run --bus vcan0 --duration 1 --store "$work/hil" --log-dir "$work/hillog" \
+  >"$work/hil.json" 2>"$work/hil.err" || fail "hil run --store: $(tail -3 "$work/hil.err")"
+for s in 0 1 2 3 4 5; do
+  grep -q '"pool_source": "store"' "$work/hillog/strut$s.run0.json" ||
+    fail "hil strut $s: $(cat "$work/hillog/strut$s.run0.json")"
+  grep -q '"pool_version": 4242' "$work/hillog/strut$s.run0.json" ||
+    fail "hil strut $s: not version 4242"
+done
 echo "upload on vcan: ok"

@@ -38,6 +38,9 @@ void register_hil_command(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   r->add_option("--grace", run->grace_s, "seconds from SIGTERM to SIGKILL when stopping boards")
       ->check(CLI::NonNegativeNumber);
+  r->add_option("--store", run->store_dir,
+                "give each board a policy store, DIR/strut0..5 (created when missing): a board "
+                "runs its store's active pool, and `superball upload` writes the inactive slot");
   r->callback([run] { run_hil(*run); });
 }
 

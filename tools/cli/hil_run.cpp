@@ -120,7 +120,7 @@ void HilRun::run() {
   boards_.emplace(
       BoardSupervisor::Setup{strut_fw, a_.common.bus, dir_,
                              options.wait_boards_s + options.duration_s + kBoardSelfStopMargin_s,
-                             a_.grace_s, std::move(kills)});
+                             a_.grace_s, std::move(kills), a_.store_dir});
   install_hil_stop_handlers();
 
   monitor_.emplace(a_.common.bus, temporary_dir_ ? "" : (dir_ / "bus.log").string());

@@ -19,7 +19,8 @@ struct HilRunArgs {
   std::vector<std::string> kills;  // STRUT@T[-RESTART_T], seconds of run time
   bool storm = false;
   double storm_rate_per_s = 2000.0;
-  double grace_s = 3.0;  // SIGTERM to SIGKILL
+  double grace_s = 3.0;   // SIGTERM to SIGKILL
+  std::string store_dir;  // empty: the boards run their built-in pool; else DIR/strutN each
 };
 
 void run_hil(const HilRunArgs& args);

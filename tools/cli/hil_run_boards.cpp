@@ -39,9 +39,15 @@ void BoardSupervisor::spawn(int strut) {
                      .string();
   char duration[32];
   std::snprintf(duration, sizeof duration, "%.3f", s_.board_duration_s);
-  r.pid = spawn_process({s_.strut_fw, "--bus", s_.bus, "--strut", std::to_string(strut),
-                         "--duration", duration, "--stats-json", r.stats_path},
-                        (s_.dir / ("strut" + std::to_string(strut) + ".log")).string());
+  std::vector<std::string> argv{s_.strut_fw,           "--bus",      s_.bus,   "--strut",
+                                std::to_string(strut), "--duration", duration, "--stats-json",
+                                r.stats_path};
+  if (!s_.store_dir.empty()) {
+    const std::filesystem::path store = s_.store_dir / ("strut" + std::to_string(strut));
+    std::filesystem::create_directories(store);
+    argv.insert(argv.end(), {"--store", store.string()});
+  }
+  r.pid = spawn_process(argv, (s_.dir / ("strut" + std::to_string(strut) + ".log")).string());
   guard_.add(r.pid);
   b.runs.push_back(r);
 }

@@ -50,6 +50,7 @@ class BoardSupervisor {
     double board_duration_s = 0.0;
     double grace_s = 3.0;
     std::vector<KillSpec> kills;
+    std::filesystem::path store_dir;  // empty: no --store; else each board's is store_dir/strutN
   };
   explicit BoardSupervisor(Setup setup) : s_(std::move(setup)), guard_(s_.grace_s) {}
 
