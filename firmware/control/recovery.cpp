@@ -97,12 +97,12 @@ RecoveryDecision RecoverySupervisor::step_guess(const RecoveryInputs& in) {
   if (reached(phase_start_us_, in.now_us, config_.guess_timeout_us)) {
     if (off_rest_) {
       // The guess was taken and the robot has left the rest since: a flop in progress is not cut
-      // short. If no face follows within the unknown bound it was no flop back onto the rest
-      // either; the faceless-rest recovery takes over from there.
+      // short. If no face follows within the unknown bound the robot is off the rest but on no
+      // face; the faceless-rest recovery takes over from there.
       if (!reached(off_rest_since_us_, in.now_us, config_.unknown_rest_timeout_us)) {
         return guess(attempt_ - 1);
       }
-      finish(true);
+      finish(false);  // off the rest but onto no face: not a success, not given up either
       return kRollBest;
     }
     if (attempt_ >= candidate_count_) return give_up(in.face);

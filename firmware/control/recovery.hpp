@@ -17,7 +17,8 @@
 //                    must lead to a face outside the candidates within guess_timeout_us, else the
 //                    next is tried; after the last, give up. A flop under way at the bound (the
 //                    guess was taken, the face is unknown now) is waited for, up to
-//                    unknown_rest_timeout_us.
+//                    unknown_rest_timeout_us; if no face comes the guess ends, neither
+//                    succeeded nor given up, and the faceless-rest recovery takes over.
 //   stalled flop     on one face with every board's drives settled for flop_timeout_us (or
 //                    on it for flop_hard_timeout_us, or fallen back onto it flop_fallbacks
 //                    times from one of its edges): release toward the neutral shape for

@@ -260,10 +260,11 @@ TEST(Recovery, AGuessWhoseFlopIsUnderWayAtTheBoundIsWaitedForNotCutShort) {
                              RecoveryDecision{RecoveryAction::kRoll, 0, first}));
   EXPECT_EQ(f.sup.attempt(), 1);
   EXPECT_FALSE(f.sup.gave_up());
-  // No face came within the unknown bound: the robot left the rest; the recovery ends.
+  // No face came within the unknown bound: the robot left the rest for no face; the recovery ends,
+  // neither a success nor a give-up, and the faceless-rest recovery can start.
   EXPECT_EQ(f.step(), RecoveryDecision{});
   EXPECT_EQ(f.sup.kind(), RecoveryKind::kNone);
-  EXPECT_EQ(f.sup.counters().succeeded[3], 1u);
+  EXPECT_EQ(f.sup.counters().succeeded[3], 0u);
   EXPECT_EQ(f.sup.counters().gave_up[3], 0u);
 
   // A guess never taken is no flop under way: at the bound the next one is tried.
