@@ -186,6 +186,25 @@ TEST(Training, OverStallPenaltyScalesOnlyForwardProgress) {
                    plain.progress_toward_goal_m * (1.0 - plain.share_over_stall_tension));
 }
 
+TEST(Training, StopPenaltyScalesForwardProgressByTheBoundOverTheLongestStop) {
+  static_assert(stop_penalised_m(10.0, 4.9, 5.0) == 10.0, "no stop over the bound: unchanged");
+  static_assert(stop_penalised_m(10.0, 5.0, 5.0) == 10.0);
+  static_assert(stop_penalised_m(10.0, 10.0, 5.0) == 5.0, "a stop twice the bound halves it");
+  static_assert(stop_penalised_m(-2.0, 30.0, 5.0) == -2.0, "going the wrong way is not rescaled");
+  EpisodeConfig config;
+  config.duration_s = 10.0;
+  config.settle_s = 1.0;
+  const fw::Pool pool = policies::load_pool_file(SB_STRAINING_POOL_FILE);
+  const TeamResult plain = evaluate_flop_team(pool, config, 5);
+  config.penalise_stops = true;
+  const TeamResult penalised = evaluate_flop_team(pool, config, 5);
+  ASSERT_TRUE(plain.has_figures);
+  EXPECT_DOUBLE_EQ(
+      penalised.fitness_m,
+      stop_penalised_m(plain.fitness_m, plain.figures.stops.longest_without_state_change_s,
+                       sim::kLongestAllowedStop_s));
+}
+
 TEST(Training, EpisodesRandomiseStartGoalAndOptionalFaults) {
   EpisodeConfig config;
   std::vector<int> faces(20, 0);

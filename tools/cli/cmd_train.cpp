@@ -97,7 +97,8 @@ void refuse_with_resume(const CLI::App& cmd) {
                            "--sine-frequency",
                            "--sine-max-amplitude",
                            "--jitter",
-                           "--randomise"}) {
+                           "--randomise",
+                           "--penalise-stops"}) {
     if (cmd.count(name) > 0) {
       throw std::runtime_error(
           std::string("--resume takes the run's options from its checkpoint; ") + name +
@@ -329,6 +330,9 @@ void register_train_command(CLI::App& app) {
                 "flop: draw damping, stiffness, endcap masses, friction, sensor noise and the "
                 "motor model per episode from the config's randomise ranges (validation stays "
                 "nominal)");
+  cmd->add_flag("--penalise-stops", o.episode.penalise_stops,
+                "flop: scale forward progress by 5 s / the episode's longest stop when that is "
+                "longer than 5 s");
   cmd->add_flag("--penalise-over-stall", o.episode.penalise_over_stall,
                 "flop (sine ignores it): scale progress by the share of the episode within the "
                 "motors' stall tension");

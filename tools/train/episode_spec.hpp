@@ -18,6 +18,9 @@ struct EpisodeConfig {
   // Scale a flop team's forward progress by the share of the episode its cables spent within the
   // motors' stall tension, so pools that roll by straining the cables lose to ones that do not.
   bool penalise_over_stall = false;
+  // Scale it by sim::kLongestAllowedStop_s / the longest stop when that stop is longer
+  // (stop_penalised_m).
+  bool penalise_stops = false;
   // HIL's timing in the lockstep runner (sim::apply_jitter): board phases and late frames, so a
   // pool is not tuned to a perfectly lockstep bus.
   bool jitter = false;

@@ -50,6 +50,10 @@ TeamResult evaluate_flop_episode(const fw::Pool& pool, const EpisodeConfig& conf
   TeamResult r;
   r.fitness_m = flop_fitness_m(s.progress_toward_goal_m, s.share_over_stall_tension,
                                config.penalise_over_stall);
+  if (config.penalise_stops) {
+    r.fitness_m = stop_penalised_m(r.fitness_m, s.figures.stops.longest_without_state_change_s,
+                                   sim::kLongestAllowedStop_s);
+  }
   r.speed_m_per_min = s.speed_toward_goal_m_per_min;
   r.progress_toward_goal_m = s.progress_toward_goal_m;
   r.displacement_m = s.displacement_m;

@@ -27,4 +27,12 @@ constexpr double flop_fitness_m(double progress_m, double share_over_stall, bool
   return progress_m * (1.0 - share_over_stall);
 }
 
+// The stop penalty (train --penalise-stops): forward progress scaled by bound / longest stop when
+// the episode's longest time without a state change exceeds the bound (a 10 s stop against a 5 s
+// bound halves it), so pools that perch and fall back lose to ones that keep rolling.
+constexpr double stop_penalised_m(double fitness_m, double longest_stop_s, double bound_s) {
+  if (fitness_m <= 0.0 || longest_stop_s <= bound_s) return fitness_m;
+  return fitness_m * bound_s / longest_stop_s;
+}
+
 }  // namespace sb::train

@@ -51,6 +51,7 @@ std::string to_json_text(const TrainOptions& o) {
         {"goal_distance_m", o.episode.goal_distance_m},
         {"broken_muscle_random", o.episode.broken_muscle_random},
         {"penalise_over_stall", o.episode.penalise_over_stall},
+        {"penalise_stops", o.episode.penalise_stops},
         {"jitter", o.episode.jitter},
         {"randomise", o.episode.randomise},
         {"sim", nlohmann::ordered_json::parse(sim::to_json_text(o.episode.sim))}}},
@@ -82,6 +83,7 @@ TrainOptions parse_train_options(const std::string& json_text) {
   o.episode.broken_muscle_random = e.at("broken_muscle_random").get<bool>();
   // Absent from checkpoints written before the option existed.
   o.episode.penalise_over_stall = e.value("penalise_over_stall", false);
+  o.episode.penalise_stops = e.value("penalise_stops", false);
   o.episode.jitter = e.value("jitter", false);
   o.episode.randomise = e.value("randomise", false);
   o.episode.sim = sim::parse_sim_config(e.at("sim").dump());

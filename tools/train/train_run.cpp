@@ -70,6 +70,7 @@ json fitness_json(const TrainOptions& o, const TrainState& s, const Validation& 
          {"validation_speed_m_per_min", v.chosen.speed_m_per_min},
          {"jitter", o.episode.jitter},
          {"randomise", o.episode.randomise},
+         {"penalise_stops", o.episode.penalise_stops},
          {"other", v.other.name},
          {"other_validation_fitness_m", v.other.fitness_m},
          {"generations", s.generations_done},
