@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <memory>
 
+#include "firmware/protocol/bus_load.hpp"
 #include "sim_hal/bus/in_process_bus.hpp"
 #include "tests/unit/fake_verifier.hpp"
 #include "tests/unit/firmware_fakes.hpp"
@@ -133,6 +134,14 @@ TEST_F(UploadBus, SixBoardsAtOnceOnACleanBus) {
   // Five round trips (begin, three blocks, end and the write), each two bus cycles in process
   // (a frame sent in a cycle is read in the next).
   EXPECT_LE(cycles, 11);
+  // What it adds to the bus, at the worst-case stuffing of the table's bus-load figure: 7680
+  // bits, 7.7 ms of a 1 Mbit/s bus spread over the upload's five round trips.
+  using fw::proto::worst_case_frame_bits;
+  const std::uint64_t worst_bits =
+      35 * worst_case_frame_bits(8) + worst_case_frame_bits(5) + 6 * 5 * worst_case_frame_bits(4);
+  EXPECT_EQ(worst_bits, 7680u);
+  EXPECT_LE(bus.stats().bits_on_wire, worst_bits);
+  RecordProperty("bits_on_wire", static_cast<int>(bus.stats().bits_on_wire));
   EXPECT_DOUBLE_EQ(host.client.progress(), 1.0);
 }
 
