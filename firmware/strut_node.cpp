@@ -140,6 +140,7 @@ void StrutNode::handle_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
     case proto::MsgId::kUploadData:
     case proto::MsgId::kUploadEnd:
     case proto::MsgId::kUploadCancel:
+    case proto::MsgId::kPoolQuery:
       upload_.on_frame(frame, now_us);
       break;
     case proto::MsgId::kMuscleRestLength:

@@ -115,8 +115,10 @@ enum class MsgId : std::uint8_t {
   kUploadCancel,
   kUploadAck,
   kUploadAbort,
+  kPoolQuery,
+  kPoolSlot,
 };
-inline constexpr int kMessageCount = 15;
+inline constexpr int kMessageCount = 17;
 
 struct MessageDesc {
   MsgId key{};
@@ -340,6 +342,25 @@ inline constexpr std::array<MessageDesc, kMessageCount> kMessages{{
          uint_sig("last_good", 24, 8, "frames received in order when it stopped"),
      }},
      .comment = "A board refuses or ends a transfer; nothing was written"},
+
+    {.key = MsgId::kPoolQuery, .name = "pool_query", .msg_class = MsgClass::kUploadRequest,
+     .node_base = 4 * kUploadSessions, .node_count = kUploadSessions, .sender = Sender::kHost,
+     .period_ms = 0, .dlc = 1,
+     .signals = {{
+         uint_sig("targets", 0, 6, "bit r: strut r answers with one pool_slot per store slot"),
+     }},
+     .comment = "Asks the boards what their store slots hold (superball pools)"},
+
+    {.key = MsgId::kPoolSlot, .name = "pool_slot", .msg_class = MsgClass::kUploadReply,
+     .node_base = 16, .node_count = 6, .sender = Sender::kStrutBoard, .period_ms = 0, .dlc = 8,
+     .signals = {{
+         uint_sig("slot", 0, 1, "store slot 0 or 1"),
+         uint_sig("role", 1, 2, "0 inactive, 1 active, 2 previous (activated before the active one)"),
+         uint_sig("state", 3, 5, "the PoolError of the slot's record; 0: a pool the board accepts"),
+         uint_sig("pool_version", 8, 24, "low 24 bits of the record's pool version"),
+         uint_sig("pool_crc32", 32, 32, "the record's pool CRC-32"),
+     }},
+     .comment = "A board's answer to pool_query, one per slot"},
 }};
 // clang-format on
 

@@ -125,6 +125,20 @@ constexpr int kDetail = signal_index(kId, "detail");
 constexpr int kLastGood = signal_index(kId, "last_good");
 }  // namespace abort_msg
 
+namespace query {
+constexpr MsgId kId = MsgId::kPoolQuery;
+constexpr int kTargets = signal_index(kId, "targets");
+}  // namespace query
+
+namespace slot {
+constexpr MsgId kId = MsgId::kPoolSlot;
+constexpr int kSlot = signal_index(kId, "slot");
+constexpr int kRole = signal_index(kId, "role");
+constexpr int kState = signal_index(kId, "state");
+constexpr int kVersion = signal_index(kId, "pool_version");
+constexpr int kCrc = signal_index(kId, "pool_crc32");
+}  // namespace slot
+
 // The three four-muscle frames list their muscles as signals 0..3 in order.
 template <MsgId M>
 constexpr bool muscles_are_signals_0_to_3() {
@@ -429,6 +443,44 @@ bool decode(const hal::CanFrame& frame, UploadAbortMsg& out) {
   out.reason = f.u8(abort_msg::kReason);
   out.detail = f.u8(abort_msg::kDetail);
   out.last_good = f.u8(abort_msg::kLastGood);
+  return true;
+}
+
+bool encode(const PoolQueryMsg& m, hal::CanFrame& out) {
+  Fields<query::kId> f;
+  f.instance = m.session;
+  f.set(query::kTargets, m.targets);
+  return f.pack(out);
+}
+
+bool decode(const hal::CanFrame& frame, PoolQueryMsg& out) {
+  Fields<query::kId> f;
+  if (!f.unpack(frame)) return false;
+  out.session = f.instance;
+  out.targets = f.u8(query::kTargets);
+  return true;
+}
+
+bool encode(const PoolSlotMsg& m, hal::CanFrame& out) {
+  Fields<slot::kId> f;
+  f.instance = m.strut;
+  f.set(slot::kSlot, m.slot);
+  f.set(slot::kRole, static_cast<std::int64_t>(m.role));
+  f.set(slot::kState, m.state);
+  f.set(slot::kVersion, m.pool_version);
+  f.set(slot::kCrc, m.pool_crc32);
+  return f.pack(out);
+}
+
+bool decode(const hal::CanFrame& frame, PoolSlotMsg& out) {
+  Fields<slot::kId> f;
+  if (!f.unpack(frame)) return false;
+  out.strut = f.instance;
+  out.slot = f.u8(slot::kSlot);
+  out.role = static_cast<SlotRole>(f.u8(slot::kRole));
+  out.state = f.u8(slot::kState);
+  out.pool_version = static_cast<std::uint32_t>(f.get(slot::kVersion));
+  out.pool_crc32 = static_cast<std::uint32_t>(f.get(slot::kCrc));
   return true;
 }
 

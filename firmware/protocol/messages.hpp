@@ -144,6 +144,24 @@ struct UploadAbortMsg {
   constexpr bool operator==(const UploadAbortMsg&) const = default;
 };
 
+struct PoolQueryMsg {
+  int session = 0;
+  std::uint8_t targets = 0;
+  constexpr bool operator==(const PoolQueryMsg&) const = default;
+};
+
+enum class SlotRole : std::uint8_t { kInactive = 0, kActive = 1, kPrevious = 2 };
+
+struct PoolSlotMsg {
+  int strut = 0;
+  std::uint8_t slot = 0;
+  SlotRole role = SlotRole::kInactive;
+  std::uint8_t state = 0;          // fw::PoolError
+  std::uint32_t pool_version = 0;  // low 24 bits
+  std::uint32_t pool_crc32 = 0;
+  constexpr bool operator==(const PoolSlotMsg&) const = default;
+};
+
 // encode: false when the instance (strut / node) is out of the message's range.
 // decode: false when the frame is not that message or is too short.
 bool encode(const EstopMsg& m, hal::CanFrame& out);
@@ -161,6 +179,8 @@ bool encode(const UploadEndMsg& m, hal::CanFrame& out);
 bool encode(const UploadCancelMsg& m, hal::CanFrame& out);
 bool encode(const UploadAckMsg& m, hal::CanFrame& out);
 bool encode(const UploadAbortMsg& m, hal::CanFrame& out);
+bool encode(const PoolQueryMsg& m, hal::CanFrame& out);
+bool encode(const PoolSlotMsg& m, hal::CanFrame& out);
 
 bool decode(const hal::CanFrame& f, EstopMsg& out);
 bool decode(const hal::CanFrame& f, StrutStatusMsg& out);
@@ -177,5 +197,7 @@ bool decode(const hal::CanFrame& f, UploadEndMsg& out);
 bool decode(const hal::CanFrame& f, UploadCancelMsg& out);
 bool decode(const hal::CanFrame& f, UploadAckMsg& out);
 bool decode(const hal::CanFrame& f, UploadAbortMsg& out);
+bool decode(const hal::CanFrame& f, PoolQueryMsg& out);
+bool decode(const hal::CanFrame& f, PoolSlotMsg& out);
 
 }  // namespace sb::fw::proto

@@ -1,5 +1,6 @@
 #include "firmware/upload/upload_server.hpp"
 
+#include <algorithm>
 #include <span>
 
 #include "firmware/common/crc32.hpp"
@@ -43,6 +44,11 @@ bool UploadServer::on_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
         stats_.last_abort = AbortReason::kCancelled;
         drop();
       }
+      return true;
+    }
+    case proto::MsgId::kPoolQuery: {
+      proto::PoolQueryMsg msg;
+      if (proto::decode(frame, msg) && (msg.targets & (1u << strut_)) != 0) query_next_slot_ = 0;
       return true;
     }
     default:
@@ -120,6 +126,7 @@ void UploadServer::on_end(const proto::UploadEndMsg& m, std::uint64_t now_us) {
 
 void UploadServer::step(std::uint64_t now_us, bool may_write) {
   may_write_ = may_write;
+  if (query_next_slot_ < hal::kPolicySlots) answer_query();
   if (state_ == State::kStoring) {
     store_record();
     return;
@@ -162,6 +169,34 @@ void UploadServer::store_record() {
   stats_.last_stored_slot = slot;
   send_ack(AckKind::kStored);
   drop();
+}
+
+void UploadServer::answer_query() {
+  const int slot = query_next_slot_++;
+  proto::PoolSlotMsg m;
+  m.strut = strut_;
+  m.slot = static_cast<std::uint8_t>(slot);
+  m.role = slot == store_.active_slot()     ? proto::SlotRole::kActive
+           : slot == store_.previous_slot() ? proto::SlotRole::kPrevious
+                                            : proto::SlotRole::kInactive;
+  // Judged as a boot judges it (read_stored_pool); a record refused for its signer still names
+  // its pool.
+  PoolRecord record;
+  PoolError state = PoolError::kEmpty;
+  const std::size_t n = std::min(store_.read(slot, query_scratch_), query_scratch_.size());
+  if (n > 0) {
+    const std::span<const std::uint8_t> bytes(query_scratch_.data(), n);
+    state = check_pool_record(bytes, limits_, trust_, &record);
+    if (state != PoolError::kOk) {
+      const PoolError parsed = parse_pool_record(bytes, limits_, record);
+      if (parsed != PoolError::kOk && parsed != PoolError::kUnsigned) record = PoolRecord{};
+    }
+  }
+  m.state = static_cast<std::uint8_t>(state);
+  m.pool_version = record.pool.version & 0xFFFFFFu;
+  m.pool_crc32 = record.pool.crc32;
+  hal::CanFrame frame;
+  if (proto::encode(m, frame)) send(frame);
 }
 
 void UploadServer::send_ack(AckKind kind) {

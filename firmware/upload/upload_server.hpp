@@ -19,6 +19,9 @@
 // received are written, exactly as received. Fixed buffers; nothing allocates, throws or waits
 // (sends never wait for the transmit queue: a lost answer costs the host a retry, not the board a
 // cycle). Activation is not here: a stored pool runs only once activated.
+//
+// pool_query (superball pools) is answered here too: one pool_slot frame per store slot, one slot
+// per cycle, judged by the same checks as a boot.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -83,6 +86,7 @@ class UploadServer {
   void on_begin(const proto::UploadBeginMsg& m, std::uint64_t now_us);
   void on_data(const proto::UploadDataMsg& m, std::uint64_t now_us);
   void on_end(const proto::UploadEndMsg& m, std::uint64_t now_us);
+  void answer_query();
   void store_record();
   void send_ack(upload::AckKind kind);
   // Sends the abort to `session` and, when it is the holder's, drops the transfer.
@@ -108,6 +112,8 @@ class UploadServer {
   std::uint32_t announced_crc32_ = 0;
   std::uint64_t last_rx_us_ = 0;
   std::array<std::uint8_t, kMaxUploadBytes> buffer_{};
+  int query_next_slot_ = hal::kPolicySlots;  // the slot answered next; kPolicySlots: none asked
+  std::array<std::uint8_t, hal::kPolicySlotBytes> query_scratch_{};
   UploadStats stats_{};
 };
 

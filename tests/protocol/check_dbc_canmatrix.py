@@ -27,8 +27,8 @@ def main(path):
     def phys(decoded, name):
         return float(decoded[name].phys_value)
 
-    # 49 rolling frames, 4 x 16 upload frames of the host sessions, 2 x 6 upload answers.
-    check(len(db.frames) == 125, f"expected 125 frames, got {len(db.frames)}")
+    # 49 rolling frames, 5 x 16 upload frames of the host sessions, 3 x 6 upload answers.
+    check(len(db.frames) == 147, f"expected 147 frames, got {len(db.frames)}")
     for r in range(6):
         f = frame(0x080 + r)
         check(f.name == f"STRUT_STATUS_STRUT{r}", f"0x{0x080 + r:03X} is {f.name}")

@@ -80,6 +80,27 @@ TEST(UploadMessages, TypedRoundTrips) {
     ASSERT_TRUE(decode(f, out));
     EXPECT_EQ(out, in);
   }
+  {
+    const PoolQueryMsg in{.session = 10, .targets = 0x15};
+    PoolQueryMsg out;
+    ASSERT_TRUE(encode(in, f));
+    EXPECT_EQ(f.id, 0x3C0 + 10);
+    ASSERT_TRUE(decode(f, out));
+    EXPECT_EQ(out, in);
+  }
+  {
+    const PoolSlotMsg in{.strut = 5,
+                         .slot = 1,
+                         .role = SlotRole::kPrevious,
+                         .state = 14,
+                         .pool_version = 0xABCDEF,
+                         .pool_crc32 = 0x01234567};
+    PoolSlotMsg out;
+    ASSERT_TRUE(encode(in, f));
+    EXPECT_EQ(f.id, 0x415);
+    ASSERT_TRUE(decode(f, out));
+    EXPECT_EQ(out, in);
+  }
 }
 
 TEST(UploadMessages, AckAndAbortAreNotMistakenForEachOther) {

@@ -345,6 +345,49 @@ TEST_F(UploadServerTest, ABoardThatIsNotATargetStaysOutOfIt) {
   EXPECT_FALSE(server.on_frame(status, now));
 }
 
+TEST_F(UploadServerTest, APoolQueryIsAnsweredOneSlotPerCycleWithTheBootChecks) {
+  const auto foreign = fake_signed_record(make_pool(55, ramp_targets(0.7f, 0.001f)), kStranger);
+  std::copy(foreign.begin(), foreign.end(), store.slots[0].begin());
+  store.sizes[0] = foreign.size();
+  std::copy(record.begin(), record.end(), store.slots[1].begin());
+  store.sizes[1] = record.size();
+  store.active = 1;
+  store.previous = 0;
+  hal::CanFrame f;
+  proto::encode(proto::PoolQueryMsg{.session = kSession, .targets = 0x3F}, f);
+  feed(f);
+  tick();
+  auto slots = sent_of<proto::PoolSlotMsg>(can);
+  ASSERT_EQ(slots.size(), 1u);
+  EXPECT_EQ(slots[0].strut, kStrut);
+  EXPECT_EQ(slots[0].slot, 0);
+  EXPECT_EQ(slots[0].role, proto::SlotRole::kPrevious);
+  EXPECT_EQ(slots[0].state, static_cast<std::uint8_t>(PoolError::kUnknownSigner));
+  EXPECT_EQ(slots[0].pool_version, 55u) << "a refused record still names its pool";
+  tick();
+  tick();
+  slots = sent_of<proto::PoolSlotMsg>(can);
+  ASSERT_EQ(slots.size(), 2u) << "two slots, then silence";
+  EXPECT_EQ(slots[1].slot, 1);
+  EXPECT_EQ(slots[1].role, proto::SlotRole::kActive);
+  EXPECT_EQ(slots[1].state, static_cast<std::uint8_t>(PoolError::kOk));
+  EXPECT_EQ(slots[1].pool_version, 0x10203u);
+  EXPECT_EQ(slots[1].pool_crc32, pool.crc32);
+  // Not addressed: no answer; an empty slot is kEmpty.
+  store.sizes[0] = 0;
+  proto::encode(proto::PoolQueryMsg{.session = kSession, .targets = 0x01}, f);
+  feed(f);
+  tick();
+  EXPECT_EQ(sent_of<proto::PoolSlotMsg>(can).size(), 2u);
+  proto::encode(proto::PoolQueryMsg{.session = kSession, .targets = kMe}, f);
+  feed(f);
+  tick();
+  slots = sent_of<proto::PoolSlotMsg>(can);
+  ASSERT_EQ(slots.size(), 3u);
+  EXPECT_EQ(slots[2].state, static_cast<std::uint8_t>(PoolError::kEmpty));
+  EXPECT_EQ(slots[2].pool_version, 0u);
+}
+
 // The same through StrutNode: the frames pass its filters, it stores while holding and refuses
 // while rolling, and the status frame keeps naming the active pool.
 TEST(StrutNodeUpload, StoresWhileHoldingAndRefusesWhileRolling) {

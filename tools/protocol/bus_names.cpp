@@ -71,11 +71,13 @@ std::vector<std::string> receivers(const MessageDesc& m, int instance) {
     case MsgId::kHeartbeat:
     case MsgId::kUploadAck:
     case MsgId::kUploadAbort:
+    case MsgId::kPoolSlot:
       return {"host"};
     case MsgId::kUploadBegin:
     case MsgId::kUploadData:
     case MsgId::kUploadEnd:
     case MsgId::kUploadCancel:
+    case MsgId::kPoolQuery:
       return all_struts();
   }
   return {kNoNode};

@@ -12,12 +12,16 @@ using fw::proto::HostCommand;
 using fw::proto::MsgId;
 using fw::proto::NodeState;
 using fw::proto::signal_index;
+using fw::proto::SlotRole;
 
 constexpr std::int64_t raw(NodeState s) {
   return static_cast<std::int64_t>(s);
 }
 constexpr std::int64_t raw(HostCommand c) {
   return static_cast<std::int64_t>(c);
+}
+constexpr std::int64_t raw(fw::proto::SlotRole r) {
+  return static_cast<std::int64_t>(r);
 }
 
 ValueTable recovery_kinds() {
@@ -52,6 +56,11 @@ std::vector<ValueTable> value_tables() {
   return {
       recovery_kinds(),
       ack_kinds(),
+      {MsgId::kPoolSlot,
+       signal_index(MsgId::kPoolSlot, "role"),
+       {{raw(SlotRole::kInactive), "inactive"},
+        {raw(SlotRole::kActive), "active"},
+        {raw(SlotRole::kPrevious), "previous"}}},
       abort_reasons(MsgId::kUploadAbort, signal_index(MsgId::kUploadAbort, "reason")),
       abort_reasons(MsgId::kUploadCancel, signal_index(MsgId::kUploadCancel, "reason")),
       {MsgId::kStrutStatus,
