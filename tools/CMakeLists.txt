@@ -17,6 +17,7 @@ add_executable(superball_cli
   cli/cmd_keys.cpp
   cli/cmd_pool.cpp
   cli/cmd_upload.cpp
+  cli/cmd_upload_pools.cpp
 )
 set_target_properties(superball_cli PROPERTIES OUTPUT_NAME superball)
 superball_defaults(superball_cli)

@@ -3,8 +3,8 @@
 # store each; `superball upload` writes a pool signed by the build's test key into every board's
 # inactive slot, byte for byte the record `pool sign --record` makes; an unsigned pool and a
 # malformed file are refused before the first frame; a board that is not running is reported
-# timed out with a non-zero exit while the others are written; `hil run --store` gives the boards
-# their stores.
+# timed out with a non-zero exit while the others are written; `superball pools` lists the slots
+# and says whether the boards agree; `hil run --store` gives the boards their stores.
 #   upload_vcan.sh STRUT_FW SUPERBALL TEST_KEY_DIR POOL_JSON
 set -euo pipefail
 strut_fw=$1 superball=$2 test_key=$3 pool=$4
@@ -59,6 +59,12 @@ done
 echo "six boards: $(sed -n 's/.*"frames_sent": \([0-9]*\).*/\1/p' "$work/all.json") frames sent," \
   "$(sed -n 's/.*"elapsed_s": \([0-9.]*\).*/\1/p' "$work/all.json") s (tool: $(echo "$t1 - $t0" | bc) s)"
 
+# superball pools: six boards, slot 0 holds the upload (inactive), all run the built-in pool.
+"$superball" pools --bus vcan0 --json >"$work/pools.json" || fail "pools: $(cat "$work/pools.json")"
+grep -q '"synchronised": true' "$work/pools.json" || fail "pools: $(cat "$work/pools.json")"
+[ "$(grep -c '"version_low24": 4242' "$work/pools.json")" -eq 6 ] ||
+  fail "pools: slot 0 is not 4242 everywhere: $(cat "$work/pools.json")"
+
 # Strut 5 stopped: the others are written again (into slot 1, slot 0 being inactive too: any
 # inactive slot), strut 5 times out, the exit is non-zero.
 kill "${pids[5]}"
@@ -68,6 +74,11 @@ rc=0
 [ "$rc" -ne 0 ] || fail "a dead board: exit 0: $(cat "$work/five.txt")"
 grep -q "^strut 5: timed out" "$work/five.txt" || fail "strut 5: $(cat "$work/five.txt")"
 [ "$(grep -c ': ok$' "$work/five.txt")" -eq 5 ] || fail "five boards: $(cat "$work/five.txt")"
+rc=0
+"$superball" pools --bus vcan0 >"$work/pools5.txt" || rc=$?
+[ "$rc" -ne 0 ] || fail "pools with a silent board: exit 0"
+grep -q "^synchronised: no: strut 5 sent no status frame" "$work/pools5.txt" ||
+  fail "pools: $(cat "$work/pools5.txt")"
 
 # hil run --store: each board gets DIR/strutN; with the uploaded record active there, all six
 # run it (a real activation over CAN is not there yet: the marker is written by hand).

@@ -14,6 +14,7 @@ void register_train_command(CLI::App& app);
 void register_keys_command(CLI::App& app);
 void register_pool_command(CLI::App& app);
 void register_upload_command(CLI::App& app);
+void register_pools_command(CLI::App& app);
 
 // A verb that finished but must report failure (e.g. a check that did not pass) sets this.
 void set_exit_code(int code);
