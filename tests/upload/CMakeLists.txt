@@ -49,3 +49,5 @@ if(SUPERBALL_CLANGXX)
            COMMAND sh -c "d=$(mktemp -d) && trap 'rm -rf \"$d\"' EXIT && \"$0\" -runs=30000 -seed=1 -print_final_stats=1 \"$d\" \"$1\""
                    ${_fuzz_bin} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_corpus)
 endif()
+superball_test(test_upload_client test_upload_client.cpp)
+target_link_libraries(test_upload_client PRIVATE sb_upload_client)
