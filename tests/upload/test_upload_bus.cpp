@@ -41,7 +41,7 @@ struct BoardRig {
 };
 
 struct Host {
-  Host(std::vector<std::uint8_t> record, std::vector<int> struts, int session, int host_port)
+  Host(std::vector<std::uint8_t> record, const std::vector<int>& struts, int session, int host_port)
       : client(std::move(record), struts, UploadClientConfig{.session = session}),
         port(host_port) {}
   UploadClient client;

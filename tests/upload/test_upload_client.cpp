@@ -122,7 +122,7 @@ TEST(UploadClient, SilenceIsRepeatedThenTimedOutAndCancelled) {
     fw::proto::UploadBeginMsg b;
     EXPECT_TRUE(fw::proto::decode(again[0], b)) << "the begin, repeated";
   }
-  const auto last = c.poll(3 * cfg.ack_timeout_us);
+  const auto last = c.poll(std::uint64_t{3} * cfg.ack_timeout_us);
   ASSERT_EQ(last.size(), 1u);
   fw::proto::UploadCancelMsg cancel;
   ASSERT_TRUE(fw::proto::decode(last[0], cancel));
