@@ -59,11 +59,12 @@ TEST(ClosedLoop, BoardsAgreeEveryCycleOnACleanBusWhileRolling) {
 }
 
 // The same while rolling: from every start face, toward a goal off to one side, the evolved pool
-// flops and every board names each face it comes to rest on.
+// flops and every board names each face it comes to rest on. 15 s, so that every run rests on
+// faces long enough to judge (with the noisy sensors, 10 s from face 0 rested 29 cycles).
 TEST(ClosedLoop, StateIsRightWhileRollingFromEveryStartFace) {
   int total_flops = 0;
   for (int face = 0; face < topo::kFaces; ++face) {
-    RunOptions o = short_run(face, 10.0);
+    RunOptions o = short_run(face, 15.0);
     o.targets = {{30.0, 10.0}};
     o.seed = 11 + static_cast<std::uint64_t>(face);
     const RunSummary s = run_closed_loop(o);
