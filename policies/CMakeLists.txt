@@ -11,7 +11,7 @@ target_include_directories(sb_policies_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sb_policies_io PUBLIC sb_firmware PRIVATE nlohmann_json::nlohmann_json)
 
 # superball-poolgen: pool file -> C++ table.
-add_executable(superball-poolgen generator/main.cpp generator/emit_table.cpp)
+add_executable(superball-poolgen generator/main.cpp generator/emit_table.cpp generator/c_string.cpp)
 superball_defaults(superball-poolgen)
 target_link_libraries(superball-poolgen PRIVATE sb_policies_io nlohmann_json::nlohmann_json
                                                 CLI11::CLI11)
@@ -73,7 +73,7 @@ add_executable(superball-testkey tools/make_test_key.cpp)
 superball_defaults(superball-testkey)
 target_link_libraries(superball-testkey PRIVATE sb_pool_signing)
 
-add_executable(superball-keytable generator/key_main.cpp)
+add_executable(superball-keytable generator/key_main.cpp generator/c_string.cpp)
 superball_defaults(superball-keytable)
 target_link_libraries(superball-keytable PRIVATE sb_pool_signing CLI11::CLI11)
 

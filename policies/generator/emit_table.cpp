@@ -5,34 +5,13 @@
 #include <nlohmann/json.hpp>
 
 #include "firmware/topology/edges.hpp"
+#include "policies/generator/c_string.hpp"
 
 namespace sb::policies {
 namespace {
 
 constexpr std::array<const char*, sb::pool::kCanonicalStates> kStateNames{"closed (ABC,AB)",
                                                                           "open (DEF,DE)"};
-
-// A C++ string literal that reads back as `text`. Octal escapes have at most three digits, so,
-// unlike \x, they cannot swallow a following character; bytes >= 0x80 are escaped too, which
-// keeps the generated file plain ASCII.
-std::string c_string(std::string_view text) {
-  std::string out = "\"";
-  for (const char ch : text) {
-    const auto byte = static_cast<unsigned char>(ch);
-    if (ch == '"' || ch == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (byte < 0x20 || byte >= 0x7F || ch == '?') {
-      // '?' too: no chance of a trigraph-looking sequence confusing an older tool.
-      std::array<char, 5> esc{};
-      std::snprintf(esc.data(), esc.size(), "\\%03o", byte);
-      out += esc.data();
-    } else {
-      out += ch;
-    }
-  }
-  return out + "\"";
-}
 
 // Text for a // comment: JSON string syntax has no raw newline and never ends in a backslash,
 // so the comment cannot run into the next line.

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "policies/generator/c_string.hpp"
 #include "policies/pool_signing.hpp"
 
 namespace {
@@ -20,15 +21,6 @@ constexpr const char* kTool = "superball-keytable";
 int fail(const std::string& line) {
   std::fprintf(stderr, "%s: %s\n", kTool, line.c_str());
   return 1;
-}
-
-std::string c_string(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
 }
 
 }  // namespace
@@ -62,7 +54,8 @@ int main(int argc, char** argv) {
       code += buf;
       if (i % 8 == 7) code += "\n   ";
     }
-    code += "\n};\nconst char kRobotPublicKeySource[] = " + c_string(source_label) + ";\n";
+    code += "\n};\nconst char kRobotPublicKeySource[] = " + sb::policies::c_string(source_label) +
+            ";\n";
     code += "const char kRobotPublicKeyId[] = \"" + sb::policies::key_id_hex(key) + "\";\n\n";
     code += "}  // namespace sb::policies\n";
     std::filesystem::create_directories(out_dir);
