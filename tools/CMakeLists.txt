@@ -16,6 +16,7 @@ add_executable(superball_cli
   cli/run_summary_json.cpp
   cli/cmd_keys.cpp
   cli/cmd_pool.cpp
+  cli/pool_acceptance.cpp
   cli/cmd_upload.cpp
   cli/cmd_upload_pools.cpp
 )

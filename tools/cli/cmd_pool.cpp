@@ -13,6 +13,7 @@
 #include "policies/pool_file.hpp"
 #include "policies/pool_signing.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/pool_acceptance.hpp"
 
 namespace sb::cli {
 namespace {
@@ -75,14 +76,7 @@ void run_verify(const VerifyArgs& a) {
     trust.rotated = rotated;
     trust.has_rotated_key = true;
   }
-  const std::vector<std::uint8_t> bytes = policies::pool_record_bytes(file);
-  const fw::PoolError e = fw::check_pool_record(bytes, fw::RestLengthLimits{}, trust);
-  if (e != fw::PoolError::kOk) {
-    throw std::runtime_error(a.pool + ": refused: " + fw::to_string(e) +
-                             (file.signature
-                                  ? " (signer " + policies::key_id_hex(file.signature->key_id) + ")"
-                                  : std::string()));
-  }
+  record_a_board_accepts(file, trust, a.pool + ": refused");
   std::printf("%s: ok: pool version %u, crc32 0x%08x, signed by %s\n", a.pool.c_str(),
               file.pool.version, file.pool.crc32,
               policies::key_id_hex(file.signature->key_id).c_str());

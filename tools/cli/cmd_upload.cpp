@@ -22,6 +22,7 @@
 #include "policies/pool_file.hpp"
 #include "policies/pool_signing.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/pool_acceptance.hpp"
 #include "tools/cli/progress.hpp"
 #include "tools/upload/upload_client.hpp"
 
@@ -51,19 +52,11 @@ bool worth_retrying(const upload::BoardResult& r) {
 // The record the boards will keep, refused here exactly as a board would refuse it.
 std::vector<std::uint8_t> checked_record(const UploadArgs& a, policies::PoolFile& file) {
   file = policies::read_pool_file(a.pool);
-  std::vector<std::uint8_t> bytes = policies::pool_record_bytes(file);
   const hal::SodiumSignatureVerifier verifier;
   fw::PoolTrust trust;
   trust.verifier = &verifier;
   trust.robot_key = a.key.empty() ? policies::kRobotPublicKey : policies::read_public_key(a.key);
-  const fw::PoolError e = fw::check_pool_record(bytes, fw::RestLengthLimits{}, trust);
-  if (e != fw::PoolError::kOk) {
-    throw std::runtime_error(a.pool + ": refused before upload: " + fw::to_string(e) +
-                             (file.signature
-                                  ? " (signer " + policies::key_id_hex(file.signature->key_id) + ")"
-                                  : std::string()));
-  }
-  return bytes;
+  return record_a_board_accepts(file, trust, a.pool + ": refused before upload");
 }
 
 void send_all(hal::SocketCanPort& port, const std::vector<hal::CanFrame>& frames,
