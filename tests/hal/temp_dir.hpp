@@ -3,13 +3,14 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 namespace sb::test {
 
 class TempDir {
  public:
   TempDir() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "sb-hal-XXXXXX").string();
+    std::string pattern = (std::filesystem::temp_directory_path() / "sb-test-XXXXXX").string();
     if (mkdtemp(pattern.data()) != nullptr) path_ = pattern;
   }
   ~TempDir() {
@@ -20,7 +21,7 @@ class TempDir {
   TempDir& operator=(const TempDir&) = delete;
 
   const std::filesystem::path& path() const { return path_; }
-  std::string file(const char* name) const { return (path_ / name).string(); }
+  std::filesystem::path file(std::string_view name) const { return path_ / name; }
 
  private:
   std::filesystem::path path_;

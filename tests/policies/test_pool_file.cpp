@@ -17,6 +17,7 @@
 
 #include "policies/generated_pool.hpp"
 #include "policies/pool_file.hpp"
+#include "tests/hal/temp_dir.hpp"
 
 namespace sb::policies {
 namespace {
@@ -24,24 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "sb-pool-XXXXXX").string();
-    if (mkdtemp(pattern.data()) != nullptr) path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  fs::path file(const std::string& name) const { return path_ / name; }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using sb::test::TempDir;
 
 std::string read_text(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);

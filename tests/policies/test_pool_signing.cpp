@@ -19,29 +19,14 @@
 #include "hal/linux/sodium_signature_verifier.hpp"
 #include "policies/pool_file.hpp"
 #include "policies/pool_signing.hpp"
+#include "tests/hal/temp_dir.hpp"
 
 namespace sb::policies {
 namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "sb-sign-XXXXXX").string();
-    if (mkdtemp(pattern.data()) != nullptr) path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  fs::path file(const std::string& name) const { return path_ / name; }
-
- private:
-  fs::path path_;
-};
+using sb::test::TempDir;
 
 std::string read_text(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);

@@ -112,7 +112,7 @@ class StrutFwStore : public testing::Test {
 TEST(StrutFwStoreOpen, AStoreThatCannotBeOpenedIsOneLineAndTheBuiltInPoolWithTheFault) {
   TempDir dir;
   std::ofstream(dir.file("plain")) << "x";
-  for (const std::string& path : {dir.file("missing"), dir.file("plain")}) {
+  for (const std::string& path : {dir.file("missing").string(), dir.file("plain").string()}) {
     CapturedLog log;
     BoardStore store(path.c_str(), log.get());
     EXPECT_FALSE(store.store().available());
