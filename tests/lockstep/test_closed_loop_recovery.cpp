@@ -19,6 +19,7 @@
 #include "policies/pool_file.hpp"
 #include "sim_hal/lockstep/lockstep_runner.hpp"
 #include "sim_hal/virtual_robot.hpp"
+#include "tests/sim/ideal_sensors.hpp"
 
 namespace sb::sim {
 namespace {
@@ -33,12 +34,7 @@ struct RestStart {
 // latency; they are recreated in the model they were recorded in (a light contact of the
 // two-face rest flickers under 1 N of noise).
 SimConfig recorded_model() {
-  SimConfig c;
-  c.contact.force_noise_N = 0.0;
-  c.contact.noise_flip_probability = 0.0;
-  c.contact.dropout_probability = 0.0;
-  c.contact.latency_s = 0.0;
-  return c;
+  return test::ideal_sensors();
 }
 
 RunOptions base_options(double duration_s) {

@@ -7,20 +7,14 @@
 #include "firmware/topology/faces.hpp"
 #include "sim_hal/sensing/contact_sensors.hpp"
 #include "sim_hal/virtual_robot.hpp"
+#include "tests/sim/ideal_sensors.hpp"
 
 namespace sb::sim {
 namespace {
 
 // The defaults have noise, flips, dropout and a period of latency; each test adds back only the
 // imperfection it measures.
-SimConfig ideal_sensors() {
-  SimConfig config;
-  config.contact.force_noise_N = 0.0;
-  config.contact.noise_flip_probability = 0.0;
-  config.contact.dropout_probability = 0.0;
-  config.contact.latency_s = 0.0;
-  return config;
-}
+using test::ideal_sensors;
 
 TEST(SimContactSensors, ThresholdAppliesToTheMeanOverThePeriod) {
   SimConfig config = ideal_sensors();

@@ -163,6 +163,25 @@ TEST(Training, JitterIsPartOfTheEpisodeItsCheckpointAndItsFigures) {
   EXPECT_FALSE(a.figures.outcome_detail.empty());
 }
 
+// One 10 s episode of the straining pool run twice: as it is, and with one fitness option of
+// EpisodeConfig switched on. The run is the same; only the fitness may differ.
+struct PlainAndPenalised {
+  TeamResult plain;
+  TeamResult penalised;
+};
+
+PlainAndPenalised with_and_without(bool EpisodeConfig::*option) {
+  EpisodeConfig config;
+  config.duration_s = 10.0;
+  config.settle_s = 1.0;
+  const fw::Pool pool = policies::load_pool_file(SB_STRAINING_POOL_FILE);
+  PlainAndPenalised out;
+  out.plain = evaluate_flop_team(pool, config, 5);
+  config.*option = true;
+  out.penalised = evaluate_flop_team(pool, config, 5);
+  return out;
+}
+
 TEST(Training, OverStallPenaltyScalesOnlyForwardProgress) {
   static_assert(flop_fitness_m(10.0, 0.25, false) == 10.0);
   static_assert(flop_fitness_m(10.0, 0.25, true) == 7.5);
@@ -170,13 +189,7 @@ TEST(Training, OverStallPenaltyScalesOnlyForwardProgress) {
   static_assert(flop_fitness_m(4.0, 0.0, true) == 4.0);
 
   // The same episode with and without it: the same run, the fitness scaled by the measured share.
-  EpisodeConfig config;
-  config.duration_s = 10.0;
-  config.settle_s = 1.0;
-  const fw::Pool pool = policies::load_pool_file(SB_STRAINING_POOL_FILE);
-  const TeamResult plain = evaluate_flop_team(pool, config, 5);
-  config.penalise_over_stall = true;
-  const TeamResult penalised = evaluate_flop_team(pool, config, 5);
+  const auto [plain, penalised] = with_and_without(&EpisodeConfig::penalise_over_stall);
   ASSERT_GT(plain.progress_toward_goal_m, 1.0) << "the pool must roll";
   EXPECT_EQ(penalised.progress_toward_goal_m, plain.progress_toward_goal_m);
   EXPECT_GT(plain.share_over_stall_tension, 0.0)
@@ -191,13 +204,7 @@ TEST(Training, StopPenaltyScalesForwardProgressByTheBoundOverTheLongestStop) {
   static_assert(stop_penalised_m(10.0, 5.0, 5.0) == 10.0);
   static_assert(stop_penalised_m(10.0, 10.0, 5.0) == 5.0, "a stop twice the bound halves it");
   static_assert(stop_penalised_m(-2.0, 30.0, 5.0) == -2.0, "going the wrong way is not rescaled");
-  EpisodeConfig config;
-  config.duration_s = 10.0;
-  config.settle_s = 1.0;
-  const fw::Pool pool = policies::load_pool_file(SB_STRAINING_POOL_FILE);
-  const TeamResult plain = evaluate_flop_team(pool, config, 5);
-  config.penalise_stops = true;
-  const TeamResult penalised = evaluate_flop_team(pool, config, 5);
+  const auto [plain, penalised] = with_and_without(&EpisodeConfig::penalise_stops);
   ASSERT_TRUE(plain.has_figures);
   EXPECT_DOUBLE_EQ(
       penalised.fitness_m,
