@@ -16,6 +16,7 @@ add_library(sb_sim STATIC
   virtual_robot.cpp
   episode/random_commands.cpp
   episode/trajectory_logger.cpp
+  episode/trajectory_meta.cpp
   episode/episode.cpp
 )
 superball_defaults(sb_sim)

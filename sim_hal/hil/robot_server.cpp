@@ -10,6 +10,7 @@
 #include "hal/linux/socketcan_port.hpp"
 #include "sim_hal/bus/frame_bits.hpp"
 #include "sim_hal/episode/trajectory_logger.hpp"
+#include "sim_hal/episode/trajectory_meta.hpp"
 #include "sim_hal/virtual_robot.hpp"
 
 namespace sb::sim::hil {
@@ -54,8 +55,12 @@ RobotServer::RobotServer(hal::CanPort& port, const ServerOptions& options)
   heartbeat_every_ = every_cycles(MsgId::kHeartbeat, period_s);
   if (!options.trajectory_csv.empty()) {
     trajectory_ = std::make_unique<TrajectoryLogger>(
-        options.trajectory_csv, options.trajectory_rate_hz, options.sim.control_rate_hz);
-    trajectory_->write_row(*robot_);
+        options.trajectory_csv, options.trajectory_rate_hz, options.sim.control_rate_hz, true);
+    std::vector<std::array<double, 2>> targets;
+    for (const Target& t : options.targets) targets.push_back({t.x_m, t.y_m});
+    write_trajectory_meta(options.trajectory_csv, options.sim, targets, options.reach_radius_m);
+    const BoardTraces no_boards{};
+    trajectory_->write_row(*robot_, &no_boards);
   }
   rx_.resize(kRxBatch);
   tx_.reserve(std::size_t{4} * topo::kRods);
@@ -182,7 +187,17 @@ void RobotServer::measure() {
 void RobotServer::step_physics(int periods) {
   for (int p = 0; p < periods; ++p) {
     robot_->step_control_period();
-    if (trajectory_) trajectory_->record(*robot_);
+    if (trajectory_) {
+      const ServerSnapshot view = snapshot();
+      BoardTraces boards{};
+      for (std::size_t i = 0; i < boards.size(); ++i) {
+        const StrutView& v = view.struts[i];
+        boards[i] = {
+            v.alive,           v.face, v.flop_state, v.fault_word, static_cast<int>(v.recovery),
+            v.recovery_gave_up};
+      }
+      trajectory_->record(*robot_, &boards);
+    }
   }
 }
 

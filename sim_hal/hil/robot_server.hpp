@@ -21,6 +21,7 @@
 
 #include "hal/can_port.hpp"
 #include "sim_hal/config/sim_config.hpp"
+#include "sim_hal/episode/trajectory_logger.hpp"
 #include "sim_hal/hil/status_tracker.hpp"
 #include "sim_hal/lockstep/agreement_meter.hpp"
 #include "sim_hal/lockstep/navigator.hpp"
@@ -35,7 +36,6 @@ class SocketCanPort;
 
 namespace sb::sim {
 class VirtualRobot;
-class TrajectoryLogger;
 }  // namespace sb::sim
 
 namespace sb::sim::hil {
@@ -50,8 +50,8 @@ struct ServerOptions {
   double duration_s = 0.0;      // of armed running; 0: until stopped
   double wait_boards_s = 10.0;  // arm once all six boards are alive, or after this long anyway
   double drop_probability = 0.0;  // fault injection: share of the server's own frames not sent
-  std::string trajectory_csv;     // empty: no trajectory
-  double trajectory_rate_hz = 20.0;
+  std::string trajectory_csv;     // empty: no trajectory (else also its .meta.json)
+  double trajectory_rate_hz = kTrajectoryRate_hz;
   double alive_timeout_s = 0.1;  // a board is missing when its last status is older
   double agreement_settle_s = kAgreementSettle_s;  // see agreement_meter.hpp
 };

@@ -3,7 +3,9 @@
 #include <cstdio>
 #include <memory>
 
+#include "firmware/strut_node.hpp"
 #include "sim_hal/episode/trajectory_logger.hpp"
+#include "sim_hal/episode/trajectory_meta.hpp"
 #include "sim_hal/virtual_robot.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/progress.hpp"
@@ -13,12 +15,28 @@
 namespace sb::cli {
 namespace {
 
+// What each board's status frame says this cycle, for the trajectory's board columns.
+sim::BoardTraces board_traces(const sim::LockstepRunner& r) {
+  sim::BoardTraces traces{};
+  for (int s = 0; s < topo::kRods; ++s) {
+    if (!r.board_running(s)) continue;
+    const fw::StrutTelemetry& t = r.node(s).telemetry();
+    traces[static_cast<std::size_t>(s)] = {true,
+                                           t.face.face,
+                                           t.flop_state,
+                                           t.fault_word,
+                                           static_cast<int>(t.recovery),
+                                           t.recovery_gave_up};
+  }
+  return traces;
+}
+
 struct RunArgs {
   ClosedLoopOptions loop;
   bool json = false;
   bool quiet = false;
   std::string trajectory_path;
-  double trajectory_rate_hz = 20.0;
+  double trajectory_rate_hz = sim::kTrajectoryRate_hz;
 };
 
 void run_command(const RunArgs& a) {
@@ -28,10 +46,16 @@ void run_command(const RunArgs& a) {
   std::unique_ptr<sim::TrajectoryLogger> trajectory;
   if (!a.trajectory_path.empty()) {
     trajectory = std::make_unique<sim::TrajectoryLogger>(a.trajectory_path, a.trajectory_rate_hz,
-                                                         options.sim.control_rate_hz);
+                                                         options.sim.control_rate_hz, true);
+    std::vector<std::array<double, 2>> targets;
+    for (const sim::Target& t : options.targets) targets.push_back({t.x_m, t.y_m});
+    sim::write_trajectory_meta(a.trajectory_path, options.sim, targets, options.reach_radius_m);
   }
   const sim::RunSummary s = sim::run_closed_loop(options, [&](const sim::LockstepRunner& r) {
-    if (trajectory) trajectory->record(r.robot());
+    if (trajectory) {
+      const sim::BoardTraces boards = board_traces(r);
+      trajectory->record(r.robot(), &boards);
+    }
     if (!progress.due()) return;
     const sim::Vec3 com = r.robot().com();
     char text[160];

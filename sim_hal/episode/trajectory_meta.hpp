@@ -1,0 +1,21 @@
+#pragma once
+// What a trajectory CSV leaves out and its replay needs, written beside it as JSON
+// (trajectory.csv -> trajectory.meta.json): the simulator config (rod size, stall tension, the
+// injected faults), the ground's height field, the targets and their radius.
+#include <array>
+#include <string>
+#include <vector>
+
+#include "sim_hal/config/sim_config.hpp"
+
+namespace sb::sim {
+
+// "dir/run.csv" -> "dir/run.meta.json"; a path without ".csv" gets ".meta.json" appended.
+std::string trajectory_meta_path(const std::string& csv_path);
+
+// Throws std::runtime_error with one line when the file cannot be written.
+void write_trajectory_meta(const std::string& csv_path, const SimConfig& config,
+                           const std::vector<std::array<double, 2>>& targets_m,
+                           double reach_radius_m);
+
+}  // namespace sb::sim
