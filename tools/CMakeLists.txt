@@ -26,12 +26,15 @@ target_include_directories(superball_cli PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(superball_cli PRIVATE sb_cli_parse sb_sim sb_lockstep sb_policies_io sb_builtin_pool CLI11::CLI11 nlohmann_json::nlohmann_json
                                             Threads::Threads sb_pool_signing sb_hal_linux)
 
-foreach(part protocol train upload)
+foreach(part protocol train upload replay)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()
 endforeach()
 target_link_libraries(superball_cli PRIVATE sb_upload_client sb_robot_key)
+# superball replay (tools/replay).
+target_sources(superball_cli PRIVATE replay/cmd_replay.cpp)
+target_link_libraries(superball_cli PRIVATE sb_replay)
 
 # superball hil serve|run: the virtual robot on a real bus, and the six strut-fw processes.
 target_sources(superball_cli PRIVATE

@@ -1,5 +1,6 @@
 # Debian packages the project builds, tests and plots with. Only missing ones are installed:
-# as root directly, otherwise through sudo.
+# as root directly, otherwise through sudo. Then the npm packages of package-lock.json (three.js
+# for `superball replay`), when node_modules/ lacks them.
 superball_packages=(
   cmake ninja-build g++ pkg-config
   libbullet-dev libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev
@@ -7,9 +8,32 @@ superball_packages=(
   gnuplot-nox python3-canmatrix jq
   user-mode-linux kmod can-utils iproute2 procps
   clang-format clang-tidy
+  nodejs chromium
 )
 
+# npm ci installs exactly the lock file's versions (and checks their integrity hashes); CMake then
+# checks the files it inlines (cmake/ThreeJs.cmake).
+superball_install_npm() {
+  local root
+  root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+  local want have
+  want="$(jq -r '.packages["node_modules/three"].version' "$root/package-lock.json")"
+  have="$(jq -r '.version // empty' "$root/node_modules/three/package.json" 2>/dev/null || true)"
+  [ "$want" = "$have" ] && return 0
+  echo "superball: npm ci (three $want)" >&2
+  if ! (cd "$root" && npm ci --no-audit --no-fund) >/tmp/superball-npm.log 2>&1; then
+    tail -n 20 /tmp/superball-npm.log >&2
+    echo "superball: npm ci failed (log: /tmp/superball-npm.log)" >&2
+    exit 1
+  fi
+}
+
 superball_install_deps() {
+  superball_install_debs
+  superball_install_npm
+}
+
+superball_install_debs() {
   local missing=()
   local p
   for p in "${superball_packages[@]}"; do
@@ -17,6 +41,9 @@ superball_install_deps() {
       missing+=("$p")
     fi
   done
+  # Debian's npm conflicts with a nodejs that brings its own (NodeSource's): ask for it only when
+  # there is no npm at all.
+  command -v npm >/dev/null || missing+=(npm)
   [ ${#missing[@]} -eq 0 ] && return 0
   local sudo=()
   if [ "$(id -u)" -ne 0 ]; then
