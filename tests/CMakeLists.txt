@@ -150,3 +150,6 @@ add_test(NAME lint.format COMMAND ${PROJECT_SOURCE_DIR}/tools/lint --format-only
 
 # ---- policy-pool upload over CAN (firmware/upload, tools/upload) -------------------------------
 add_subdirectory(upload)
+
+# ---- superball replay (tools/replay): the page in headless Chromium ---------------------------
+add_subdirectory(replay)
