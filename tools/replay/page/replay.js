@@ -96,7 +96,7 @@ function groundHeight(x, y) {
 // ---- scene (z up, as the simulator) -----------------------------------------------------------
 THREE.Object3D.DEFAULT_UP.set(0, 0, 1);
 const canvas = $('scene');
-const renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+const renderer = new THREE.WebGLRenderer({ canvas, antialias: false });
 renderer.setPixelRatio(window.devicePixelRatio || 1);
 const scene = new THREE.Scene();
 scene.background = new THREE.Color(0x15191e);
@@ -169,13 +169,13 @@ function placeCylinder(mesh, a, b) {
 }
 
 const rodGeometry = new THREE.CylinderGeometry(rodRadius, rodRadius, 1, 16);
-const rodMaterial = new THREE.MeshStandardMaterial({ color: 0xe4e6e8, roughness: 0.55, metalness: 0.05 });
+const rodMaterial = new THREE.MeshLambertMaterial({ color: 0xe4e6e8 });
 const rods = [];
 for (let r = 0; r < RODS; ++r) { const m = new THREE.Mesh(rodGeometry, rodMaterial); scene.add(m); rods.push(m); }
 
 const capGeometry = new THREE.SphereGeometry(rodRadius * 1.6, 16, 12);
-const capOff = new THREE.MeshStandardMaterial({ color: 0x4a5058, roughness: 0.7 });
-const capOn = new THREE.MeshStandardMaterial({ color: 0xffffff, emissive: 0xfff2c0, emissiveIntensity: 1.0 });
+const capOff = new THREE.MeshLambertMaterial({ color: 0x4a5058 });
+const capOn = new THREE.MeshLambertMaterial({ color: 0xffffff, emissive: 0xfff2c0 });
 const caps = [];
 for (let n = 0; n < NODES; ++n) { const m = new THREE.Mesh(capGeometry, capOff); scene.add(m); caps.push(m); }
 
@@ -398,7 +398,7 @@ function drawMarks() {
 }
 
 let playing = false, speed = 1, lastFrame_ms = 0;
-let frames = 0, fpsWindowStart_ms = performance.now(), fps = 0, playedFrames = 0;
+let frames = 0, fpsWindowStart_ms = performance.now(), fps = 0, playedFrames = 0, playedWork_ms = 0;
 function setPlaying(on) {
   playing = on;
   if (on && current_s >= duration) showAt(0);
@@ -407,7 +407,9 @@ function setPlaying(on) {
 }
 function frame(now_ms) {
   if (playing) {
+    const begin_ms = performance.now();
     showAt(current_s + ((now_ms - lastFrame_ms) / 1000) * speed);
+    playedWork_ms += performance.now() - begin_ms;
     ++playedFrames;
     if (current_s >= duration) setPlaying(false);
   }
@@ -461,12 +463,17 @@ window.replay = {
   play(rate = 1) { speed = rate; setPlaying(true); },
   pause() { setPlaying(false); },
   canvasRect,
-  // Frames drawn per second over ms of playback at 1x.
+  // Frames drawn per second over ms of playback at 1x, and the page's own milliseconds per frame
+  // (scene update, overlay, render calls; the rasterising happens in the GPU process).
   measureFps(ms) {
     return new Promise((resolve) => {
       this.play(1);
-      const n0 = playedFrames, t0 = performance.now();
-      setTimeout(() => { const n = playedFrames - n0; const s = (performance.now() - t0) / 1000; this.pause(); resolve(n / s); }, ms);
+      const n0 = playedFrames, w0 = playedWork_ms, t0 = performance.now();
+      setTimeout(() => {
+        const n = playedFrames - n0, s = (performance.now() - t0) / 1000;
+        this.pause();
+        resolve({ fps: n / s, script_ms_per_frame: n ? (playedWork_ms - w0) / n : 0 });
+      }, ms);
     });
   },
 };
