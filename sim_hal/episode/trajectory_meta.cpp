@@ -43,11 +43,12 @@ std::string trajectory_meta_path(const std::string& csv_path) {
 
 void write_trajectory_meta(const std::string& csv_path, const SimConfig& config,
                            const std::vector<std::array<double, 2>>& targets_m,
-                           double reach_radius_m) {
+                           double reach_radius_m, double release_time_s) {
   nlohmann::json j;
   j["format"] = "superball-trajectory-meta/1";
   j["targets_m"] = targets_m;
   j["reach_radius_m"] = reach_radius_m;
+  j["release_time_s"] = release_time_s;
   j["terrain"] = terrain_json(config);
   j["config"] = nlohmann::json::parse(to_json_text(config));
   const std::string path = trajectory_meta_path(csv_path);

@@ -58,7 +58,8 @@ RobotServer::RobotServer(hal::CanPort& port, const ServerOptions& options)
         options.trajectory_csv, options.trajectory_rate_hz, options.sim.control_rate_hz, true);
     std::vector<std::array<double, 2>> targets;
     for (const Target& t : options.targets) targets.push_back({t.x_m, t.y_m});
-    write_trajectory_meta(options.trajectory_csv, options.sim, targets, options.reach_radius_m);
+    write_trajectory_meta(options.trajectory_csv, options.sim, targets, options.reach_radius_m,
+                          sim_start_s_);
     const BoardTraces no_boards{};
     trajectory_->write_row(*robot_, &no_boards);
   }

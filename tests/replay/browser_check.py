@@ -255,9 +255,14 @@ def screenshot(tools, clip=None):
 
 
 def com_at(csv_path, t_rel):
+    """The CSV's centre of mass t_rel after the run's start (the page's clock)."""
     with open(csv_path, newline="") as f:
         rows = list(csv.DictReader(f))
     t0 = float(rows[0]["time_s"])
+    meta_path = csv_path[:-len(".csv")] + ".meta.json"
+    if os.path.exists(meta_path):
+        with open(meta_path) as f:
+            t0 = min(t0, json.load(f).get("release_time_s", t0))
     best = min(rows, key=lambda r: abs(float(r["time_s"]) - t0 - t_rel))
     return float(best["com_x_m"]), float(best["com_y_m"])
 

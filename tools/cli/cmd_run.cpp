@@ -49,7 +49,8 @@ void run_command(const RunArgs& a) {
                                                          options.sim.control_rate_hz, true);
     std::vector<std::array<double, 2>> targets;
     for (const sim::Target& t : options.targets) targets.push_back({t.x_m, t.y_m});
-    sim::write_trajectory_meta(a.trajectory_path, options.sim, targets, options.reach_radius_m);
+    sim::write_trajectory_meta(a.trajectory_path, options.sim, targets, options.reach_radius_m,
+                               options.settle_s);
   }
   const sim::RunSummary s = sim::run_closed_loop(options, [&](const sim::LockstepRunner& r) {
     if (trajectory) {

@@ -1,5 +1,6 @@
 #include "tools/replay/markers.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 
@@ -65,12 +66,19 @@ void add_fault_markers(const nlohmann::json& meta, double t0_s, std::vector<Mark
 
 }  // namespace
 
+double run_start_s(const RunTable& run, const nlohmann::json& meta) {
+  if (meta.is_object() && meta.contains("release_time_s")) {
+    return std::min(meta["release_time_s"].get<double>(), run.at(0, run.require("time_s")));
+  }
+  return run.at(0, run.require("time_s"));
+}
+
 std::vector<Marker> find_markers(const RunTable& run, const nlohmann::json& meta) {
   std::vector<Marker> out;
   const int time_col = run.require("time_s");
   const int face_col = run.column("face_down");
   const int contacts_col = run.column("contacts");
-  const double t0 = run.at(0, time_col);
+  const double t0 = run_start_s(run, meta);
   add_fault_markers(meta, t0, out);
 
   // Board columns, when the writer had boards.

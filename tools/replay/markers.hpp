@@ -17,7 +17,11 @@ struct Marker {
   std::string label;
 };
 
-// meta: the trajectory's .meta.json, or null.
+// Where the page's clock starts, in the CSV's time: the release (meta's release_time_s), or the
+// first row for a trajectory without one.
+double run_start_s(const RunTable& run, const nlohmann::json& meta);
+
+// meta: the trajectory's .meta.json, or null. Times from run_start_s.
 std::vector<Marker> find_markers(const RunTable& run, const nlohmann::json& meta);
 
 }  // namespace sb::replay

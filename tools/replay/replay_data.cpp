@@ -176,7 +176,7 @@ nlohmann::json build_replay_data(const RunFiles& files) {
   d["title"] = files.title;
   d["rows"] = run.rows();
   const int time_col = run.require("time_s");
-  const double t0 = run.at(0, time_col);
+  const double t0 = run_start_s(run, meta);
   d["t0_s"] = t0;
   std::vector<std::uint8_t> times;
   for (std::size_t r = 0; r < run.rows(); ++r) {
@@ -245,6 +245,13 @@ nlohmann::json build_replay_data(const RunFiles& files) {
       meta.is_object() ? meta.value("targets_m", nlohmann::json::array()) : nlohmann::json::array();
   d["reach_radius_m"] = meta.is_object() ? meta.value("reach_radius_m", 1.0) : 1.0;
   d["terrain"] = pack_terrain(meta, run);
+  // Broken cables are not drawn from their break on: [cable, seconds on the page's clock].
+  nlohmann::json broken = nlohmann::json::array();
+  for (const auto& f : config.value("faults", nlohmann::json::object())
+                           .value("broken_cables", nlohmann::json::array())) {
+    broken.push_back({f.at("cable").get<int>(), f.at("time_s").get<double>() - t0});
+  }
+  d["broken_cables"] = broken;
   d["outcome"] = outcome_of(summary);
 
   nlohmann::json markers = nlohmann::json::array();

@@ -204,11 +204,17 @@ function tensionColor(N, color) {
   }
 }
 
+// Above the ground by this much: hills are drawn as triangles, the height here is bilinear.
+const LIFT_M = terrain.kind === 'hills' ? 0.05 : 0.015;
 for (const t of targets) {
-  const z = groundHeight(t[0], t[1]) + 0.01;
-  const ring = new THREE.Mesh(new THREE.RingGeometry(data.reach_radius_m - 0.06, data.reach_radius_m, 48),
-                              new THREE.MeshBasicMaterial({ color: 0xd020d0, side: THREE.DoubleSide }));
-  ring.position.set(t[0], t[1], z);
+  const z = groundHeight(t[0], t[1]);
+  // The reach circle lies on the ground, hills included.
+  const ringGeometry = new THREE.RingGeometry(data.reach_radius_m - 0.06, data.reach_radius_m, 64);
+  const p = ringGeometry.attributes.position;
+  for (let k = 0; k < p.count; ++k) {
+    p.setXYZ(k, p.getX(k) + t[0], p.getY(k) + t[1], groundHeight(p.getX(k) + t[0], p.getY(k) + t[1]) + LIFT_M);
+  }
+  const ring = new THREE.Mesh(ringGeometry, new THREE.MeshBasicMaterial({ color: 0xd020d0, side: THREE.DoubleSide }));
   scene.add(ring);
   const pole = new THREE.Mesh(new THREE.CylinderGeometry(0.03, 0.03, 1.2, 8), new THREE.MeshBasicMaterial({ color: 0xd020d0 }));
   pole.rotation.x = Math.PI / 2;
@@ -220,7 +226,7 @@ for (const t of targets) {
 const pathPositions = new Float32Array(rows * 3);
 for (let r = 0; r < rows; ++r) {
   const x = com[r * 3], y = com[r * 3 + 1];
-  pathPositions.set([x, y, groundHeight(x, y) + 0.015], r * 3);
+  pathPositions.set([x, y, groundHeight(x, y) + LIFT_M], r * 3);
 }
 const pathGeometry = new THREE.BufferGeometry();
 pathGeometry.setAttribute('position', new THREE.BufferAttribute(pathPositions, 3));
@@ -351,6 +357,7 @@ function showAt(t) {
     caps[n].position.copy(positions[n]);
     caps[n].material = word & (1 << n) ? capOn : capOff;
   }
+  for (const [c, t_break] of data.broken_cables) cableMeshes[c].visible = current_s < t_break;
   for (let c = 0; c < CABLES; ++c) {
     placeCylinder(cableMeshes[c], positions[cables[c][0]], positions[cables[c][1]]);
     tensionColor(tension[r * CABLES + c] / 10, cableMeshes[c].material.color);
