@@ -4,9 +4,12 @@ add_library(sb_strut_fw_app STATIC
   args.cpp
   batched_can_port.cpp
   board_store.cpp
+  board_watchdog.cpp
+  realtime.cpp
   run_stats.cpp
   shutdown_signal.cpp
   strut_fw.cpp
+  watchdog_choice.cpp
 )
 superball_embedded_defaults(sb_strut_fw_app)
 target_link_libraries(sb_strut_fw_app PUBLIC sb_firmware sb_can_drives sb_hal_linux sb_builtin_pool

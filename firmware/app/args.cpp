@@ -6,18 +6,24 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "firmware/app/realtime.hpp"
 #include "firmware/topology/geometry.hpp"
 
 namespace sb::fw::app {
 
 const char* const kUsage =
     "usage: strut-fw --bus IFACE --strut N [--store DIR] [--duration S] [--stats-json FILE]\n"
+    "                [--watchdog MODE] [--rt-priority N]\n"
     "  --bus IFACE        SocketCAN interface (can0 on a board, vcan0 in HIL)\n"
     "  --strut N          this board's strut id, 0..5\n"
     "  --store DIR        directory of the A/B policy-pool store (default: built-in pool only;\n"
     "                     one that cannot be opened: built-in pool and the pool fault bit)\n"
     "  --duration S       run S seconds, then stop (default: until SIGTERM/SIGINT)\n"
-    "  --stats-json FILE  write the final statistics there (default: standard error)\n";
+    "  --stats-json FILE  write the final statistics there (default: standard error)\n"
+    "  --watchdog MODE    none (default), auto (/dev/watchdog, else systemd's), systemd\n"
+    "                     (WATCHDOG=1 on NOTIFY_SOCKET), dev or dev:PATH (a watchdog device)\n"
+    "  --rt-priority N    1..99: lock memory and run SCHED_FIFO at N where permitted;\n"
+    "                     0 (default): normal scheduling\n";
 
 namespace {
 
@@ -68,7 +74,9 @@ ArgsOutcome parse_args(int argc, const char* const* argv, StrutFwArgs& out, char
     }
     const bool known = std::strcmp(name, "--bus") == 0 || std::strcmp(name, "--strut") == 0 ||
                        std::strcmp(name, "--store") == 0 || std::strcmp(name, "--duration") == 0 ||
-                       std::strcmp(name, "--stats-json") == 0;
+                       std::strcmp(name, "--stats-json") == 0 ||
+                       std::strcmp(name, "--watchdog") == 0 ||
+                       std::strcmp(name, "--rt-priority") == 0;
     if (!known) return fail("unknown argument '%s' (see --help)", arg);
     if (value == nullptr) return fail("%s needs a value", name);
 
@@ -89,6 +97,18 @@ ArgsOutcome parse_args(int argc, const char* const* argv, StrutFwArgs& out, char
       if (!parse_seconds(value, out.duration_s)) {
         return fail("--duration must be a number of seconds >= 0, got '%s'", value);
       }
+    } else if (std::strcmp(name, "--watchdog") == 0) {
+      if (!parse_watchdog_choice(value, out.watchdog)) {
+        return fail("--watchdog must be none, auto, systemd, dev or dev:PATH, got '%s'", value);
+      }
+    } else if (std::strcmp(name, "--rt-priority") == 0) {
+      int n = -1;
+      if (!parse_int(value, n) || n < 0 || n > kMaxRtPriority) {
+        std::snprintf(error, error_size, "--rt-priority must be 0 (off) or 1..%d, got '%s'",
+                      kMaxRtPriority, value);
+        return ArgsOutcome::kError;
+      }
+      out.rt_priority = n;
     } else {
       out.stats_json = value;
     }

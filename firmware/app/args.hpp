@@ -2,6 +2,8 @@
 // strut-fw's command line, parsed by hand: the board image carries no host argument library.
 #include <cstddef>
 
+#include "firmware/app/watchdog_choice.hpp"
+
 namespace sb::fw::app {
 
 struct StrutFwArgs {
@@ -10,6 +12,8 @@ struct StrutFwArgs {
   const char* store_dir = nullptr;   // --store DIR: file-backed pool store; none: built-in pool
   double duration_s = 0.0;           // --duration S: stop after S seconds; 0: until a signal
   const char* stats_json = nullptr;  // --stats-json FILE: final stats; none: standard error
+  WatchdogChoice watchdog{};         // --watchdog MODE (default none)
+  int rt_priority = 0;               // --rt-priority N: 1..99 SCHED_FIFO + mlockall; 0: neither
 };
 
 enum class ArgsOutcome { kRun, kHelp, kError };

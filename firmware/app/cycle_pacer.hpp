@@ -15,10 +15,12 @@ class CyclePacer {
   // When the next cycle should start.
   std::uint64_t next_deadline_us() const { return next_us_; }
 
-  // A cycle starts at now_us (after sleeping to next_deadline_us()); moves the deadline on.
-  void on_cycle_start(std::uint64_t now_us) {
+  // A cycle starts at now_us (after sleeping to next_deadline_us()); moves the deadline on. True
+  // when it starts on time (no missed deadline): the cycle before it ended within its period.
+  bool on_cycle_start(std::uint64_t now_us) {
     const std::uint64_t late_us = now_us > next_us_ ? now_us - next_us_ : 0;
-    if (late_us > period_us_) {
+    const bool missed = late_us > period_us_;
+    if (missed) {
       const std::uint64_t lost = late_us / period_us_;
       ++missed_deadlines_;
       skipped_cycles_ += lost;
@@ -26,6 +28,7 @@ class CyclePacer {
     }
     if (late_us > max_late_us_) max_late_us_ = late_us;
     next_us_ += period_us_;
+    return !missed;
   }
 
   std::uint64_t missed_deadlines() const { return missed_deadlines_; }

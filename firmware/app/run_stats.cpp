@@ -13,11 +13,16 @@ bool write_stats_json(std::FILE* out, const RunStats& s) {
       ", \"setpoints_sent\": %" PRIu64 ", \"drive_feedback_frames\": %" PRIu64
       ", \"endcap_frames\": %" PRIu64
       ", \"fault_word\": %u, \"fault_history\": %u, \"pool_version\": %" PRIu32
-      ", \"pool_crc32\": %" PRIu32 ", \"pool_source\": \"%s\", \"exit_signal\": %d}\n",
+      ", \"pool_crc32\": %" PRIu32
+      ", \"pool_source\": \"%s\", \"watchdog\": \"%s\""
+      ", \"watchdog_kicks\": %" PRIu64 ", \"watchdog_kick_failures\": %" PRIu64
+      ", \"watchdog_kicks_withheld\": %" PRIu64
+      ", \"memory_locked\": %s, \"sched_fifo\": %s, \"exit_signal\": %d}\n",
       s.strut, s.cycles, s.missed_deadlines, s.skipped_cycles, s.max_late_us, s.rx_frames,
       s.rx_rejected, s.tx_frames, s.tx_failures, s.setpoints_sent, s.drive_feedback_frames,
       s.endcap_frames, s.fault_word, s.fault_history, s.pool_version, s.pool_crc32, s.pool_source,
-      s.exit_signal);
+      s.watchdog, s.watchdog_kicks, s.watchdog_kick_failures, s.watchdog_kicks_withheld,
+      s.memory_locked ? "true" : "false", s.sched_fifo ? "true" : "false", s.exit_signal);
   return n > 0 && std::fflush(out) == 0;
 }
 

@@ -23,6 +23,12 @@ struct RunStats {
   std::uint32_t pool_version = 0;
   std::uint32_t pool_crc32 = 0;
   const char* pool_source = "";
+  const char* watchdog = "none";  // which watchdog was kicked (board_watchdog.hpp)
+  std::uint64_t watchdog_kicks = 0;
+  std::uint64_t watchdog_kick_failures = 0;
+  std::uint64_t watchdog_kicks_withheld = 0;  // cycles after a late one: no kick
+  bool memory_locked = false;                 // --rt-priority: mlockall took
+  bool sched_fifo = false;                    // --rt-priority: SCHED_FIFO took
   int exit_signal = 0;  // the signal that stopped the run, 0 when it ran out its duration
 };
 

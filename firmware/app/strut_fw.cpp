@@ -6,10 +6,13 @@
 
 #include "firmware/app/batched_can_port.hpp"
 #include "firmware/app/board_store.hpp"
+#include "firmware/app/board_watchdog.hpp"
 #include "firmware/app/cycle_clock.hpp"
 #include "firmware/app/cycle_pacer.hpp"
+#include "firmware/app/realtime.hpp"
 #include "firmware/app/run_stats.hpp"
 #include "firmware/app/shutdown_signal.hpp"
+#include "firmware/app/watchdog_kicker.hpp"
 #include "firmware/drives/can_endcap_sensor_pair.hpp"
 #include "firmware/drives/can_muscle_drive_bank.hpp"
 #include "firmware/drives/frame_fanout.hpp"
@@ -92,6 +95,17 @@ int run_strut_fw(const StrutFwArgs& args) {
   }
   report_pool(node.telemetry(), stderr);
 
+  BoardWatchdog watchdog;
+  hal::OpenError watchdog_error;
+  if (!watchdog.open(args.watchdog, stderr, watchdog_error)) {
+    std::fprintf(stderr, "strut-fw: %s\n", watchdog_error.message());
+    return kExitSetup;
+  }
+  // Last, so that memory locking covers everything set up above.
+  const RealtimeOutcome realtime = enter_realtime(args.rt_priority, stderr);
+  WatchdogKicker kicker(watchdog.get(), watchdog_kick_interval_us(watchdog.timeout_us()));
+  watchdog.ready();
+
   const std::uint64_t start_us = clock.now_us();
   const bool timed = args.duration_s > 0.0;
   const std::uint64_t end_us = start_us + static_cast<std::uint64_t>(args.duration_s * 1e6);
@@ -109,7 +123,7 @@ int run_strut_fw(const StrutFwArgs& args) {
     }
     if (shutdown_requested()) break;
     const std::uint64_t now_us = clock.now_us();
-    pacer.on_cycle_start(now_us);
+    kicker.on_cycle_start(now_us, pacer.on_cycle_start(now_us));
     cycle_clock.set(now_us);
     port.begin_cycle();
     node.step();  // drains the bus, hands feedback to the bank, commands it, sends the status
@@ -136,6 +150,15 @@ int run_strut_fw(const StrutFwArgs& args) {
   stats.pool_crc32 = t.pool_crc32;
   stats.pool_source = t.pool_source == PoolSource::kStore ? "store" : "builtin";
   stats.exit_signal = shutdown_signal();
+  stats.watchdog = watchdog.kind();
+  stats.watchdog_kicks = kicker.kicks();
+  stats.watchdog_kick_failures = kicker.failed_kicks();
+  stats.watchdog_kicks_withheld = kicker.withheld();
+  stats.memory_locked = realtime.memory_locked;
+  stats.sched_fifo = realtime.fifo;
+  // Disarmed only on a clean stop: a loop that failed leaves it to the watchdog to restart the
+  // board.
+  if (status == kExitOk && watchdog.get() != nullptr) watchdog.get()->stop();
   if (!report(args, stats) && status == kExitOk) status = kExitRuntime;
   return status;
 }

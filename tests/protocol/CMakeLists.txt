@@ -81,3 +81,7 @@ add_test(NAME protocol.decode_cli
                  ${CMAKE_CURRENT_SOURCE_DIR}/sample_candump.log)
 set_tests_properties(protocol.decode_cli PROPERTIES PASS_REGULAR_EXPRESSION
   "081 STRUT_STATUS_STRUT1 contact_lo=0 contact_hi=1 contact_valid=1 recovery=0 \\(none\\) recovery_gave_up=0 drives_settled=0 sequence=5 face=255 \\(unknown\\)")
+
+# strut-fw's watchdog (a fake, a real notify socket, the device's magic close) and real-time setup.
+superball_test(test_strut_fw_watchdog test_strut_fw_watchdog.cpp)
+target_link_libraries(test_strut_fw_watchdog PRIVATE sb_strut_fw_app)
