@@ -5,6 +5,8 @@ target_compile_features(sb_topology INTERFACE cxx_std_20)
 
 # Protocol, state estimation, pooling agents, safety and StrutNode: no heap, no exceptions.
 add_library(sb_firmware STATIC
+  command/command_server.cpp
+  command/signed_command.cpp
   control/key_record.cpp
   control/pool.cpp
   control/pool_trust.cpp

@@ -58,6 +58,13 @@ struct UploadConfig {
   int block_frames = 16;
 };
 
+// The signed commands over CAN (command/command_server.hpp).
+struct CommandConfig {
+  // A command whose remaining frames (arguments, signature parts) do not arrive within this is
+  // dropped with a "timeout" reply; its 12 frames take about 2 ms on a quiet bus.
+  std::uint32_t frame_timeout_us = 500'000;
+};
+
 struct FirmwareConfig {
   RestLengthLimits rest_length{};
 
@@ -99,6 +106,8 @@ struct FirmwareConfig {
   RecoveryConfig recovery{};
 
   UploadConfig upload{};
+
+  CommandConfig command{};
 };
 
 }  // namespace sb::fw

@@ -33,7 +33,8 @@ StrutNode::StrutNode(int strut_id, const StrutHardware& hardware, const Pool& bu
                                  config.face_landing_window_us}),
       guard_(config.rest_length, config.max_target_step_m),
       recovery_(config.recovery),
-      upload_(strut_id, hardware.can, hardware.store, trust_, config.rest_length, config.upload) {
+      upload_(strut_id, hardware.can, hardware.store, trust_, config.rest_length, config.upload),
+      command_(strut_id, hardware.can, hardware.store, trust_, config.rest_length, config.command) {
   // The settle window in cycles, within what the ring holds.
   const std::uint32_t period_us = config_.cycle_period_us > 0 ? config_.cycle_period_us : 1u;
   const std::uint32_t window = config_.recovery.settled_window_us / period_us;
@@ -59,7 +60,9 @@ bool StrutNode::init() {
       whole_class(MsgClass::kEstop),
       whole_class(MsgClass::kStrutStatus),
       exactly(message(MsgId::kGoal).can_id(0)),
-      exactly(message(MsgId::kHostControl).can_id(0)),
+      // The host's half of class 9 (nodes 0..63), not the other boards' replies (64..).
+      hal::CanFilter{proto::make_can_id(MsgClass::kSignedCommand, 0),
+                     static_cast<std::uint16_t>(proto::kClassMask | 0x40u)},
       exactly(message(MsgId::kMuscleRestLength).can_id(strut_)),
       exactly(message(MsgId::kMuscleTension).can_id(strut_)),
       whole_class(MsgClass::kUploadRequest),
@@ -91,6 +94,13 @@ void StrutNode::load_pool() {
           : boot.error;
   telemetry_.pool_version = pool_.version;
   telemetry_.pool_crc32 = pool_.crc32;
+}
+
+void StrutNode::clear_faults() {
+  estop_.clear();
+  telemetry_.fault_history = 0;
+  bus_error_ = false;
+  recovery_.reset();
 }
 
 void StrutNode::handle_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
@@ -126,16 +136,11 @@ void StrutNode::handle_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
       }
       break;
     }
-    case proto::MsgId::kHostControl: {
-      proto::HostControlMsg msg;
-      ok = proto::decode(frame, msg);
-      if (ok && estop_.on_host_control(msg, strut_)) {
-        telemetry_.fault_history = 0;
-        bus_error_ = false;
-        recovery_.reset();
-      }
+    case proto::MsgId::kCommandBegin:
+    case proto::MsgId::kCommandArgs:
+    case proto::MsgId::kCommandSignature:
+      command_.on_frame(frame, now_us);
       break;
-    }
     case proto::MsgId::kUploadBegin:
     case proto::MsgId::kUploadData:
     case proto::MsgId::kUploadEnd:
@@ -394,6 +399,16 @@ void StrutNode::step() {
   // After the status frame, so a pool write (storage, signature) never delays it; only while no
   // muscle is driven.
   upload_.step(now_us, !may_move);
+  switch (command_.step(now_us, !may_move)) {
+    case CommandEffect::kPoolChanged:
+      load_pool();  // what a reboot would run now
+      break;
+    case CommandEffect::kClearFaults:
+      clear_faults();
+      break;
+    case CommandEffect::kNone:
+      break;
+  }
   settled_published_ = settled_;
   ++telemetry_.cycle_count;
 }

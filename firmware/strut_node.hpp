@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 
+#include "firmware/command/command_server.hpp"
 #include "firmware/common/vec3.hpp"
 #include "firmware/config.hpp"
 #include "firmware/control/agents.hpp"
@@ -60,7 +61,7 @@ struct StrutTelemetry {
   int recovery_attempt = 0;                     // 1.. within the current recovery
   RecoveryCounters recoveries{};                // since boot
   bool drives_settled = false;                  // as in the status frame
-  std::uint8_t fault_history = 0;               // every bit seen since the last clear_faults
+  std::uint8_t fault_history = 0;               // every bit seen since the last clear faults
   bool estop_latched = false;
   PoolSource pool_source = PoolSource::kBuiltIn;
   PoolError pool_error = PoolError::kNoActiveSlot;  // why the store's pool is not in use, or kOk
@@ -104,6 +105,8 @@ class StrutNode {
   const PoolTrust& pool_trust() const { return trust_; }
   // The policy-pool upload over CAN: what it received and stored.
   const UploadServer& upload() const { return upload_; }
+  // The signed commands (activate, roll back, built-in pool, clear faults).
+  const CommandServer& commands() const { return command_; }
 
  private:
   void drain_bus(std::uint64_t now_us);
@@ -121,6 +124,7 @@ class StrutNode {
   // Own (as published last cycle) and every fresh peer's drives_settled.
   bool all_settled(std::uint64_t now_us) const;
   void load_pool();
+  void clear_faults();
   void note_bus_counters();
 
   int strut_;
@@ -140,6 +144,7 @@ class StrutNode {
   RecoverySupervisor recovery_;
   FrameSink* sink_ = nullptr;
   UploadServer upload_;
+  CommandServer command_;
 
   proto::GoalMsg goal_{};
   bool have_goal_ = false;

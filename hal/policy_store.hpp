@@ -44,6 +44,12 @@ class PolicyStore {
   // The stored key record, as read() (0: none); and its replacement, as write(), kept on failure.
   virtual std::size_t read_key_record(std::span<std::uint8_t> /*out*/) const { return 0; }
   virtual bool write_key_record(std::span<const std::uint8_t> /*bytes*/) { return false; }
+  // The highest signed-command counter the board accepted (firmware/command), kept beside the
+  // slots so that a reboot does not reopen recorded commands to a replay; 0 when none was.
+  virtual std::uint32_t command_counter() const { return 0; }
+  // Replaces it durably; false on a storage failure, the old value kept. A store that cannot
+  // keep it makes the board refuse every signed command.
+  virtual bool write_command_counter(std::uint32_t /*counter*/) { return false; }
 };
 
 }  // namespace sb::hal

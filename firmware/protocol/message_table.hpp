@@ -30,11 +30,11 @@ enum class MsgClass : std::uint8_t {
   kHeartbeat = 6,
   kUploadRequest = 7,  // policy-pool upload, host to boards (upload/upload_server.hpp)
   kUploadReply = 8,    // policy-pool upload, boards to host
-  kPolicyUpload2 = 9,  // reserved: the signed activation commands of the upload
-  kHostControl = 10,
+  kSignedCommand = 9,  // activate / roll back / built-in / clear faults, signed (firmware/command)
+  kHostControl = 10,   // reserved: its unsigned clear_faults moved to class 9
 };
 
-inline constexpr std::array<MsgClass, 1> kReservedClasses{MsgClass::kPolicyUpload2};
+inline constexpr std::array<MsgClass, 1> kReservedClasses{MsgClass::kHostControl};
 
 constexpr std::uint16_t make_can_id(MsgClass c, int node) {
   return static_cast<std::uint16_t>((static_cast<unsigned>(c) << kNodeBits) |
@@ -78,11 +78,11 @@ constexpr std::string_view to_string(Sender s) {
 inline constexpr int kNavigatorNode = 8;
 inline constexpr int kVirtualRobotNode = 9;
 inline constexpr int kHostNode = 10;
-inline constexpr int kBroadcastTarget = 0xFF;  // host-control target meaning "every board"
 // Upload sessions: the sending host's node id, 0..kUploadSessions-1, is the instance of its
 // upload frames, so two hosts never send the same identifier.
 inline constexpr int kUploadSessions = 16;
 inline constexpr int kUploadDataBytes = 7;       // pool bytes per upload_data frame
+inline constexpr int kSignaturePartBytes = 7;    // signature bytes per command_signature frame
 inline constexpr std::uint8_t kUnknown8 = 0xFF;  // face / flop state not known
 
 struct SignalDesc {
@@ -108,7 +108,6 @@ enum class MsgId : std::uint8_t {
   kMuscleRestLength,
   kMuscleTension,
   kHeartbeat,
-  kHostControl,
   kUploadBegin,
   kUploadData,
   kUploadEnd,
@@ -117,8 +116,12 @@ enum class MsgId : std::uint8_t {
   kUploadAbort,
   kPoolQuery,
   kPoolSlot,
+  kCommandBegin,
+  kCommandArgs,
+  kCommandSignature,
+  kCommandReply,
 };
-inline constexpr int kMessageCount = 17;
+inline constexpr int kMessageCount = 20;
 
 struct MessageDesc {
   MsgId key{};
@@ -186,7 +189,7 @@ inline constexpr std::array<MessageDesc, kMessageCount> kMessages{{
          uint_sig("sequence", 8, 8, "incremented by the sender per frame"),
          uint_sig("source_node", 16, 8, "node id of the sender, for the log"),
      }},
-     .comment = "Emergency stop; latched by every board until a host-control clear_faults"},
+     .comment = "Emergency stop; latched by every board until a signed clear_faults command"},
 
     {.key = MsgId::kStrutStatus, .name = "strut_status", .msg_class = MsgClass::kStrutStatus,
      .node_count = 6, .sender = Sender::kStrutBoard, .period_ms = 10, .dlc = 8,
@@ -273,15 +276,6 @@ inline constexpr std::array<MessageDesc, kMessageCount> kMessages{{
      .comment = "Liveness of the non-board nodes (navigator 8, virtual robot 9, host 10); "
                 "strut boards' status frame doubles as theirs"},
 
-    {.key = MsgId::kHostControl, .name = "host_control", .msg_class = MsgClass::kHostControl,
-     .sender = Sender::kHost, .period_ms = 0, .dlc = 4,
-     .signals = {{
-         uint_sig("command", 0, 8, "1: clear_faults (e-stop latch and fault history)"),
-         uint_sig("target", 8, 8, "strut id 0..5, 255 every board"),
-         uint_sig("key", 16, 16, "must be 0x5AFE, so a stray frame cannot clear an e-stop"),
-     }},
-     .comment = "Operator and simulator commands to the boards"},
-
     {.key = MsgId::kUploadBegin, .name = "upload_begin", .msg_class = MsgClass::kUploadRequest,
      .node_count = kUploadSessions, .sender = Sender::kHost, .period_ms = 0, .dlc = 8,
      .signals = {{
@@ -361,6 +355,48 @@ inline constexpr std::array<MessageDesc, kMessageCount> kMessages{{
          uint_sig("pool_crc32", 32, 32, "the record's pool CRC-32"),
      }},
      .comment = "A board's answer to pool_query, one per slot"},
+
+    {.key = MsgId::kCommandBegin, .name = "command_begin", .msg_class = MsgClass::kSignedCommand,
+     .node_count = kUploadSessions, .sender = Sender::kHost, .period_ms = 0, .dlc = 6,
+     .signals = {{
+         uint_sig("command", 0, 8, "command/command_codes.hpp: 1 query counter (unsigned, "
+                                   "answered at once), 2 activate, 3 roll back, 4 built-in pool, "
+                                   "5 clear faults"),
+         uint_sig("targets", 8, 6, "bit r: strut r is addressed (and named in the signature)"),
+         uint_sig("counter", 16, 32, "above every counter the board accepted before (replay)"),
+     }},
+     .comment = "Opens a signed command; command_args and the command_signature parts follow; "
+                "the instance is the host's session (node id)"},
+
+    {.key = MsgId::kCommandArgs, .name = "command_args", .msg_class = MsgClass::kSignedCommand,
+     .node_base = kUploadSessions, .node_count = kUploadSessions, .sender = Sender::kHost,
+     .period_ms = 0, .dlc = 8,
+     .signals = {{
+         uint_sig("pool_version", 0, 32, "activate: the pool version the board must hold"),
+         uint_sig("pool_crc32", 32, 32, "activate: that pool's CRC-32; 0 for other commands"),
+     }},
+     .comment = "The signed command's arguments"},
+
+    {.key = MsgId::kCommandSignature, .name = "command_signature",
+     .msg_class = MsgClass::kSignedCommand, .node_base = 2 * kUploadSessions,
+     .node_count = kUploadSessions, .sender = Sender::kHost, .period_ms = 0, .dlc = 8,
+     .signals = {{
+         uint_sig("part", 0, 8, "0..9: bytes 7*part .. of the 64-byte Ed25519 signature"),
+         uint_sig("data", 8, 56, "7 signature bytes, the first in the lowest byte"),
+     }},
+     .comment = "One part of the Ed25519 signature (robot key) over the command record"},
+
+    {.key = MsgId::kCommandReply, .name = "command_reply", .msg_class = MsgClass::kSignedCommand,
+     .node_base = 64, .node_count = 6, .sender = Sender::kStrutBoard, .period_ms = 0, .dlc = 8,
+     .signals = {{
+         uint_sig("session", 0, 8, "the session answered"),
+         uint_sig("command", 8, 8, "the command answered"),
+         uint_sig("result", 16, 8, "command/command_codes.hpp: 1 done, 2 counter, 3 busy, ..."),
+         uint_sig("detail", 24, 8, "done: 1 if what the board runs changed; busy: the holder"),
+         uint_sig("counter", 32, 32, "the command's counter; query and replayed: the highest "
+                                     "the board accepted"),
+     }},
+     .comment = "A board's answer to a signed command, one per addressed board"},
 }};
 // clang-format on
 

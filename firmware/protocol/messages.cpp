@@ -74,12 +74,34 @@ constexpr int kSequence = signal_index(kId, "sequence");
 constexpr int kUptime = signal_index(kId, "uptime");
 }  // namespace heartbeat
 
-namespace control {
-constexpr MsgId kId = MsgId::kHostControl;
+namespace cmd_begin {
+constexpr MsgId kId = MsgId::kCommandBegin;
 constexpr int kCommand = signal_index(kId, "command");
-constexpr int kTarget = signal_index(kId, "target");
-constexpr int kKey = signal_index(kId, "key");
-}  // namespace control
+constexpr int kTargets = signal_index(kId, "targets");
+constexpr int kCounter = signal_index(kId, "counter");
+}  // namespace cmd_begin
+
+namespace cmd_args {
+constexpr MsgId kId = MsgId::kCommandArgs;
+constexpr int kVersion = signal_index(kId, "pool_version");
+constexpr int kCrc = signal_index(kId, "pool_crc32");
+}  // namespace cmd_args
+
+namespace cmd_sig {
+constexpr MsgId kId = MsgId::kCommandSignature;
+constexpr int kPart = signal_index(kId, "part");
+constexpr int kData = signal_index(kId, "data");
+static_assert(message(kId).signals[kData].bit_length == 8 * kSignaturePartBytes);
+}  // namespace cmd_sig
+
+namespace cmd_reply {
+constexpr MsgId kId = MsgId::kCommandReply;
+constexpr int kSession = signal_index(kId, "session");
+constexpr int kCommand = signal_index(kId, "command");
+constexpr int kResult = signal_index(kId, "result");
+constexpr int kDetail = signal_index(kId, "detail");
+constexpr int kCounter = signal_index(kId, "counter");
+}  // namespace cmd_reply
 
 namespace begin {
 constexpr MsgId kId = MsgId::kUploadBegin;
@@ -307,23 +329,6 @@ bool decode(const hal::CanFrame& frame, HeartbeatMsg& out) {
   return true;
 }
 
-bool encode(const HostControlMsg& m, hal::CanFrame& out) {
-  Fields<control::kId> f;
-  f.set(control::kCommand, static_cast<std::int64_t>(m.command));
-  f.set(control::kTarget, m.target);
-  f.set(control::kKey, m.key);
-  return f.pack(out);
-}
-
-bool decode(const hal::CanFrame& frame, HostControlMsg& out) {
-  Fields<control::kId> f;
-  if (!f.unpack(frame)) return false;
-  out.command = static_cast<HostCommand>(f.u8(control::kCommand));
-  out.target = f.u8(control::kTarget);
-  out.key = f.u16(control::kKey);
-  return true;
-}
-
 bool encode(const UploadBeginMsg& m, hal::CanFrame& out) {
   Fields<begin::kId> f;
   f.instance = m.session;
@@ -481,6 +486,88 @@ bool decode(const hal::CanFrame& frame, PoolSlotMsg& out) {
   out.state = f.u8(slot::kState);
   out.pool_version = static_cast<std::uint32_t>(f.get(slot::kVersion));
   out.pool_crc32 = static_cast<std::uint32_t>(f.get(slot::kCrc));
+  return true;
+}
+
+bool encode(const CommandBeginMsg& m, hal::CanFrame& out) {
+  Fields<cmd_begin::kId> f;
+  f.instance = m.session;
+  f.set(cmd_begin::kCommand, m.command);
+  f.set(cmd_begin::kTargets, m.targets);
+  f.set(cmd_begin::kCounter, m.counter);
+  return f.pack(out);
+}
+
+bool decode(const hal::CanFrame& frame, CommandBeginMsg& out) {
+  Fields<cmd_begin::kId> f;
+  if (!f.unpack(frame)) return false;
+  out.session = f.instance;
+  out.command = f.u8(cmd_begin::kCommand);
+  out.targets = f.u8(cmd_begin::kTargets);
+  out.counter = static_cast<std::uint32_t>(f.get(cmd_begin::kCounter));
+  return true;
+}
+
+bool encode(const CommandArgsMsg& m, hal::CanFrame& out) {
+  Fields<cmd_args::kId> f;
+  f.instance = m.session;
+  f.set(cmd_args::kVersion, m.pool_version);
+  f.set(cmd_args::kCrc, m.pool_crc32);
+  return f.pack(out);
+}
+
+bool decode(const hal::CanFrame& frame, CommandArgsMsg& out) {
+  Fields<cmd_args::kId> f;
+  if (!f.unpack(frame)) return false;
+  out.session = f.instance;
+  out.pool_version = static_cast<std::uint32_t>(f.get(cmd_args::kVersion));
+  out.pool_crc32 = static_cast<std::uint32_t>(f.get(cmd_args::kCrc));
+  return true;
+}
+
+bool encode(const CommandSignatureMsg& m, hal::CanFrame& out) {
+  Fields<cmd_sig::kId> f;
+  f.instance = m.session;
+  f.set(cmd_sig::kPart, m.part);
+  std::uint64_t bytes = 0;
+  for (int i = kSignaturePartBytes - 1; i >= 0; --i) bytes = (bytes << 8) | m.data[i];
+  f.set(cmd_sig::kData, static_cast<std::int64_t>(bytes));
+  return f.pack(out);
+}
+
+bool decode(const hal::CanFrame& frame, CommandSignatureMsg& out) {
+  Fields<cmd_sig::kId> f;
+  if (!f.unpack(frame)) return false;
+  out.session = f.instance;
+  out.part = f.u8(cmd_sig::kPart);
+  auto bytes = static_cast<std::uint64_t>(f.get(cmd_sig::kData));
+  for (int i = 0; i < kSignaturePartBytes; ++i) {
+    out.data[i] = static_cast<std::uint8_t>(bytes & 0xFFu);
+    bytes >>= 8;
+  }
+  return true;
+}
+
+bool encode(const CommandReplyMsg& m, hal::CanFrame& out) {
+  Fields<cmd_reply::kId> f;
+  f.instance = m.strut;
+  f.set(cmd_reply::kSession, m.session);
+  f.set(cmd_reply::kCommand, m.command);
+  f.set(cmd_reply::kResult, m.result);
+  f.set(cmd_reply::kDetail, m.detail);
+  f.set(cmd_reply::kCounter, m.counter);
+  return f.pack(out);
+}
+
+bool decode(const hal::CanFrame& frame, CommandReplyMsg& out) {
+  Fields<cmd_reply::kId> f;
+  if (!f.unpack(frame)) return false;
+  out.strut = f.instance;
+  out.session = f.u8(cmd_reply::kSession);
+  out.command = f.u8(cmd_reply::kCommand);
+  out.result = f.u8(cmd_reply::kResult);
+  out.detail = f.u8(cmd_reply::kDetail);
+  out.counter = static_cast<std::uint32_t>(f.get(cmd_reply::kCounter));
   return true;
 }
 

@@ -83,16 +83,6 @@ struct HeartbeatMsg {
   constexpr bool operator==(const HeartbeatMsg&) const = default;
 };
 
-enum class HostCommand : std::uint8_t { kNone = 0, kClearFaults = 1 };
-inline constexpr std::uint16_t kHostControlKey = 0x5AFE;
-
-struct HostControlMsg {
-  HostCommand command = HostCommand::kNone;
-  std::uint8_t target = kBroadcastTarget;
-  std::uint16_t key = 0;
-  constexpr bool operator==(const HostControlMsg&) const = default;
-};
-
 // The policy-pool upload (firmware/upload). `session` is the host's node id: the instance of the
 // host's frames, a field of the boards' answers. Codes are upload::AckKind / AbortReason values.
 struct UploadBeginMsg {
@@ -162,6 +152,40 @@ struct PoolSlotMsg {
   constexpr bool operator==(const PoolSlotMsg&) const = default;
 };
 
+// The signed commands (firmware/command). `session` as for the upload; codes are
+// command::Command / Result values.
+struct CommandBeginMsg {
+  int session = 0;
+  std::uint8_t command = 0;
+  std::uint8_t targets = 0;  // bit r: strut r
+  std::uint32_t counter = 0;
+  constexpr bool operator==(const CommandBeginMsg&) const = default;
+};
+
+struct CommandArgsMsg {
+  int session = 0;
+  std::uint32_t pool_version = 0;
+  std::uint32_t pool_crc32 = 0;
+  constexpr bool operator==(const CommandArgsMsg&) const = default;
+};
+
+struct CommandSignatureMsg {
+  int session = 0;
+  std::uint8_t part = 0;
+  std::array<std::uint8_t, kSignaturePartBytes> data{};
+  constexpr bool operator==(const CommandSignatureMsg&) const = default;
+};
+
+struct CommandReplyMsg {
+  int strut = 0;
+  std::uint8_t session = 0;
+  std::uint8_t command = 0;
+  std::uint8_t result = 0;
+  std::uint8_t detail = 0;
+  std::uint32_t counter = 0;
+  constexpr bool operator==(const CommandReplyMsg&) const = default;
+};
+
 // encode: false when the instance (strut / node) is out of the message's range.
 // decode: false when the frame is not that message or is too short.
 bool encode(const EstopMsg& m, hal::CanFrame& out);
@@ -172,7 +196,6 @@ bool encode(const MuscleSetpointMsg& m, hal::CanFrame& out);
 bool encode(const MuscleRestLengthMsg& m, hal::CanFrame& out);
 bool encode(const MuscleTensionMsg& m, hal::CanFrame& out);
 bool encode(const HeartbeatMsg& m, hal::CanFrame& out);
-bool encode(const HostControlMsg& m, hal::CanFrame& out);
 bool encode(const UploadBeginMsg& m, hal::CanFrame& out);
 bool encode(const UploadDataMsg& m, hal::CanFrame& out);
 bool encode(const UploadEndMsg& m, hal::CanFrame& out);
@@ -181,6 +204,10 @@ bool encode(const UploadAckMsg& m, hal::CanFrame& out);
 bool encode(const UploadAbortMsg& m, hal::CanFrame& out);
 bool encode(const PoolQueryMsg& m, hal::CanFrame& out);
 bool encode(const PoolSlotMsg& m, hal::CanFrame& out);
+bool encode(const CommandBeginMsg& m, hal::CanFrame& out);
+bool encode(const CommandArgsMsg& m, hal::CanFrame& out);
+bool encode(const CommandSignatureMsg& m, hal::CanFrame& out);
+bool encode(const CommandReplyMsg& m, hal::CanFrame& out);
 
 bool decode(const hal::CanFrame& f, EstopMsg& out);
 bool decode(const hal::CanFrame& f, StrutStatusMsg& out);
@@ -190,7 +217,6 @@ bool decode(const hal::CanFrame& f, MuscleSetpointMsg& out);
 bool decode(const hal::CanFrame& f, MuscleRestLengthMsg& out);
 bool decode(const hal::CanFrame& f, MuscleTensionMsg& out);
 bool decode(const hal::CanFrame& f, HeartbeatMsg& out);
-bool decode(const hal::CanFrame& f, HostControlMsg& out);
 bool decode(const hal::CanFrame& f, UploadBeginMsg& out);
 bool decode(const hal::CanFrame& f, UploadDataMsg& out);
 bool decode(const hal::CanFrame& f, UploadEndMsg& out);
@@ -199,5 +225,9 @@ bool decode(const hal::CanFrame& f, UploadAckMsg& out);
 bool decode(const hal::CanFrame& f, UploadAbortMsg& out);
 bool decode(const hal::CanFrame& f, PoolQueryMsg& out);
 bool decode(const hal::CanFrame& f, PoolSlotMsg& out);
+bool decode(const hal::CanFrame& f, CommandBeginMsg& out);
+bool decode(const hal::CanFrame& f, CommandArgsMsg& out);
+bool decode(const hal::CanFrame& f, CommandSignatureMsg& out);
+bool decode(const hal::CanFrame& f, CommandReplyMsg& out);
 
 }  // namespace sb::fw::proto

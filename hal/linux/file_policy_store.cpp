@@ -18,6 +18,9 @@ constexpr const char* kMarkerName = "active";
 constexpr const char* kMarkerTempName = "active.tmp";
 constexpr const char* kKeyName = "key.bin";
 constexpr const char* kKeyTempName = "key.bin.tmp";
+constexpr const char* kCounterName = "counter";
+constexpr const char* kCounterTempName = "counter.tmp";
+constexpr std::size_t kCounterBytes = 4;
 // The longest valid marker, "1 0\n", and one byte more to tell a longer file from it.
 constexpr std::size_t kMarkerReadBytes = 5;
 // A short read or write moves at least one byte, and nothing here is larger than this.
@@ -87,6 +90,7 @@ FilePolicyStoreOpenResult FilePolicyStore::open(const char* directory, FileOps& 
   for (const char* tmp : kSlotTempNames) ops.unlinkat(fd, tmp);
   ops.unlinkat(fd, kMarkerTempName);
   ops.unlinkat(fd, kKeyTempName);
+  ops.unlinkat(fd, kCounterTempName);
 
   result.store.reset(new (std::nothrow) FilePolicyStore(ops, fd));
   if (!result.store) {
@@ -95,6 +99,7 @@ FilePolicyStoreOpenResult FilePolicyStore::open(const char* directory, FileOps& 
     return result;
   }
   result.store->read_marker();
+  result.store->read_counter();
   return result;
 }
 
@@ -118,6 +123,29 @@ void FilePolicyStore::read_marker() {
     order_[0] = text[0] - '0';
     order_[1] = text[2] - '0';
   }
+}
+
+void FilePolicyStore::read_counter() {
+  std::array<std::uint8_t, kCounterBytes + 1> bytes{};
+  counter_ = 0;
+  if (read_file(kCounterName, bytes) != kCounterBytes) return;
+  for (std::size_t i = 0; i < kCounterBytes; ++i) {
+    counter_ |= static_cast<std::uint32_t>(bytes[i]) << (8 * i);
+  }
+}
+
+bool FilePolicyStore::write_command_counter(std::uint32_t counter) {
+  std::array<std::uint8_t, kCounterBytes> bytes{};
+  for (std::size_t i = 0; i < kCounterBytes; ++i) {
+    bytes[i] = static_cast<std::uint8_t>(counter >> (8 * i));
+  }
+  last_errno_ = replace_file(kCounterName, kCounterTempName, bytes);
+  if (last_errno_ == 0) {
+    counter_ = counter;
+  } else {
+    read_counter();  // as for the marker: believe the disk
+  }
+  return last_errno_ == 0;
 }
 
 std::size_t FilePolicyStore::read_file(const char* name, std::span<std::uint8_t> out) const {

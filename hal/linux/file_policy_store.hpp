@@ -1,5 +1,6 @@
 #pragma once
-// hal::PolicyStore backed by a directory: slot0.bin, slot1.bin, key.bin and an `active` marker
+// hal::PolicyStore backed by a directory: slot0.bin, slot1.bin, key.bin, counter (the signed
+// commands' counter, 4 bytes little-endian) and an `active` marker
 // holding the activation order, newest first: "1 0\n" (slot 1 active, slot 0 before it), "0\n",
 // or "\n" (nothing active: the built-in pool).
 //
@@ -52,6 +53,9 @@ class FilePolicyStore final : public PolicyStore {
   bool activate_builtin() override;
   std::size_t read_key_record(std::span<std::uint8_t> out) const override;
   bool write_key_record(std::span<const std::uint8_t> bytes) override;
+  // Read at open() (a missing or malformed file is 0) and kept, like the marker.
+  std::uint32_t command_counter() const override { return counter_; }
+  bool write_command_counter(std::uint32_t counter) override;
 
   // The errno of the last failed write()/activate(), for diagnostics.
   int last_errno() const { return last_errno_; }
@@ -64,11 +68,13 @@ class FilePolicyStore final : public PolicyStore {
   // Writes the marker for `order`; on success adopts it, on failure believes the disk.
   bool write_order(int newest, int previous);
   void read_marker();
+  void read_counter();
 
   FileOps& ops_;
   int dir_fd_ = -1;
   int order_[2] = {-1, -1};  // activation order, newest first; -1: none
   int last_errno_ = 0;
+  std::uint32_t counter_ = 0;
 };
 
 }  // namespace sb::hal

@@ -320,6 +320,55 @@ TEST(FilePolicyStore, ReadOnlyDirectoryIsAClearError) {
   chmod(dir.file("ro").c_str(), 0755);
 }
 
+// The signed commands' counter (firmware/command): kept across instances like the marker; a
+// missing or malformed file is 0; a failed write keeps the old value, in memory and on disk.
+class FailingFsyncFs final : public FileOps {
+ public:
+  int open_directory(const char* path) override { return real.open_directory(path); }
+  int openat(int d, const char* n, int f, mode_t m) override { return real.openat(d, n, f, m); }
+  ssize_t read(int fd, void* b, std::size_t n) override { return real.read(fd, b, n); }
+  ssize_t write(int fd, const void* b, std::size_t n) override { return real.write(fd, b, n); }
+  int fsync(int fd) override {
+    if (fail) {
+      errno = EIO;
+      return -1;
+    }
+    return real.fsync(fd);
+  }
+  int close(int fd) override { return real.close(fd); }
+  int renameat(int d, const char* a, const char* b) override { return real.renameat(d, a, b); }
+  int unlinkat(int d, const char* n) override { return real.unlinkat(d, n); }
+  int access_writable(int dir_fd) override { return real.access_writable(dir_fd); }
+  FileOps& real = posix_file_ops();
+  bool fail = false;
+};
+
+TEST(FilePolicyStore, CommandCounterPersistsAndAFailedWriteKeepsTheOld) {
+  TempDir dir;
+  FailingFsyncFs fs;
+  {
+    auto opened = FilePolicyStore::open(dir.path().c_str(), fs);
+    ASSERT_TRUE(opened.store);
+    EXPECT_EQ(opened.store->command_counter(), 0u);
+    ASSERT_TRUE(opened.store->write_command_counter(0xFFFFFFFEu));
+    fs.fail = true;
+    EXPECT_FALSE(opened.store->write_command_counter(0xFFFFFFFFu));
+    EXPECT_EQ(opened.store->last_errno(), EIO);
+    EXPECT_EQ(opened.store->command_counter(), 0xFFFFFFFEu);
+    fs.fail = false;
+  }
+  auto store = open_store(dir);
+  ASSERT_TRUE(store);
+  EXPECT_EQ(store->command_counter(), 0xFFFFFFFEu);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("counter.tmp")));
+  for (const char* malformed : {"", "\x01\x02\x03", "\x01\x02\x03\x04\x05"}) {
+    put_file(dir.file("counter"), malformed);
+    auto again = open_store(dir);
+    ASSERT_TRUE(again);
+    EXPECT_EQ(again->command_counter(), 0u) << std::string(malformed).size() << " bytes";
+  }
+}
+
 // ---- a power cut at every byte (test::CrashDisk) ------------------------------------------------
 
 // The size of a signed pool record (firmware/control/pool.hpp); the store does not look inside.

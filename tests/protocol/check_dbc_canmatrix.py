@@ -27,8 +27,12 @@ def main(path):
     def phys(decoded, name):
         return float(decoded[name].phys_value)
 
-    # 49 rolling frames, 5 x 16 upload frames of the host sessions, 3 x 6 upload answers.
-    check(len(db.frames) == 147, f"expected 147 frames, got {len(db.frames)}")
+    # 48 rolling frames, 5 x 16 upload and 3 x 16 command frames of the host sessions,
+    # 3 x 6 upload answers and 6 command replies.
+    check(len(db.frames) == 200, f"expected 200 frames, got {len(db.frames)}")
+    # Command reply of strut 2: session 10, clear_faults, replayed, counter 0x01020304.
+    cr = frame(0x4C2).decode(bytearray([10, 5, 4, 0, 4, 3, 2, 1]))
+    check(phys(cr, "counter") == 0x01020304 and phys(cr, "session") == 10, "command_reply")
     for r in range(6):
         f = frame(0x080 + r)
         check(f.name == f"STRUT_STATUS_STRUT{r}", f"0x{0x080 + r:03X} is {f.name}")

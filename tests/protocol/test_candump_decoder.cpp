@@ -153,11 +153,12 @@ TEST(CandumpDecoder, EventAndHousekeepingFrames) {
   EXPECT_EQ(h.message->name, "HEARTBEAT_NODE9");
   EXPECT_EQ(value(h, "uptime"), 4'000'000'000.0);
   EXPECT_EQ(h.find("state")->value_name, "holding");
-  const DecodedFrame hc = through_dbc(proto::HostControlMsg{
-      .command = proto::HostCommand::kClearFaults, .target = 255, .key = proto::kHostControlKey});
-  EXPECT_EQ(value(hc, "key"), 0x5AFE);
-  EXPECT_EQ(hc.find("command")->value_name, "clear_faults");
-  EXPECT_EQ(hc.find("target")->value_name, "every_board");
+  const DecodedFrame cb = through_dbc(proto::CommandBeginMsg{
+      .session = proto::kHostNode, .command = 5, .targets = 0x3F, .counter = 4'000'000'000u});
+  EXPECT_EQ(value(cb, "counter"), 4'000'000'000.0);
+  EXPECT_EQ(cb.find("command")->value_name, "clear_faults");
+  const DecodedFrame cr = through_dbc(proto::CommandReplyMsg{.strut = 2, .result = 4});
+  EXPECT_EQ(cr.find("result")->value_name, "replayed");
 }
 
 TEST(CandumpDecoder, SaysWhatItCannotDecode) {

@@ -183,8 +183,17 @@ class FakeStore : public hal::PolicyStore {
     return true;
   }
 
+  std::uint32_t command_counter() const override { return counter; }
+  bool write_command_counter(std::uint32_t c) override {
+    if (fail_counter) return false;
+    counter = c;
+    return true;
+  }
+
   int active = -1;
   int previous = -1;
+  std::uint32_t counter = 0;
+  bool fail_counter = false;
   std::array<std::array<std::uint8_t, hal::kPolicySlotBytes>, hal::kPolicySlots> slots{};
   std::array<std::size_t, hal::kPolicySlots> sizes{};
   std::array<std::uint8_t, hal::kKeyRecordMaxBytes> key_record{};

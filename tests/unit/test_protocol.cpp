@@ -337,13 +337,39 @@ TEST(Messages, TypedRoundTrips) {
     EXPECT_EQ(out, in);
   }
   {
-    const HostControlMsg in{
-        .command = HostCommand::kClearFaults, .target = 4, .key = kHostControlKey};
-    HostControlMsg out;
+    const CommandBeginMsg in{.session = 15, .command = 2, .targets = 0x3F, .counter = 0xFFFFFFFEu};
+    CommandBeginMsg out;
     ASSERT_TRUE(encode(in, f));
-    EXPECT_EQ(f.id, 10 << 7);
+    EXPECT_EQ(f.id, (9 << 7) | 15);
     ASSERT_TRUE(decode(f, out));
     EXPECT_EQ(out, in);
+  }
+  {
+    const CommandArgsMsg in{.session = 0, .pool_version = 0xFFFFFFFFu, .pool_crc32 = 0x89ABCDEFu};
+    CommandArgsMsg out;
+    ASSERT_TRUE(encode(in, f));
+    EXPECT_EQ(f.id, (9 << 7) | 16);
+    ASSERT_TRUE(decode(f, out));
+    EXPECT_EQ(out, in);
+  }
+  {
+    const CommandSignatureMsg in{.session = 10, .part = 9, .data = {1, 2, 3, 4, 5, 6, 0xFF}};
+    CommandSignatureMsg out;
+    ASSERT_TRUE(encode(in, f));
+    EXPECT_EQ(f.id, (9 << 7) | 42);
+    ASSERT_TRUE(decode(f, out));
+    EXPECT_EQ(out, in);
+    EXPECT_FALSE(encode(CommandSignatureMsg{.session = kUploadSessions}, f));
+  }
+  {
+    const CommandReplyMsg in{
+        .strut = 5, .session = 10, .command = 5, .result = 4, .detail = 1, .counter = 7};
+    CommandReplyMsg out;
+    ASSERT_TRUE(encode(in, f));
+    EXPECT_EQ(f.id, (9 << 7) | 69);
+    ASSERT_TRUE(decode(f, out));
+    EXPECT_EQ(out, in);
+    EXPECT_FALSE(encode(CommandReplyMsg{.strut = 6}, f));
   }
   EXPECT_FALSE(encode(StrutStatusMsg{.strut = 6}, f));
 }

@@ -99,16 +99,10 @@ TEST(EstopLatch, LatchesUntilAKeyedClearForThisBoard) {
   EXPECT_TRUE(e.latched());
   e.on_estop({.stop = false});
   EXPECT_TRUE(e.latched()) << "stop = 0 is not a release";
-  using proto::HostCommand;
-  EXPECT_FALSE(e.on_host_control({HostCommand::kClearFaults, 3, 0x1234}, 3)) << "no key";
-  EXPECT_FALSE(e.on_host_control({HostCommand::kClearFaults, 2, proto::kHostControlKey}, 3));
-  EXPECT_FALSE(e.on_host_control({HostCommand::kNone, 3, proto::kHostControlKey}, 3));
-  EXPECT_TRUE(e.latched());
-  EXPECT_TRUE(e.on_host_control({HostCommand::kClearFaults, 3, proto::kHostControlKey}, 3));
+  // Who may clear it (a signed clear faults command) is the CommandServer's to check.
+  e.clear();
   EXPECT_FALSE(e.latched());
-  e.on_estop({.stop = true});
-  EXPECT_TRUE(e.on_host_control(
-      {HostCommand::kClearFaults, proto::kBroadcastTarget, proto::kHostControlKey}, 3));
+  e.clear();
   EXPECT_FALSE(e.latched());
 }
 

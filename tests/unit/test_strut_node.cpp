@@ -11,6 +11,7 @@
 #include "firmware/protocol/signal_codec.hpp"
 #include "tests/unit/fake_verifier.hpp"
 #include "tests/unit/last_status.hpp"
+#include "tests/unit/signed_commands.hpp"
 #include "tests/unit/strut_bench.hpp"
 
 namespace sb::fw::test {
@@ -84,6 +85,7 @@ TEST(StrutNode, StatusFrameCarriesOwnContactsSequenceAndPoolIdentity) {
 class RollingNode : public testing::Test {
  protected:
   void SetUp() override {
+    b.node.set_pool_trust(&verifier, kRobotKey);
     ASSERT_TRUE(b.node.init());
     b.set_contacts(topo::face_node_mask(kFace));
     b.set_goal(edge_goal(kFace, 0));
@@ -110,8 +112,20 @@ class RollingNode : public testing::Test {
     EXPECT_NE(b.commanded(), before);
   }
 
+  // A clear faults command for `targets` with the next counter, signed by `key`.
+  void push_clear(std::uint8_t targets, const hal::PublicKey& key) {
+    const command::SignedCommand c{.command = command::Command::kClearFaults,
+                                   .targets = targets,
+                                   .session = proto::kHostNode,
+                                   .counter = ++counter};
+    for (const hal::CanFrame& f : fake_signed_command(c, key)) b.push(f);
+  }
+
   static constexpr int kStrut = 1;
   static constexpr int kFace = 4;
+  const FakeVerifier verifier;
+  const hal::PublicKey kRobotKey = fake_key(3);
+  std::uint32_t counter = 0;
   StrutBench b{kStrut};
 };
 
@@ -205,25 +219,24 @@ TEST_F(RollingNode, StaleContactsThatNameNoFaceHoldTheFaceThenTheMuscles) {
   expect_commands_near(b.commanded(), moved_to_target());
 }
 
-TEST_F(RollingNode, EstopHoldsLatchedUntilAKeyedClear) {
+TEST_F(RollingNode, EstopHoldsLatchedUntilASignedClear) {
   b.push_msg(proto::EstopMsg{.stop = true, .sequence = 1, .source_node = proto::kHostNode});
   expect_held(1, kFaultEstop);
   b.push_msg(proto::EstopMsg{.stop = false});
   expect_held(20, kFaultEstop);
   EXPECT_TRUE(b.node.telemetry().estop_latched);
-  b.push_msg(proto::HostControlMsg{.command = proto::HostCommand::kClearFaults, .target = kStrut});
-  expect_held(2, kFaultEstop);  // no key
-  b.push_msg(proto::HostControlMsg{
-      .command = proto::HostCommand::kClearFaults, .target = 0, .key = proto::kHostControlKey});
+  push_clear(0x3F, fake_key(9));
+  expect_held(2, kFaultEstop);  // another key
+  EXPECT_EQ(b.node.commands().stats().last_result, command::Result::kBadSignature);
+  push_clear(1u << 0, kRobotKey);
   expect_held(2, kFaultEstop);  // another board
   EXPECT_TRUE(b.node.telemetry().fault_history & kFaultEstop);
-  b.push_msg(proto::HostControlMsg{.command = proto::HostCommand::kClearFaults,
-                                   .target = proto::kBroadcastTarget,
-                                   .key = proto::kHostControlKey});
-  b.cycle();
+  push_clear(0x3F, kRobotKey);
+  b.cycle(2);  // taken at the end of the cycle that completes it
   EXPECT_FALSE(b.node.telemetry().estop_latched);
   EXPECT_EQ(b.node.telemetry().fault_word, 0);
   EXPECT_EQ(b.node.telemetry().fault_history, 0) << "the clear also clears the history";
+  EXPECT_EQ(b.node.commands().stats().last_result, command::Result::kDone);
   expect_moving();
 }
 
@@ -267,16 +280,13 @@ TEST_F(RollingNode, BusErrorsAreReportedButDoNotStopRolling) {
   b.can.fail_sends = false;
   expect_moving();
   EXPECT_TRUE(last_status(b).fault_word & kFaultBusError) << "latched until cleared";
+  push_clear(1u << kStrut, kRobotKey);
+  b.cycle();
   b.can.counters.error_frames = 3;
-  b.push_msg(proto::HostControlMsg{.command = proto::HostCommand::kClearFaults,
-                                   .target = kStrut,
-                                   .key = proto::kHostControlKey});
   b.cycle();
   EXPECT_TRUE(b.node.telemetry().fault_word & kFaultBusError) << "new error frames this cycle";
-  b.push_msg(proto::HostControlMsg{.command = proto::HostCommand::kClearFaults,
-                                   .target = kStrut,
-                                   .key = proto::kHostControlKey});
-  b.cycle();
+  push_clear(1u << kStrut, kRobotKey);
+  b.cycle(2);
   EXPECT_EQ(b.node.telemetry().fault_word, 0);
 }
 
@@ -370,8 +380,8 @@ TEST(StrutNode, FiltersAdmitExactlyTheFramesItNeeds) {
     for (int k = 0; k < m.node_count; ++k) {
       const bool needed =
           m.key == proto::MsgId::kEstop || m.key == proto::MsgId::kStrutStatus ||
-          m.key == proto::MsgId::kGoal || m.key == proto::MsgId::kHostControl ||
-          m.msg_class == proto::MsgClass::kUploadRequest ||
+          m.key == proto::MsgId::kGoal || m.msg_class == proto::MsgClass::kUploadRequest ||
+          (m.msg_class == proto::MsgClass::kSignedCommand && m.sender == proto::Sender::kHost) ||
           ((m.key == proto::MsgId::kMuscleRestLength || m.key == proto::MsgId::kMuscleTension) &&
            k == strut);
       if (needed) want.insert(m.can_id(k));

@@ -8,6 +8,7 @@
 #include <memory>
 #include <new>
 
+#include "tests/unit/signed_commands.hpp"
 #include "tests/unit/strut_bench.hpp"
 
 namespace {
@@ -122,6 +123,8 @@ TEST(NoAllocation, InitAndStepNeverAllocate) {
   b.store.write(0, record);
   b.store.activate(0);
   b.node.set_frame_sink(&sink);
+  const FakeVerifier verifier;  // so the signed clear faults below is checked and carried out
+  b.node.set_pool_trust(&verifier, fake_key(1));
   long steps = 0;
   {
     CountingWindow w;
@@ -146,9 +149,11 @@ TEST(NoAllocation, InitAndStepNeverAllocate) {
       b.silence(round % 6, false);
       if (round % 10 == 3) b.push_msg(proto::EstopMsg{.stop = true});
       if (round % 10 == 6) {
-        b.push_msg(proto::HostControlMsg{.command = proto::HostCommand::kClearFaults,
-                                         .target = proto::kBroadcastTarget,
-                                         .key = proto::kHostControlKey});
+        const command::SignedCommand clear{.command = command::Command::kClearFaults,
+                                           .targets = 0x3F,
+                                           .session = proto::kHostNode,
+                                           .counter = static_cast<std::uint32_t>(round + 1)};
+        for (const hal::CanFrame& f : fake_signed_command(clear, fake_key(1))) b.push(f);
       }
       hal::CanFrame junk;
       junk.id = 0x3FF;

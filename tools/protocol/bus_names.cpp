@@ -51,8 +51,7 @@ std::string transmitter(const MessageDesc& m, int instance) {
 std::vector<std::string> receivers(const MessageDesc& m, int instance) {
   switch (m.key) {
     case MsgId::kEstop:
-    case MsgId::kGoal:
-    case MsgId::kHostControl: {
+    case MsgId::kGoal: {
       std::vector<std::string> r = all_struts();
       r.push_back("virtual_robot");
       return r;
@@ -72,12 +71,16 @@ std::vector<std::string> receivers(const MessageDesc& m, int instance) {
     case MsgId::kUploadAck:
     case MsgId::kUploadAbort:
     case MsgId::kPoolSlot:
+    case MsgId::kCommandReply:
       return {"host"};
     case MsgId::kUploadBegin:
     case MsgId::kUploadData:
     case MsgId::kUploadEnd:
     case MsgId::kUploadCancel:
     case MsgId::kPoolQuery:
+    case MsgId::kCommandBegin:
+    case MsgId::kCommandArgs:
+    case MsgId::kCommandSignature:
       return all_struts();
   }
   return {kNoNode};
@@ -100,7 +103,7 @@ std::string node_comment(const std::string& node) {
     return "Muscle drives and endcap sensors: the Bullet virtual robot in HIL, the real drives "
            "and sensor boards on the robot";
   }
-  if (node == "host") return "Operator tools: clear faults, logging, pool upload";
+  if (node == "host") return "Operator tools: signed commands (activate, clear faults), logging, pool upload";
   return "";
 }
 

@@ -1,5 +1,6 @@
 #include "tools/protocol/value_tables.hpp"
 
+#include "firmware/command/command_codes.hpp"
 #include "firmware/control/recovery_kind.hpp"
 #include "firmware/protocol/messages.hpp"
 #include "firmware/safety/fault_word.hpp"
@@ -8,7 +9,6 @@
 namespace sb::protocol {
 namespace {
 
-using fw::proto::HostCommand;
 using fw::proto::MsgId;
 using fw::proto::NodeState;
 using fw::proto::signal_index;
@@ -16,9 +16,6 @@ using fw::proto::SlotRole;
 
 constexpr std::int64_t raw(NodeState s) {
   return static_cast<std::int64_t>(s);
-}
-constexpr std::int64_t raw(HostCommand c) {
-  return static_cast<std::int64_t>(c);
 }
 constexpr std::int64_t raw(fw::proto::SlotRole r) {
   return static_cast<std::int64_t>(r);
@@ -50,6 +47,22 @@ ValueTable ack_kinds() {
   return t;
 }
 
+ValueTable command_codes(MsgId message, int signal) {
+  ValueTable t{message, signal, {}};
+  for (int c = 0; c < fw::command::kCommandCount; ++c) {
+    t.values.push_back({c, fw::command::to_string(static_cast<fw::command::Command>(c))});
+  }
+  return t;
+}
+
+ValueTable command_results() {
+  ValueTable t{MsgId::kCommandReply, signal_index(MsgId::kCommandReply, "result"), {}};
+  for (int r = 0; r < fw::command::kResultCount; ++r) {
+    t.values.push_back({r, fw::command::to_string(static_cast<fw::command::Result>(r))});
+  }
+  return t;
+}
+
 }  // namespace
 
 std::vector<ValueTable> value_tables() {
@@ -76,12 +89,9 @@ std::vector<ValueTable> value_tables() {
         {raw(NodeState::kHolding), "holding"},
         {raw(NodeState::kEstopped), "estopped"},
         {raw(NodeState::kFault), "fault"}}},
-      {MsgId::kHostControl,
-       signal_index(MsgId::kHostControl, "command"),
-       {{raw(HostCommand::kNone), "none"}, {raw(HostCommand::kClearFaults), "clear_faults"}}},
-      {MsgId::kHostControl,
-       signal_index(MsgId::kHostControl, "target"),
-       {{fw::proto::kBroadcastTarget, "every_board"}}},
+      command_codes(MsgId::kCommandBegin, signal_index(MsgId::kCommandBegin, "command")),
+      command_codes(MsgId::kCommandReply, signal_index(MsgId::kCommandReply, "command")),
+      command_results(),
   };
 }
 

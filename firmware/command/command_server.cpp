@@ -1,0 +1,224 @@
+#include "firmware/command/command_server.hpp"
+
+#include <span>
+
+namespace sb::fw {
+
+using command::Command;
+using command::Result;
+
+namespace {
+
+constexpr std::uint16_t kAllParts =
+    static_cast<std::uint16_t>((1u << command::kSignatureParts) - 1u);
+
+// StrutNode's filter takes the host's half of class 9 by one node bit.
+static_assert(proto::message(proto::MsgId::kCommandSignature).node_base +
+                      proto::message(proto::MsgId::kCommandSignature).node_count <=
+                  0x40 &&
+              proto::message(proto::MsgId::kCommandReply).node_base >= 0x40);
+
+bool changes_pool(Command c) {
+  return c == Command::kActivate || c == Command::kRollBack || c == Command::kBuiltin;
+}
+
+}  // namespace
+
+CommandServer::CommandServer(int strut, hal::CanPort& can, hal::PolicyStore& store,
+                             const PoolTrust& trust, const RestLengthLimits& limits,
+                             const CommandConfig& config)
+    : strut_(strut), can_(can), store_(store), trust_(trust), limits_(limits), config_(config) {}
+
+bool CommandServer::on_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
+  const proto::MessageDesc* m = proto::find_message(frame.id);
+  if (m == nullptr) return false;
+  switch (m->key) {
+    case proto::MsgId::kCommandBegin: {
+      proto::CommandBeginMsg msg;
+      if (proto::decode(frame, msg)) on_begin(msg, now_us);
+      return true;
+    }
+    case proto::MsgId::kCommandArgs: {
+      proto::CommandArgsMsg msg;
+      if (proto::decode(frame, msg) && state_ == State::kReceiving && msg.session == session_) {
+        cmd_.pool_version = msg.pool_version;
+        cmd_.pool_crc32 = msg.pool_crc32;
+        have_args_ = true;
+        last_rx_us_ = now_us;
+      }
+      return true;
+    }
+    case proto::MsgId::kCommandSignature: {
+      proto::CommandSignatureMsg msg;
+      if (proto::decode(frame, msg) && state_ == State::kReceiving && msg.session == session_ &&
+          msg.part < command::kSignatureParts) {
+        const std::size_t offset = static_cast<std::size_t>(msg.part) *
+                                   static_cast<std::size_t>(proto::kSignaturePartBytes);
+        for (std::size_t i = 0; i < msg.data.size() && offset + i < signature_.size(); ++i) {
+          signature_[offset + i] = msg.data[i];
+        }
+        parts_ = static_cast<std::uint16_t>(parts_ | (1u << msg.part));
+        last_rx_us_ = now_us;
+      }
+      return true;
+    }
+    default:
+      return false;
+  }
+}
+
+void CommandServer::on_begin(const proto::CommandBeginMsg& m, std::uint64_t now_us) {
+  if ((m.targets & (1u << strut_)) == 0) return;
+  const auto cmd = static_cast<Command>(m.command);
+  if (cmd == Command::kQueryCounter) {
+    reply(m.session, cmd, Result::kCounter, 0, store_.command_counter());
+    return;
+  }
+  if (!command::is_signed(cmd)) {
+    reply(m.session, cmd, Result::kBadCommand, 0, m.counter);
+    return;
+  }
+  if (busy() && m.session != session_) {
+    ++stats_.busy;
+    reply(m.session, cmd, Result::kBusy, static_cast<std::uint8_t>(session_), m.counter);
+    return;
+  }
+  // A new command, or the holder starting its own over.
+  state_ = State::kReceiving;
+  session_ = m.session;
+  cmd_ = command::SignedCommand{.command = cmd,
+                                .targets = m.targets,
+                                .session = static_cast<std::uint8_t>(m.session),
+                                .counter = m.counter};
+  have_args_ = false;
+  parts_ = 0;
+  signature_.fill(0);
+  last_rx_us_ = now_us;
+}
+
+bool CommandServer::complete() const {
+  return state_ == State::kReceiving && have_args_ && parts_ == kAllParts;
+}
+
+CommandEffect CommandServer::step(std::uint64_t now_us, bool holding) {
+  if (complete()) return execute(holding);
+  if (state_ == State::kReceiving && now_us > last_rx_us_ &&
+      now_us - last_rx_us_ > config_.frame_timeout_us) {
+    reply(session_, cmd_.command, Result::kTimeout, 0, cmd_.counter);
+    drop();
+  }
+  return CommandEffect::kNone;
+}
+
+bool CommandServer::signature_ok() const {
+  if (trust_.verifier == nullptr) return false;
+  const command::CommandRecord record = command::command_record(cmd_);
+  const std::span<const std::uint8_t> bytes(record);
+  if (trust_.verifier->verify(bytes, signature_, trust_.robot_key)) return true;
+  return trust_.has_rotated_key && trust_.verifier->verify(bytes, signature_, trust_.rotated.key);
+}
+
+CommandEffect CommandServer::execute(bool holding) {
+  drop();
+  CommandEffect effect = CommandEffect::kNone;
+  // A repeat of the command just answered (its reply was lost): the same answer, nothing done.
+  if (have_last_ && cmd_ == last_) {
+    reply(session_, cmd_.command, last_result_, last_detail_, cmd_.counter);
+    return effect;
+  }
+  const std::uint32_t held = store_.command_counter();
+  if (cmd_.counter <= held) {
+    reply(session_, cmd_.command, Result::kReplayed, 0, held);
+    return effect;
+  }
+  if (!signature_ok()) {
+    reply(session_, cmd_.command, Result::kBadSignature, 0, cmd_.counter);
+    return effect;
+  }
+  // Kept before anything is done, so a command refused now (rolling, not held) cannot be
+  // replayed once it would be carried out.
+  if (!store_.write_command_counter(cmd_.counter)) {
+    reply(session_, cmd_.command, Result::kStoreFailed, 0, cmd_.counter);
+    return effect;
+  }
+  std::uint8_t detail = 0;
+  const Result result =
+      changes_pool(cmd_.command) && !holding ? Result::kRolling : carry_out(effect, detail);
+  last_ = cmd_;
+  have_last_ = true;
+  last_result_ = result;
+  last_detail_ = detail;
+  reply(session_, cmd_.command, result, detail, cmd_.counter);
+  return effect;
+}
+
+Result CommandServer::activate_checked(int slot, bool match, CommandEffect& effect,
+                                       std::uint8_t& detail) {
+  PoolRecord record;
+  if (read_stored_pool(store_, slot, limits_, trust_, scratch_, record) != PoolError::kOk) {
+    return Result::kNotHeld;
+  }
+  if (match && (record.pool.version != cmd_.pool_version || record.pool.crc32 != cmd_.pool_crc32)) {
+    return Result::kNotHeld;
+  }
+  if (slot == store_.active_slot()) return Result::kDone;  // already runs it: detail 0
+  if (!store_.activate(slot)) return Result::kStoreFailed;
+  effect = CommandEffect::kPoolChanged;
+  detail = 1;
+  return Result::kDone;
+}
+
+Result CommandServer::carry_out(CommandEffect& effect, std::uint8_t& detail) {
+  switch (cmd_.command) {
+    case Command::kActivate: {
+      for (int slot = 0; slot < hal::kPolicySlots; ++slot) {
+        const Result r = activate_checked(slot, true, effect, detail);
+        if (r != Result::kNotHeld) return r;
+      }
+      return Result::kNotHeld;
+    }
+    case Command::kRollBack: {
+      const int previous = store_.previous_slot();
+      if (previous >= 0) return activate_checked(previous, false, effect, detail);
+      if (store_.active_slot() < 0) return Result::kNotHeld;  // already on the built-in pool
+      [[fallthrough]];  // the active slot was the first activated: before it, the built-in pool
+    }
+    case Command::kBuiltin: {
+      if (store_.active_slot() < 0) return Result::kDone;
+      if (!store_.activate_builtin()) return Result::kStoreFailed;
+      effect = CommandEffect::kPoolChanged;
+      detail = 1;
+      return Result::kDone;
+    }
+    case Command::kClearFaults:
+      effect = CommandEffect::kClearFaults;
+      detail = 1;
+      return Result::kDone;
+    case Command::kNone:
+    case Command::kQueryCounter:
+      break;
+  }
+  return Result::kBadCommand;
+}
+
+void CommandServer::reply(int session, Command cmd, Result result, std::uint8_t detail,
+                          std::uint32_t counter) {
+  stats_.last_result = result;
+  stats_.last_command = cmd;
+  if (result == Result::kDone) {
+    ++stats_.done;
+  } else if (result != Result::kCounter && result != Result::kBusy) {
+    ++stats_.refused;
+  }
+  proto::CommandReplyMsg m;
+  m.strut = strut_;
+  m.session = static_cast<std::uint8_t>(session);
+  m.command = static_cast<std::uint8_t>(cmd);
+  m.result = static_cast<std::uint8_t>(result);
+  m.detail = detail;
+  m.counter = counter;
+  hal::CanFrame frame;
+  if (!proto::encode(m, frame) || can_.send(frame, 0) != hal::CanStatus::kOk) ++stats_.tx_failures;
+}
+
+}  // namespace sb::fw

@@ -1,0 +1,113 @@
+#pragma once
+// The board's side of the signed commands (frames in protocol/message_table.hpp, class 9):
+//
+//   host                                  board
+//   command_begin(query_counter)       -> command_reply(counter = highest counter accepted)
+//   command_begin(command, targets,    -> an addressed board collects the command: its
+//     counter)                            arguments and the ten signature parts, in any order
+//   command_args(version, CRC)
+//   command_signature parts 0..9
+//                                      -> in step(), once complete: the counter must be above
+//                                         the store's, the Ed25519 signature of the command
+//                                         record (signed_command.hpp) must verify under the
+//                                         robot key or the store's rotated key; then the counter
+//                                         is kept (before anything else, so a refused command
+//                                         cannot be replayed later either), then the command is
+//                                         carried out; command_reply(result)
+//
+// A recorded frame sequence replayed later carries a counter the board already took: refused
+// ("replayed"), also after a reboot, since the counter lives in the store. A node without the
+// robot's secret key cannot make a signature: refused ("bad_signature"). The host's repeat of a
+// command whose reply it missed (same session and counter) gets the same reply again, and no
+// second action.
+//
+// Activation runs the pool of the named version and CRC when a store slot holds it and it passes
+// every boot check (pool_trust.hpp); roll back and built-in change the activation order. All
+// three only while the robot holds (no muscle driven), as the upload. What the board runs then is
+// what it would run after a reboot: step() tells the node to reload its pool. Clear faults is
+// honoured at any time.
+//
+// One command at a time: a second session's gets "busy" with the holder's session. Fixed
+// buffers; nothing allocates, throws or waits.
+#include <array>
+#include <cstdint>
+
+#include "firmware/command/command_codes.hpp"
+#include "firmware/command/signed_command.hpp"
+#include "firmware/config.hpp"
+#include "firmware/control/pool_trust.hpp"
+#include "firmware/protocol/messages.hpp"
+#include "hal/can_port.hpp"
+#include "hal/policy_store.hpp"
+
+namespace sb::fw {
+
+// What a carried-out command asks of the node.
+enum class CommandEffect : std::uint8_t { kNone, kPoolChanged, kClearFaults };
+
+struct CommandStats {
+  std::uint32_t done = 0;
+  std::uint32_t refused = 0;  // every reply other than done, counter and busy
+  std::uint32_t busy = 0;
+  std::uint32_t tx_failures = 0;
+  command::Result last_result = command::Result::kNone;
+  command::Command last_command = command::Command::kNone;
+};
+
+class CommandServer {
+ public:
+  // `trust` is the board's (StrutNode::pool_trust()): the keys a command is checked against.
+  CommandServer(int strut, hal::CanPort& can, hal::PolicyStore& store, const PoolTrust& trust,
+                const RestLengthLimits& limits, const CommandConfig& config);
+
+  // Handles a command_begin / args / signature frame; false for any other frame.
+  bool on_frame(const hal::CanFrame& frame, std::uint64_t now_us);
+
+  // Once per control cycle: a complete command is checked and carried out, a stalled one timed
+  // out. `holding`: no muscle is driven, so the pool may change.
+  CommandEffect step(std::uint64_t now_us, bool holding);
+
+  bool busy() const { return state_ != State::kIdle; }
+  int holder() const { return busy() ? session_ : -1; }
+  const CommandStats& stats() const { return stats_; }
+
+ private:
+  enum class State : std::uint8_t { kIdle, kReceiving };
+
+  void on_begin(const proto::CommandBeginMsg& m, std::uint64_t now_us);
+  bool complete() const;
+  CommandEffect execute(bool holding);
+  // The command itself, after the counter was kept.
+  command::Result carry_out(CommandEffect& effect, std::uint8_t& detail);
+  // Activates `slot` when its record passes the boot checks (and matches, for activate).
+  command::Result activate_checked(int slot, bool match, CommandEffect& effect,
+                                   std::uint8_t& detail);
+  bool signature_ok() const;
+  void reply(int session, command::Command cmd, command::Result result, std::uint8_t detail,
+             std::uint32_t counter);
+  void drop() { state_ = State::kIdle; }
+
+  int strut_;
+  hal::CanPort& can_;
+  hal::PolicyStore& store_;
+  const PoolTrust& trust_;
+  RestLengthLimits limits_;
+  CommandConfig config_;
+
+  State state_ = State::kIdle;
+  int session_ = -1;
+  command::SignedCommand cmd_{};
+  bool have_args_ = false;
+  std::uint16_t parts_ = 0;  // bit k: signature part k arrived
+  hal::Signature signature_{};
+  std::uint64_t last_rx_us_ = 0;
+  // The last command carried out or refused after its signature was checked, for a repeat.
+  command::SignedCommand last_{};
+  bool have_last_ = false;
+  command::Result last_result_ = command::Result::kNone;
+  std::uint8_t last_detail_ = 0;
+  std::array<std::uint8_t, hal::kPolicySlotBytes> scratch_{};
+  CommandStats stats_{};
+};
+
+}  // namespace sb::fw
