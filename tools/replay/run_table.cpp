@@ -27,7 +27,8 @@ RunTable RunTable::load(const std::string& csv_path) {
   RunTable t;
   t.path_ = csv_path;
   std::string line;
-  if (!std::getline(in, line) || line.empty()) {
+  if (std::getline(in, line) && !line.empty() && line.back() == '\r') line.pop_back();
+  if (line.empty()) {
     throw std::runtime_error(csv_path + ": empty trajectory (no header)");
   }
   for (std::string_view name : split(line)) t.names_.emplace_back(name);
@@ -35,6 +36,7 @@ RunTable RunTable::load(const std::string& csv_path) {
   std::size_t line_no = 1;
   while (std::getline(in, line)) {
     ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();  // a file saved with CRLF
     if (line.empty()) continue;
     const std::vector<std::string_view> fields = split(line);
     if (fields.size() != t.names_.size()) {
