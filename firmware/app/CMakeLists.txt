@@ -5,6 +5,7 @@ add_library(sb_strut_fw_app STATIC
   batched_can_port.cpp
   board_store.cpp
   board_watchdog.cpp
+  config_file.cpp
   realtime.cpp
   run_stats.cpp
   shutdown_signal.cpp

@@ -13,7 +13,8 @@ namespace sb::fw::app {
 
 const char* const kUsage =
     "usage: strut-fw --bus IFACE --strut N [--store DIR] [--duration S] [--stats-json FILE]\n"
-    "                [--watchdog MODE] [--rt-priority N]\n"
+    "                [--watchdog MODE] [--rt-priority N] [--config FILE]\n"
+    "       strut-fw [--config FILE] --print-config\n"
     "  --bus IFACE        SocketCAN interface (can0 on a board, vcan0 in HIL)\n"
     "  --strut N          this board's strut id, 0..5\n"
     "  --store DIR        directory of the A/B policy-pool store (default: built-in pool only;\n"
@@ -23,9 +24,16 @@ const char* const kUsage =
     "  --watchdog MODE    none (default), auto (/dev/watchdog, else systemd's), systemd\n"
     "                     (WATCHDOG=1 on NOTIFY_SOCKET), dev or dev:PATH (a watchdog device)\n"
     "  --rt-priority N    1..99: lock memory and run SCHED_FIFO at N where permitted;\n"
-    "                     0 (default): normal scheduling\n";
+    "                     0 (default): normal scheduling\n"
+    "  --config FILE      firmware settings, 'key = value' lines (default: the built-in ones)\n"
+    "  --print-config     print every setting in that form (after --config) and exit\n";
 
 namespace {
+
+// The options that take a value (--help and --print-config take none).
+constexpr const char* kValueOptions[] = {"--bus",         "--strut",      "--store",
+                                         "--duration",    "--stats-json", "--watchdog",
+                                         "--rt-priority", "--config"};
 
 bool parse_int(const char* s, int& out) {
   if (s == nullptr || *s == '\0') return false;
@@ -53,12 +61,21 @@ ArgsOutcome parse_args(int argc, const char* const* argv, StrutFwArgs& out, char
                        std::size_t error_size) {
   out = StrutFwArgs{};
   const auto fail = [&](const char* fmt, const char* what) {
-    std::snprintf(error, error_size, fmt, what);
+    // An argument is echoed at most this long: a bounded message (on 32-bit targets GCC's
+    // -Wformat-truncation otherwise finds that an unbounded one could pass INT_MAX).
+    char shown[96] = {};
+    std::strncpy(shown, what, sizeof shown - 1);
+    std::snprintf(error, error_size, fmt, shown);
     return ArgsOutcome::kError;
   };
+  bool print_config = false;
   for (int i = 1; i < argc; ++i) {
     const char* arg = argv[i];
     if (std::strcmp(arg, "--help") == 0 || std::strcmp(arg, "-h") == 0) return ArgsOutcome::kHelp;
+    if (std::strcmp(arg, "--print-config") == 0) {
+      print_config = true;
+      continue;
+    }
     // Both "--opt value" and "--opt=value".
     const char* eq = std::strchr(arg, '=');
     char name[32] = {};
@@ -72,11 +89,8 @@ ArgsOutcome parse_args(int argc, const char* const* argv, StrutFwArgs& out, char
     } else {
       return fail("unknown argument '%s' (see --help)", arg);
     }
-    const bool known = std::strcmp(name, "--bus") == 0 || std::strcmp(name, "--strut") == 0 ||
-                       std::strcmp(name, "--store") == 0 || std::strcmp(name, "--duration") == 0 ||
-                       std::strcmp(name, "--stats-json") == 0 ||
-                       std::strcmp(name, "--watchdog") == 0 ||
-                       std::strcmp(name, "--rt-priority") == 0;
+    bool known = false;
+    for (const char* option : kValueOptions) known = known || std::strcmp(name, option) == 0;
     if (!known) return fail("unknown argument '%s' (see --help)", arg);
     if (value == nullptr) return fail("%s needs a value", name);
 
@@ -97,6 +111,9 @@ ArgsOutcome parse_args(int argc, const char* const* argv, StrutFwArgs& out, char
       if (!parse_seconds(value, out.duration_s)) {
         return fail("--duration must be a number of seconds >= 0, got '%s'", value);
       }
+    } else if (std::strcmp(name, "--config") == 0) {
+      if (*value == '\0') return fail("%s needs a file name", name);
+      out.config_file = value;
     } else if (std::strcmp(name, "--watchdog") == 0) {
       if (!parse_watchdog_choice(value, out.watchdog)) {
         return fail("--watchdog must be none, auto, systemd, dev or dev:PATH, got '%s'", value);
@@ -113,6 +130,7 @@ ArgsOutcome parse_args(int argc, const char* const* argv, StrutFwArgs& out, char
       out.stats_json = value;
     }
   }
+  if (print_config) return ArgsOutcome::kPrintConfig;
   if (out.bus == nullptr) return fail("%s", "missing --bus IFACE (see --help)");
   if (out.strut < 0) return fail("%s", "missing --strut N (see --help)");
   return ArgsOutcome::kRun;

@@ -7,16 +7,18 @@
 namespace sb::fw::app {
 
 struct StrutFwArgs {
-  const char* bus = nullptr;         // --bus IFACE (required)
-  int strut = -1;                    // --strut N, 0..5 (required)
-  const char* store_dir = nullptr;   // --store DIR: file-backed pool store; none: built-in pool
-  double duration_s = 0.0;           // --duration S: stop after S seconds; 0: until a signal
-  const char* stats_json = nullptr;  // --stats-json FILE: final stats; none: standard error
-  WatchdogChoice watchdog{};         // --watchdog MODE (default none)
-  int rt_priority = 0;               // --rt-priority N: 1..99 SCHED_FIFO + mlockall; 0: neither
+  const char* bus = nullptr;          // --bus IFACE (required)
+  int strut = -1;                     // --strut N, 0..5 (required)
+  const char* store_dir = nullptr;    // --store DIR: file-backed pool store; none: built-in pool
+  double duration_s = 0.0;            // --duration S: stop after S seconds; 0: until a signal
+  const char* stats_json = nullptr;   // --stats-json FILE: final stats; none: standard error
+  WatchdogChoice watchdog{};          // --watchdog MODE (default none)
+  int rt_priority = 0;                // --rt-priority N: 1..99 SCHED_FIFO + mlockall; 0: neither
+  const char* config_file = nullptr;  // --config FILE: FirmwareConfig overrides (config_file.hpp)
 };
 
-enum class ArgsOutcome { kRun, kHelp, kError };
+// kPrintConfig: --print-config, which needs no --bus or --strut.
+enum class ArgsOutcome { kRun, kHelp, kPrintConfig, kError };
 
 // On kError, error holds one line (no newline) saying what is wrong.
 ArgsOutcome parse_args(int argc, const char* const* argv, StrutFwArgs& out, char* error,

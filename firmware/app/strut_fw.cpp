@@ -62,7 +62,7 @@ void report_pool(const StrutTelemetry& t, std::FILE* log) {
                static_cast<unsigned>(t.pool_version));
 }
 
-int run_strut_fw(const StrutFwArgs& args) {
+int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
   hal::SocketCanOpenResult opened = hal::SocketCanPort::open(args.bus);
   if (!opened.port) {
     std::fprintf(stderr, "strut-fw: %s\n", opened.error.message());
@@ -75,7 +75,6 @@ int run_strut_fw(const StrutFwArgs& args) {
     return kExitSetup;
   }
 
-  const FirmwareConfig config{};
   hal::MonotonicClock clock;
   CycleClock cycle_clock;
   cycle_clock.set(clock.now_us());

@@ -9,8 +9,8 @@
 
 namespace sb::fw::app {
 
-// Returns the process exit status (see main.cpp).
-int run_strut_fw(const StrutFwArgs& args);
+// Returns the process exit status (see main.cpp). config: the defaults, or --config's.
+int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config);
 
 // Stored pools must be signed by the robot key compiled into this image
 // (policies/generated_key.hpp) or the second key its store holds. Before node.init().

@@ -85,3 +85,16 @@ set_tests_properties(protocol.decode_cli PROPERTIES PASS_REGULAR_EXPRESSION
 # strut-fw's watchdog (a fake, a real notify socket, the device's magic close) and real-time setup.
 superball_test(test_strut_fw_watchdog test_strut_fw_watchdog.cpp)
 target_link_libraries(test_strut_fw_watchdog PRIVATE sb_strut_fw_app)
+
+# strut-fw --config: the field table, every range at both sides, the file syntax; and the real
+# binary refusing a file with one bad field in one line, before it opens any bus.
+superball_test(test_strut_fw_config test_strut_fw_config.cpp)
+target_link_libraries(test_strut_fw_config PRIVATE sb_strut_fw_app)
+add_test(NAME strut_fw.bad_config_field
+         COMMAND ${CMAKE_COMMAND}
+                 "-DCMD=$<TARGET_FILE:strut-fw>;--bus;vcan0;--strut;0;--config;${CMAKE_CURRENT_SOURCE_DIR}/data/strut_fw_bad_field.conf"
+                 -DEXPECT_RC=2 "-DEXPECT_TEXT=:2: cycle_period_us = 0 is out of range 1000..100000"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+add_test(NAME strut_fw.print_config COMMAND strut-fw --print-config)
+set_tests_properties(strut_fw.print_config PROPERTIES PASS_REGULAR_EXPRESSION
+                     "\ncycle_period_us = 10000\n.*\nrecovery\\.flop_fallbacks = 3\n")
