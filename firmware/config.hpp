@@ -40,6 +40,12 @@ struct RecoveryConfig {
   // one face, the drives never settled). Counted on the debounced contact word, so a flicker is
   // no fall-back.
   int flop_fallbacks = 3;
+  // A flop failed outright when the robot left its face (the estimate unknown at least this long)
+  // and came back onto the same face with no other face between (seen with the 0.3 m/s pool: the
+  // best edge's flop flung the robot onto its pivots twice in a row, 6 s without a new face). The
+  // next edge is tried at once, as an attempt of the stalled-flop recovery; the faceless-rest
+  // recovery that may have put it back has released the shape already.
+  std::uint32_t flop_return_unknown_us = 500'000;
   // A board's drives are settled when no muscle's rest length moved more than settled_tolerance_m
   // over the last settled_window_us (at its target, or stalled against the load).
   std::uint32_t settled_window_us = 100'000;

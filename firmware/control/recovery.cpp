@@ -143,6 +143,24 @@ void RecoverySupervisor::note_fallback(const RecoveryInputs& in) {
 }
 
 RecoveryDecision RecoverySupervisor::step_stall(const RecoveryInputs& in) {
+  const int rank = attempt_ < stall_edges_ ? attempt_ : 0;
+  if (in.face == kNoFace) {
+    // Off the face: a flop under way, or one that failed; where the robot lands decides (a
+    // return onto stall_face_ is update()'s). Unknown for the faceless bound ends the attempt,
+    // neither succeeded nor given up, and the rest recoveries take over.
+    if (!unknown_tracked_) {
+      unknown_tracked_ = true;
+      unknown_since_us_ = in.now_us;
+    }
+    if (reached(unknown_since_us_, in.now_us, config_.unknown_rest_timeout_us)) {
+      finish(false);
+      unknown_tracked_ = false;
+      return start(in);
+    }
+    if (releasing_) return kNeutral;
+    return {RecoveryAction::kRoll, rank, kNoFace};
+  }
+  unknown_tracked_ = false;
   if (in.face != stall_face_) {
     finish(true);  // a flop: whatever the robot landed on is the normal rules' again
     return kRollBest;
@@ -160,17 +178,52 @@ RecoveryDecision RecoverySupervisor::step_stall(const RecoveryInputs& in) {
     return kNeutral;
   }
   // Attempts 1.. take the next best edges, the last attempt the best one again.
-  const int rank = attempt_ < stall_edges_ ? attempt_ : 0;
-  return {RecoveryAction::kRoll, rank, kNoFace};
+  return {RecoveryAction::kRoll, attempt_ < stall_edges_ ? attempt_ : 0, kNoFace};
+}
+
+bool RecoverySupervisor::note_face_change(const RecoveryInputs& in) {
+  if (seen_face_ && in.face == last_face_) return false;
+  bool returned = false;
+  if (seen_face_) {
+    if (last_face_ != kNoFace) {
+      left_face_ = last_face_;
+      left_at_us_ = in.now_us;
+    }
+    if (in.face != kNoFace && in.face != left_face_) {
+      returns_ = 0;
+    } else if (in.face != kNoFace && last_face_ == kNoFace) {
+      returned = reached(left_at_us_, in.now_us, config_.flop_return_unknown_us);
+    }
+  }
+  if (in.face != kNoFace) unknown_tracked_ = false;
+  seen_face_ = true;
+  last_face_ = in.face;
+  face_since_us_ = in.now_us;
+  settled_since_us_ = in.now_us;
+  return returned;
+}
+
+RecoveryDecision RecoverySupervisor::retry_next_edge(const RecoveryInputs& in) {
+  if (kind_ == RecoveryKind::kFacelessRest) finish(true);  // it did put the robot on a face
+  if (kind_ == RecoveryKind::kStalledFlop && stall_face_ == in.face) {
+    ++attempt_;
+  } else {
+    kind_ = RecoveryKind::kStalledFlop;
+    ++counters_.started[index_of(kind_)];
+    stall_face_ = in.face;
+    stall_edges_ = topo::kFaceList[in.face].flop_edge_count();
+    attempt_ = returns_;
+  }
+  if (attempt_ > stall_edges_) return give_up(in.face);
+  releasing_ = false;
+  phase_start_us_ = in.now_us;
+  fallbacks_ = 0;
+  return {RecoveryAction::kRoll, attempt_ < stall_edges_ ? attempt_ : 0, kNoFace};
 }
 
 RecoveryDecision RecoverySupervisor::update(const RecoveryInputs& in) {
-  if (!seen_face_ || in.face != last_face_) {
-    seen_face_ = true;
-    last_face_ = in.face;
-    face_since_us_ = in.now_us;
-    settled_since_us_ = in.now_us;
-  }
+  const bool returned = note_face_change(in);
+  if (returned) ++returns_;
   note_fallback(in);
   // Settled time runs from the first settled sample on this face.
   if (!in.drives_settled) {
@@ -193,6 +246,10 @@ RecoveryDecision RecoverySupervisor::update(const RecoveryInputs& in) {
     settled_since_us_ = in.now_us;
     return kRollBest;
   }
+  const bool retry =
+      returned && (kind_ == RecoveryKind::kNone || kind_ == RecoveryKind::kFacelessRest ||
+                   kind_ == RecoveryKind::kStalledFlop);
+  if (retry) return retry_next_edge(in);
   switch (kind_) {
     case RecoveryKind::kNone:
       break;

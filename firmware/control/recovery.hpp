@@ -24,7 +24,9 @@
 //                    times from one of its edges): release toward the neutral shape for
 //                    release_us, then try the next best edge under the same bounds, and so on
 //                    through the face's other edges, the best one last; ends with any new face;
-//                    gives up after the last edge.
+//                    gives up after the last edge. A flop that leaves the face (unknown for
+//                    flop_return_unknown_us) and comes back onto it failed outright: the next
+//                    edge is tried at once, as the recovery's next attempt.
 //
 // Giving up holds the muscles (the status frame says so) until the face estimate changes, or a
 // host clear_faults. A recovery is also ended, neither succeeded nor given up, when the data stops
@@ -89,6 +91,11 @@ class RecoverySupervisor {
   bool stalled(std::uint64_t since_us, std::uint64_t now_us) const;
   // Counts the robot falling back onto its named face from one of the face's edges.
   void note_fallback(const RecoveryInputs& in);
+  // Tracks the face estimate's changes; true when it is back on the face it left, after being
+  // unknown for flop_return_unknown_us with no other face between: that flop failed.
+  bool note_face_change(const RecoveryInputs& in);
+  // A failed flop: the stalled-flop recovery's next edge at once (no release), or give up.
+  RecoveryDecision retry_next_edge(const RecoveryInputs& in);
   void finish(bool succeeded);
   RecoveryDecision give_up(int face);
 
@@ -116,6 +123,9 @@ class RecoverySupervisor {
   int fallback_face_ = kNoFace;  // a brief unknown between two cycles on it does not reset this
   bool lifted_ = false;          // an endcap of fallback_face_ is off the ground
   int fallbacks_ = 0;
+  int left_face_ = kNoFace;  // the last face the estimate left
+  std::uint64_t left_at_us_ = 0;
+  int returns_ = 0;  // failed flops from left_face_ in a row
   bool unknown_tracked_ = false;
   std::uint64_t unknown_since_us_ = 0;
   RecoveryCounters counters_{};

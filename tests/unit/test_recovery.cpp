@@ -409,6 +409,92 @@ TEST(Recovery, AnAttemptThatFallsBackEndsAtTheBoundAndTheNextEdgeIsTried) {
   EXPECT_EQ(f.sup.attempt(), 2);
 }
 
+// On `face` for a few cycles, off it (unknown, on a word that fits no face) for `unknown_us`,
+// then back on it; returns the decision of the cycle it is back.
+RecoveryDecision leave_and_return(Feed& f, int face, std::uint64_t unknown_us) {
+  f.in.face = face;
+  f.in.have_word = false;
+  for (int i = 0; i < 5; ++i) f.step();
+  f.unknown_with(kFaceless348);
+  const std::uint64_t left = f.in.now_us + kCycle_us;
+  f.steps_decide(left, unknown_us - kCycle_us, RecoveryDecision{});
+  f.in.face = face;
+  f.in.have_word = false;
+  return f.step();
+}
+
+TEST(Recovery, ABackOnTheFaceItLeftIsAFailedFlopFromTheBoundOnAndNotBefore) {
+  Feed f;
+  f.in.drives_settled = false;
+  f.in.goal_body = {1.0f, 0.0f, 0.0f};
+  EXPECT_EQ(leave_and_return(f, 0, kConfig.flop_return_unknown_us - kCycle_us), RecoveryDecision{})
+      << "a moment off the face is no failed flop";
+  EXPECT_EQ(f.sup.kind(), RecoveryKind::kNone);
+  const RecoveryDecision d = leave_and_return(f, 0, kConfig.flop_return_unknown_us);
+  EXPECT_EQ(d.action, kRoll);
+  EXPECT_EQ(d.edge_rank, 1) << "the next edge at once, no release";
+  EXPECT_EQ(f.sup.kind(), RecoveryKind::kStalledFlop);
+  EXPECT_EQ(f.sup.attempt(), 1);
+  EXPECT_EQ(f.sup.counters().started[4], 1u);
+}
+
+TEST(Recovery, FailedFlopsInARowTryEveryEdgeTheBestLastThenGiveUp) {
+  for (const int face : {0, 19}) {  // three edges and two
+    const int edges = topo::kFaceList[face].flop_edge_count();
+    Feed f;
+    f.in.drives_settled = false;
+    f.in.goal_body = {0.3f, 0.4f, 0.5f};
+    for (int attempt = 1; attempt <= edges; ++attempt) {
+      const RecoveryDecision d = leave_and_return(f, face, kConfig.flop_return_unknown_us);
+      EXPECT_EQ(d.action, kRoll);
+      EXPECT_EQ(d.edge_rank, attempt < edges ? attempt : 0) << "face " << face;
+      EXPECT_EQ(f.sup.attempt(), attempt);
+    }
+    EXPECT_EQ(f.sup.counters().started[4], 1u) << "one recovery, " << edges << " attempts";
+    EXPECT_EQ(leave_and_return(f, face, kConfig.flop_return_unknown_us).action, kHold);
+    EXPECT_TRUE(f.sup.gave_up());
+    EXPECT_EQ(f.sup.counters().gave_up[4], 1u);
+  }
+}
+
+TEST(Recovery, AFailedFlopPutBackByTheNeutralShapeCountsBothRecoveries) {
+  Feed f;
+  f.in.drives_settled = false;
+  f.in.goal_body = {1.0f, 0.0f, 0.0f};
+  const RecoveryDecision d =
+      leave_and_return(f, 0, kConfig.unknown_rest_timeout_us + kConfig.release_us);
+  EXPECT_EQ(f.sup.counters().started[1], 1u);
+  EXPECT_EQ(f.sup.counters().succeeded[1], 1u) << "the neutral shape did put it on a face";
+  EXPECT_EQ(d.edge_rank, 1);
+  EXPECT_EQ(f.sup.kind(), RecoveryKind::kStalledFlop);
+}
+
+TEST(Recovery, AnAttemptOffTheFaceEndsOnTheFaceItReachesOrHandsOverAtTheUnknownBound) {
+  Feed f;
+  f.in.drives_settled = false;
+  f.in.goal_body = {1.0f, 0.0f, 0.0f};
+  ASSERT_EQ(leave_and_return(f, 0, kConfig.flop_return_unknown_us).edge_rank, 1);
+  f.unknown_with(kFaceless348);  // the flop over the second edge is under way
+  for (int i = 0; i < 20; ++i) EXPECT_EQ(f.step().edge_rank, 1);
+  EXPECT_EQ(f.sup.kind(), RecoveryKind::kStalledFlop) << "off the face is not the end";
+  f.in.face = 5;
+  EXPECT_EQ(f.step(), RecoveryDecision{});
+  EXPECT_EQ(f.sup.counters().succeeded[4], 1u);
+
+  Feed g;
+  g.in.drives_settled = false;
+  g.in.goal_body = {1.0f, 0.0f, 0.0f};
+  ASSERT_EQ(leave_and_return(g, 0, kConfig.flop_return_unknown_us).edge_rank, 1);
+  g.unknown_with(kFaceless348);
+  const std::uint64_t off = g.in.now_us + kCycle_us;
+  EXPECT_TRUE(g.steps_decide(off, kConfig.unknown_rest_timeout_us - kCycle_us,
+                             RecoveryDecision{kRoll, 1, kNoFace}));
+  EXPECT_EQ(g.step().action, kNeutral) << "unknown for the bound: the faceless rest's";
+  EXPECT_EQ(g.sup.kind(), RecoveryKind::kFacelessRest);
+  EXPECT_EQ(g.sup.counters().succeeded[4], 0u);
+  EXPECT_EQ(g.sup.counters().gave_up[4], 0u);
+}
+
 TEST(Recovery, StaleDataStartsNothingAndEndsARecoveryWithoutCallingItASuccess) {
   Feed f;
   f.unknown_with(kFaceless348);
