@@ -23,5 +23,14 @@ target_include_directories(sb_firmware PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sb_firmware PUBLIC sb_hal sb_topology)
 
 # CAN-backed drives and endcap sensors, and the strut-fw process that runs a board on a bus.
+# The generators' host build needs the core alone; a bare-metal build gets its own image instead
+# of strut-fw (a Linux process).
+if(SUPERBALL_HOST_TOOLS_ONLY)
+  return()
+endif()
 add_subdirectory(drives)
-add_subdirectory(app)
+if(SUPERBALL_BARE_METAL)
+  add_subdirectory(baremetal)
+else()
+  add_subdirectory(app)
+endif()

@@ -1,34 +1,48 @@
 # Policy pools: the pool file format (host), the table generator, the built-in pool table.
 
-if(NOT TARGET CLI11::CLI11)
-  message(FATAL_ERROR "policies/ needs CLI11 (Debian: libcli11-dev)")
+# A cross or bare-metal build only compiles the tables, with the generators of its host build
+# (cmake/HostTools.cmake); everything else here is host code.
+if(CMAKE_CROSSCOMPILING)
+  set(_host_only OFF)
+  set(_host_tools_target superball_host_tools)  # only orders the commands after it
+else()
+  set(_host_only ON)
+  set(_host_tools_target "")
 endif()
 
-# Pool files: read, validate, write. Host only (exceptions, nlohmann-json kept private).
-add_library(sb_policies_io STATIC pool_file.cpp)
-superball_defaults(sb_policies_io)
-target_include_directories(sb_policies_io PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sb_policies_io PUBLIC sb_firmware PRIVATE nlohmann_json::nlohmann_json)
+if(_host_only)
+  if(NOT TARGET CLI11::CLI11)
+    message(FATAL_ERROR "policies/ needs CLI11 (Debian: libcli11-dev)")
+  endif()
 
-# superball-poolgen: pool file -> C++ table.
-add_executable(superball-poolgen generator/main.cpp generator/emit_table.cpp generator/c_string.cpp)
-superball_defaults(superball-poolgen)
-target_link_libraries(superball-poolgen PRIVATE sb_policies_io nlohmann_json::nlohmann_json
-                                                CLI11::CLI11)
+  # Pool files: read, validate, write. Host only (exceptions, nlohmann-json kept private).
+  add_library(sb_policies_io STATIC pool_file.cpp)
+  superball_defaults(sb_policies_io)
+  target_include_directories(sb_policies_io PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(sb_policies_io PUBLIC sb_firmware PRIVATE nlohmann_json::nlohmann_json)
 
-# superball-seedpool: the hand-written seed pool, derived from the canonical geometry.
-add_executable(superball-seedpool tools/make_seed_pool.cpp)
-superball_defaults(superball-seedpool)
-target_link_libraries(superball-seedpool PRIVATE sb_policies_io nlohmann_json::nlohmann_json
-                                                 CLI11::CLI11)
+  # superball-poolgen: pool file -> C++ table.
+  add_executable(superball-poolgen generator/main.cpp generator/emit_table.cpp generator/c_string.cpp)
+  superball_defaults(superball-poolgen)
+  target_link_libraries(superball-poolgen PRIVATE sb_policies_io nlohmann_json::nlohmann_json
+                                                  CLI11::CLI11)
+
+  # superball-seedpool: the hand-written seed pool, derived from the canonical geometry.
+  add_executable(superball-seedpool tools/make_seed_pool.cpp)
+  superball_defaults(superball-seedpool)
+  target_link_libraries(superball-seedpool PRIVATE sb_policies_io nlohmann_json::nlohmann_json
+                                                   CLI11::CLI11)
+endif()
 
 # The built-in pool: SUPERBALL_POOL_FILE compiled into a constant table (policies/generated_pool.hpp).
-# A cross build cannot run the tool it compiles: point SUPERBALL_POOLGEN at a host build of it.
+# A cross build cannot run the tool it compiles: it uses its host build's (or SUPERBALL_POOLGEN).
 set(SUPERBALL_POOLGEN "" CACHE FILEPATH "Host superball-poolgen to use instead of building one")
 if(SUPERBALL_POOLGEN)
   set(_poolgen ${SUPERBALL_POOLGEN})
-else()
+elseif(_host_only)
   set(_poolgen superball-poolgen)
+else()
+  set(_poolgen ${SUPERBALL_HOST_POOLGEN})
 endif()
 
 cmake_path(ABSOLUTE_PATH SUPERBALL_POOL_FILE BASE_DIRECTORY ${PROJECT_SOURCE_DIR} NORMALIZE
@@ -51,7 +65,7 @@ add_custom_command(
   OUTPUT ${_generated_dir}/builtin_pool.cpp
   COMMAND ${_poolgen} --pool ${SUPERBALL_POOL_FILE_ABS} --out ${_generated_dir} --name builtin
           --source-label ${_pool_label}
-  DEPENDS ${_poolgen} ${SUPERBALL_POOL_FILE_ABS}
+  DEPENDS ${_poolgen} ${SUPERBALL_POOL_FILE_ABS} ${_host_tools_target}
   COMMENT "Generating the built-in pool table from ${_pool_label}"
   VERBATIM)
 
@@ -63,19 +77,31 @@ target_link_libraries(sb_builtin_pool PUBLIC sb_topology)
 # For tests that compare the compiled table with its file: $<TARGET_PROPERTY:...,SUPERBALL_POOL_FILE>.
 set_target_properties(sb_builtin_pool PROPERTIES SUPERBALL_POOL_FILE ${SUPERBALL_POOL_FILE_ABS})
 
+# A board without an OS verifies no signatures (no hal::SignatureVerifier backend): no key table.
+if(SUPERBALL_BARE_METAL)
+  return()
+endif()
+
 # ---- signed pools ---------------------------------------------------------------------------
-# Signing on the host (libsodium): key files, signed pool records, key-rotation records.
-add_library(sb_pool_signing STATIC pool_signing.cpp)
-superball_defaults(sb_pool_signing)
-target_link_libraries(sb_pool_signing PUBLIC sb_policies_io PRIVATE PkgConfig::SODIUM)
+if(_host_only)
+  # Signing on the host (libsodium): key files, signed pool records, key-rotation records.
+  add_library(sb_pool_signing STATIC pool_signing.cpp)
+  superball_defaults(sb_pool_signing)
+  target_link_libraries(sb_pool_signing PUBLIC sb_policies_io PRIVATE PkgConfig::SODIUM)
 
-add_executable(superball-testkey tools/make_test_key.cpp)
-superball_defaults(superball-testkey)
-target_link_libraries(superball-testkey PRIVATE sb_pool_signing)
+  add_executable(superball-testkey tools/make_test_key.cpp)
+  superball_defaults(superball-testkey)
+  target_link_libraries(superball-testkey PRIVATE sb_pool_signing)
 
-add_executable(superball-keytable generator/key_main.cpp generator/c_string.cpp)
-superball_defaults(superball-keytable)
-target_link_libraries(superball-keytable PRIVATE sb_pool_signing CLI11::CLI11)
+  add_executable(superball-keytable generator/key_main.cpp generator/c_string.cpp)
+  superball_defaults(superball-keytable)
+  target_link_libraries(superball-keytable PRIVATE sb_pool_signing CLI11::CLI11)
+  set(_testkey superball-testkey)
+  set(_keytable superball-keytable)
+else()
+  set(_testkey ${SUPERBALL_HOST_TESTKEY})
+  set(_keytable ${SUPERBALL_HOST_KEYTABLE})
+endif()
 
 # A key pair for the tests, made once per build directory (no key is ever committed). Its command
 # does not depend on the generator's file, so rebuilding the generator keeps the key.
@@ -83,7 +109,8 @@ set(_test_key_dir ${CMAKE_CURRENT_BINARY_DIR}/test-key)
 add_custom_command(
   OUTPUT ${_test_key_dir}/public.key ${_test_key_dir}/secret.key
   COMMAND ${CMAKE_COMMAND} -E rm -rf ${_test_key_dir}
-  COMMAND superball-testkey ${_test_key_dir}
+  COMMAND ${_testkey} ${_test_key_dir}
+  DEPENDS ${_host_tools_target}
   COMMENT "Generating the build's test key pair (tests only; not a robot's key)"
   VERBATIM)
 add_custom_target(superball_test_key DEPENDS ${_test_key_dir}/public.key)
@@ -103,9 +130,9 @@ else()
 endif()
 add_custom_command(
   OUTPUT ${_generated_dir}/robot_key.cpp
-  COMMAND superball-keytable --key ${_robot_key} --out ${_generated_dir}
+  COMMAND ${_keytable} --key ${_robot_key} --out ${_generated_dir}
           --source-label ${_robot_key_label}
-  DEPENDS superball-keytable ${_robot_key}
+  DEPENDS ${_keytable} ${_robot_key} ${_host_tools_target}
   COMMENT "Generating the robot public key table from ${_robot_key_label}"
   VERBATIM)
 add_library(sb_robot_key STATIC ${_generated_dir}/robot_key.cpp generated_key.hpp)

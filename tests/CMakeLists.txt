@@ -1,10 +1,15 @@
 include(GoogleTest)
 
+# In a cross build the tests run under CMAKE_CROSSCOMPILING_EMULATOR (qemu-user); SUPERBALL_EMULATED
+# tells the few cases that the emulator cannot run (see where it is read) to skip, saying why.
+if(CMAKE_CROSSCOMPILING)
+  set(_superball_test_env PROPERTIES ENVIRONMENT SUPERBALL_EMULATED=1)
+endif()
 function(superball_test name)
   add_executable(${name} ${ARGN})
   superball_defaults(${name})
   target_link_libraries(${name} PRIVATE GTest::gtest_main)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 ${_superball_test_env})
 endfunction()
 
 superball_test(test_topology unit/test_topology.cpp)
@@ -47,6 +52,9 @@ target_link_libraries(test_monotonic_clock PRIVATE sb_hal_linux)
 # status is the entry's, and its output streams into ctest's log (--output-on-failure shows it).
 set(SUPERBALL_VCAN_TIMEOUT_S 300 CACHE STRING "Wall-time limit of one vcan sandbox test")
 function(superball_vcan_test name target)
+  if(CMAKE_CROSSCOMPILING)
+    return()  # the sandbox runs host binaries
+  endif()
   add_test(NAME ${name}
            COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan-sandbox --timeout ${SUPERBALL_VCAN_TIMEOUT_S}
                    -- $<TARGET_FILE:${target}> ${ARGN})
@@ -67,6 +75,13 @@ add_test(NAME hal.socketcan.no_kernel_can
 add_executable(bench_socketcan hal/bench_socketcan.cpp)
 superball_defaults(bench_socketcan)
 target_link_libraries(bench_socketcan PRIVATE sb_hal_linux)
+
+# A cross build (arm64, armhf presets) stops here, after strut-fw's own tests in tests/protocol:
+# everything below needs the simulator or the host tools.
+if(SUPERBALL_FIRMWARE_ONLY)
+  add_subdirectory(protocol)
+  return()
+endif()
 add_subdirectory(sim)
 
 # ---- policies: pool files, the table generator, the built-in pool -----------------------------

@@ -11,6 +11,7 @@
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <string>
@@ -528,6 +529,9 @@ TEST(FilePolicyStore, ReadWriteActivateDoNotAllocate) {
 // content, as fast as it can, and is SIGKILLed at a random moment; whatever it was doing, the
 // next open sees one whole version of each file, and the active slot holds a whole pool.
 TEST(FilePolicyStore, KillMidWriteLeavesOldOrNewNeverTorn) {
+  // Under qemu-user (7.2) the child of fork() spins before its first system call; the
+  // byte-by-byte crash test above covers the same code paths without a second process.
+  if (std::getenv("SUPERBALL_EMULATED") != nullptr) GTEST_SKIP() << "fork() under qemu-user";
   TempDir dir;
   const auto small = bytes(100, 0xAA);
   const auto large = bytes(kPolicySlotBytes, 0xBB);

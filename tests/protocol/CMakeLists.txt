@@ -8,6 +8,25 @@ target_link_libraries(test_can_drives PRIVATE sb_can_drives)
 superball_test(test_can_drives_alloc test_can_drives_alloc.cpp)
 target_link_libraries(test_can_drives_alloc PRIVATE sb_can_drives)
 
+# strut-fw: argument parsing, schedule, stats; and the process's own failure modes.
+superball_test(test_strut_fw_app test_strut_fw_app.cpp)
+target_link_libraries(test_strut_fw_app PRIVATE sb_strut_fw_app)
+# strut-fw run as a process (through the emulator in a cross build, as ctest runs test binaries).
+set(_strut_fw ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:strut-fw>)
+add_test(NAME strut_fw.bus_cannot_open
+         COMMAND ${CMAKE_COMMAND} "-DCMD=${_strut_fw};--bus;nosuchcan0;--strut;0"
+                 -DEXPECT_RC=2 -DEXPECT_TEXT=nosuchcan0
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+add_test(NAME strut_fw.bad_strut
+         COMMAND ${CMAKE_COMMAND} "-DCMD=${_strut_fw};--strut;9"
+                 -DEXPECT_RC=2 "-DEXPECT_TEXT=--strut must be a strut id 0..5"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+
+# The rest needs the host tools (protocol generator, pool signing): not in a cross build.
+if(SUPERBALL_FIRMWARE_ONLY)
+  return()
+endif()
+
 # docs/superball.dbc against kMessages, and candump lines decoded through it.
 superball_test(test_dbc test_dbc.cpp)
 target_link_libraries(test_dbc PRIVATE sb_protocol_tools)
@@ -33,9 +52,6 @@ if(SUPERBALL_DEBIAN_PYTHON3)
   set_tests_properties(protocol.dbc_canmatrix PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 
-# strut-fw: argument parsing, schedule, stats; and the process's own failure modes.
-superball_test(test_strut_fw_app test_strut_fw_app.cpp)
-target_link_libraries(test_strut_fw_app PRIVATE sb_strut_fw_app)
 # strut-fw's store and key as the process composes them, with the build's test key.
 superball_test(test_strut_fw_store test_strut_fw_store.cpp)
 target_link_libraries(test_strut_fw_store PRIVATE sb_strut_fw_app sb_pool_signing)
@@ -43,14 +59,6 @@ add_dependencies(test_strut_fw_store superball_test_key)
 target_compile_definitions(test_strut_fw_store PRIVATE
   SB_TEST_KEY_DIR="$<TARGET_PROPERTY:sb_robot_key,SUPERBALL_TEST_KEY_DIR>"
   SB_DEFAULT_POOL_FILE="${PROJECT_SOURCE_DIR}/policies/pools/default.json")
-add_test(NAME strut_fw.bus_cannot_open
-         COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:strut-fw>;--bus;nosuchcan0;--strut;0"
-                 -DEXPECT_RC=2 -DEXPECT_TEXT=nosuchcan0
-                 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
-add_test(NAME strut_fw.bad_strut
-         COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:strut-fw>;--strut;9"
-                 -DEXPECT_RC=2 "-DEXPECT_TEXT=--strut must be a strut id 0..5"
-                 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
 
 # strut-fw on a real SocketCAN vcan0 (through tools/vcan-sandbox, like superball_vcan_test):
 # feedback and sensor frames in, status and setpoint frames out, decoded through the DBC; SIGTERM.
@@ -98,3 +106,8 @@ add_test(NAME strut_fw.bad_config_field
 add_test(NAME strut_fw.print_config COMMAND strut-fw --print-config)
 set_tests_properties(strut_fw.print_config PROPERTIES PASS_REGULAR_EXPRESSION
                      "\ncycle_period_us = 10000\n.*\nrecovery\\.flop_fallbacks = 3\n")
+
+# strut-fw's batched port on a fake batch port that fails: counted, reported by send(), and the
+# node's bus-error fault in the next cycle.
+superball_test(test_batched_can_port test_batched_can_port.cpp)
+target_link_libraries(test_batched_can_port PRIVATE sb_strut_fw_app)

@@ -9,6 +9,11 @@ superball_packages=(
   user-mode-linux kmod can-utils iproute2 procps
   clang-format clang-tidy
   nodejs chromium
+  # Strut board images: ARM Linux cross compilers, their libsodium, GoogleTest sources to build
+  # for the target, qemu-user to run the tests; the bare-metal Cortex-M4F core and its emulator.
+  g++-aarch64-linux-gnu g++-arm-linux-gnueabihf libsodium-dev:arm64 libsodium-dev:armhf
+  googletest qemu-user
+  gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
 )
 
 # npm ci installs exactly the lock file's versions (and checks their integrity hashes); CMake then
@@ -36,8 +41,15 @@ superball_install_deps() {
 superball_install_debs() {
   local missing=()
   local p
+  local native
+  native="$(dpkg --print-architecture)"
   for p in "${superball_packages[@]}"; do
-    if [ "$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null)" != "install ok installed" ]; then
+    # A name without :arch means the machine's own architecture (or an "all" package); dpkg-query
+    # lists every installed architecture of it, one line each.
+    local want="(${native}|all)"
+    [[ "$p" == *:* ]] && want="${p#*:}"
+    if ! dpkg-query -W -f='${Status} ${Architecture}\n' "$p" 2>/dev/null |
+      grep -Eqx "install ok installed $want"; then
       missing+=("$p")
     fi
   done
@@ -51,6 +63,13 @@ superball_install_debs() {
     sudo=(sudo)
   fi
   echo "superball: installing ${missing[*]}" >&2
+  # Multiarch packages (name:arch) need their architecture known to dpkg before the update.
+  local arch
+  for arch in $(printf '%s\n' "${missing[@]}" | sed -n 's/^[^:]*:\(.*\)$/\1/p' | sort -u); do
+    if ! dpkg --print-foreign-architectures | grep -qx "$arch"; then
+      "${sudo[@]}" dpkg --add-architecture "$arch"
+    fi
+  done
   # The package lists may be absent or stale on a fresh machine: refresh them once, first.
   "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq >/dev/null
   if ! "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
