@@ -47,6 +47,7 @@ void firmware_config_fields(V& v, C& c) {
     g.field("flop_timeout_us", r.flop_timeout_us, U{100'000}, kConfigMaxTimeout_us);
     g.field("flop_hard_timeout_us", r.flop_hard_timeout_us, U{100'000}, kConfigMaxTimeout_us);
     g.field("flop_fallbacks", r.flop_fallbacks, 1, 100);
+    g.field("flop_return_unknown_us", r.flop_return_unknown_us, U{10'000}, kConfigMaxTimeout_us);
     g.field("settled_window_us", r.settled_window_us, U{10'000}, U{10'000'000});
     g.field("settled_tolerance_m", r.settled_tolerance_m, 0.00001f, 0.1f);
     g.field("release_us", r.release_us, U{0}, U{60'000'000});
