@@ -43,7 +43,7 @@ T read_le(const std::vector<std::uint8_t>& b, std::size_t index) {
 }
 
 std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + name;
+  std::string path = ::testing::TempDir() + name;
   std::ofstream(path) << text;
   return path;
 }

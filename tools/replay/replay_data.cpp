@@ -190,6 +190,7 @@ nlohmann::json build_replay_data(const RunFiles& files) {
   std::vector<std::uint8_t> contacts;
   std::vector<std::uint8_t> face;
   std::vector<int> tension_cols;
+  tension_cols.reserve(topo::kCables);
   for (int c = 0; c < topo::kCables; ++c) {
     tension_cols.push_back(run.require("tension" + std::to_string(c) + "_N"));
   }
