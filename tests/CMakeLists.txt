@@ -38,6 +38,12 @@ target_link_libraries(test_pool_trust PRIVATE sb_firmware)
 # Own binary: it replaces the global operator new/delete to count heap use.
 superball_test(test_strut_node_alloc unit/test_strut_node_alloc.cpp)
 target_link_libraries(test_strut_node_alloc PRIVATE sb_firmware)
+# What differs on a 32-bit board (armhf) or at long uptimes: no microsecond counter truncated at
+# 2^32, and the bytes of every frame and store record as documented (run under qemu-user too).
+superball_test(test_time_wrap unit/test_time_wrap.cpp)
+target_link_libraries(test_time_wrap PRIVATE sb_can_drives)
+superball_test(test_wire_layout unit/test_wire_layout.cpp)
+target_link_libraries(test_wire_layout PRIVATE sb_firmware)
 
 # ---- hal/linux backends ----------------------------------------------------------------------
 superball_test(test_file_policy_store hal/test_file_policy_store.cpp)

@@ -528,6 +528,36 @@ TEST(FilePolicyStore, ReadWriteActivateDoNotAllocate) {
 // A child process uploads into the inactive slot and activates it, alternating small and large
 // content, as fast as it can, and is SIGKILLed at a random moment; whatever it was doing, the
 // next open sees one whole version of each file, and the active slot holds a whole pool.
+// The files a board's store holds have the same sizes on every target (32-bit armhf included):
+// a whole pool record, a whole key record, the order marker as text and a 4-byte counter.
+TEST(FilePolicyStore, FileSizesAreTheRecordsOnEveryTarget) {
+  TempDir dir;
+  auto store = open_store(dir);
+  ASSERT_TRUE(store);
+  ASSERT_TRUE(store->write(0, bytes(232, 0x11)));
+  ASSERT_TRUE(store->write(1, bytes(kPolicySlotBytes, 0x22)));
+  ASSERT_TRUE(store->activate(0));
+  ASSERT_TRUE(store->activate(1));
+  ASSERT_TRUE(store->write_key_record(bytes(120, 0x33)));
+  ASSERT_TRUE(store->write_command_counter(0x01020304u));
+  const auto size_of = [&](const char* name) {
+    struct stat st {};
+    return ::stat(dir.file(name).c_str(), &st) == 0 ? static_cast<long long>(st.st_size) : -1LL;
+  };
+  EXPECT_EQ(size_of("slot0.bin"), 232);
+  EXPECT_EQ(size_of("slot1.bin"), static_cast<long long>(kPolicySlotBytes));
+  EXPECT_EQ(size_of("key.bin"), 120);
+  EXPECT_EQ(size_of("active"), 4) << "\"1 0\\n\"";
+  EXPECT_EQ(size_of("counter"), 4);
+  // And they read back whole after a reopen.
+  store.reset();
+  store = open_store(dir);
+  ASSERT_TRUE(store);
+  EXPECT_EQ(read_slot(*store, 0), bytes(232, 0x11));
+  EXPECT_EQ(read_slot(*store, 1).size(), kPolicySlotBytes);
+  EXPECT_EQ(store->command_counter(), 0x01020304u);
+}
+
 TEST(FilePolicyStore, KillMidWriteLeavesOldOrNewNeverTorn) {
   // Under qemu-user (7.2) the child of fork() spins before its first system call; the
   // byte-by-byte crash test above covers the same code paths without a second process.

@@ -34,6 +34,29 @@ TEST(MonotonicClock, IsClockMonotonicInMicroseconds) {
   }
 }
 
+// A board's monotonic time passes 2^32 us after 71.6 minutes: the conversions must not truncate
+// it, on armhf either, where time_t and long are 32 bits.
+TEST(MonotonicClock, ConvertsTimesPastTwoToThe32Microseconds) {
+  constexpr std::uint64_t kWrap_us = std::uint64_t{1} << 32;
+  for (const std::uint64_t us : {kWrap_us - 1, kWrap_us, kWrap_us + 1, kWrap_us * 3 + 999'999,
+                                 std::uint64_t{86'400} * 365 * 30 * 1'000'000}) {
+    const timespec ts = us_to_timespec(us);
+    EXPECT_EQ(static_cast<std::uint64_t>(ts.tv_sec), us / 1'000'000) << us;
+    EXPECT_EQ(static_cast<std::uint64_t>(ts.tv_nsec), (us % 1'000'000) * 1000) << us;
+    EXPECT_EQ(timespec_to_us(ts), us);
+  }
+  timespec ts{};
+  ts.tv_sec = 4294;
+  ts.tv_nsec = 967'296'999;  // 4294.967296999 s: 2^32 us and 999 ns, which round down
+  EXPECT_EQ(timespec_to_us(ts), kWrap_us);
+  // The sleep takes a deadline past 2^32 us too: one already passed returns at once.
+  const std::uint64_t now = MonotonicClock{}.now_us();
+  if (now > kWrap_us) {
+    EXPECT_TRUE(monotonic_sleep_until_us(now - kWrap_us));
+  }
+  EXPECT_TRUE(monotonic_sleep_until_us(0));
+}
+
 TEST(MonotonicClock, SleepUntilReachesTheDeadline) {
   MonotonicClock clock;
   std::uint64_t deadline = clock.now_us();
