@@ -53,7 +53,7 @@ std::string marker_csv(const std::vector<std::string>& rows) {
   std::string text = "time_s,contacts,face_down";
   for (int b = 0; b < 6; ++b) {
     for (const char* f : {"alive", "face", "state", "fault", "recovery", "gave_up"}) {
-      text += ",b" + std::to_string(b) + "_" + f;
+      text.append(",").append(column_name("b", b, std::string("_") + f));
     }
   }
   text += "\n";
@@ -64,8 +64,9 @@ std::string marker_csv(const std::vector<std::string>& rows) {
 std::string board_fields(int alive, int face, int recovery) {
   std::string out;
   for (int b = 0; b < 6; ++b) {
-    out += "," + std::to_string(b == 5 ? alive : 1) + "," + std::to_string(face) + ",0,0," +
-           std::to_string(recovery) + ",0";
+    out.append(",").append(std::to_string(b == 5 ? alive : 1));
+    out.append(",").append(std::to_string(face)).append(",0,0,");
+    out.append(std::to_string(recovery)).append(",0");
   }
   return out;
 }

@@ -87,11 +87,11 @@ std::vector<Marker> find_markers(const RunTable& run, const nlohmann::json& meta
   };
   std::vector<BoardCols> boards;
   for (int b = 0; b < topo::kRods; ++b) {
-    const std::string p = "b" + std::to_string(b) + "_";
-    const int alive = run.column(p + "alive");
+    const int alive = run.column(column_name("b", b, "_alive"));
     if (alive < 0) break;
-    boards.push_back(
-        {alive, run.require(p + "face"), run.require(p + "recovery"), run.require(p + "gave_up")});
+    boards.push_back({alive, run.require(column_name("b", b, "_face")),
+                      run.require(column_name("b", b, "_recovery")),
+                      run.require(column_name("b", b, "_gave_up"))});
   }
   IntervalTracker unknown("unknown", out);
   IntervalTracker recovery("recovery", out);

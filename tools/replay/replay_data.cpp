@@ -65,7 +65,7 @@ nlohmann::json pack_nodes(const RunTable& run) {
   std::vector<int> cols;
   for (int n = 0; n < topo::kNodes; ++n) {
     for (const char* axis : {"x", "y", "z"}) {
-      cols.push_back(run.require("n" + std::to_string(n) + "_" + axis + "_m"));
+      cols.push_back(run.require(column_name("n", n, std::string("_") + axis + "_m")));
     }
   }
   std::vector<std::int64_t> mm;
@@ -192,7 +192,7 @@ nlohmann::json build_replay_data(const RunFiles& files) {
   std::vector<int> tension_cols;
   tension_cols.reserve(topo::kCables);
   for (int c = 0; c < topo::kCables; ++c) {
-    tension_cols.push_back(run.require("tension" + std::to_string(c) + "_N"));
+    tension_cols.push_back(run.require(column_name("tension", c, "_N")));
   }
   const int contacts_col = run.require("contacts");
   const int face_col = run.require("face_down");
@@ -214,7 +214,7 @@ nlohmann::json build_replay_data(const RunFiles& files) {
     std::vector<int> cols;
     for (int b = 0; b < topo::kRods; ++b) {
       for (const char* f : {"alive", "face", "state", "fault", "recovery", "gave_up"}) {
-        cols.push_back(run.require("b" + std::to_string(b) + "_" + f));
+        cols.push_back(run.require(column_name("b", b, std::string("_") + f)));
       }
     }
     for (std::size_t r = 0; r < run.rows(); ++r) {

@@ -21,6 +21,12 @@ std::vector<std::string_view> split(std::string_view line) {
 
 }  // namespace
 
+std::string column_name(std::string_view prefix, int index, std::string_view suffix) {
+  std::string name(prefix);
+  name.append(std::to_string(index)).append(suffix);
+  return name;
+}
+
 RunTable RunTable::load(const std::string& csv_path) {
   std::ifstream in(csv_path);
   if (!in) throw std::runtime_error(csv_path + ": cannot open the trajectory");

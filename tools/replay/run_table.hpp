@@ -3,9 +3,14 @@
 // before the board columns existed, or by `superball sim episode`, replay too.
 #include <cstddef>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace sb::replay {
+
+// The CSV's indexed column names: column_name("b", 3, "_alive") is "b3_alive". (Appended, not
+// "b" + std::to_string(i): GCC 12 at -O3 warns falsely on that, -Wrestrict.)
+std::string column_name(std::string_view prefix, int index, std::string_view suffix);
 
 class RunTable {
  public:
