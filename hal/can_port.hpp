@@ -31,6 +31,12 @@ struct CanErrorCounters {
 
 inline constexpr std::size_t kMaxCanFilters = 16;
 
+// How many frames a batch call moved, and how it ended (kOk, or why it stopped early).
+struct CanBatchResult {
+  std::size_t frames = 0;
+  CanStatus status = CanStatus::kOk;
+};
+
 class CanPort {
  public:
   virtual ~CanPort() = default;
@@ -41,6 +47,19 @@ class CanPort {
   // Replaces the acceptance filters (at most kMaxCanFilters); an empty list accepts everything.
   virtual bool set_filters(std::span<const CanFilter> filters) = 0;
   virtual CanErrorCounters error_counters() const = 0;
+};
+
+// A port that also moves many frames per call (SocketCAN's sendmmsg/recvmmsg), for a process that
+// batches a cycle's traffic (strut-fw's BatchedCanPort). Every valid frame a send does not put on
+// the bus counts in error_counters().tx_dropped, whatever the reason (full queue, interface down,
+// bus-off, a failing call); a frame that is not a classic 11-bit frame is kError, uncounted.
+class CanBatchPort : public CanPort {
+ public:
+  // Sends frames in order with one timeout_us budget for the whole batch; frames says how many
+  // went out, status why the rest did not.
+  virtual CanBatchResult send_batch(std::span<const CanFrame> frames, std::uint32_t timeout_us) = 0;
+  // Takes up to out.size() queued frames without blocking; kOk, or kWouldBlock when none was.
+  virtual CanBatchResult recv_batch(std::span<CanFrame> out) = 0;
 };
 
 }  // namespace sb::hal

@@ -25,21 +25,34 @@ void BatchedCanPort::begin_cycle() {
   }
 }
 
-void BatchedCanPort::end_cycle(std::uint32_t timeout_us) {
-  if (tx_size_ == 0) return;
+hal::CanStatus BatchedCanPort::end_cycle(std::uint32_t timeout_us) {
+  if (tx_size_ == 0) return hal::CanStatus::kOk;
   const hal::CanBatchResult r = port_.send_batch(std::span(tx_.data(), tx_size_), timeout_us);
   tx_frames_ += r.frames;
   tx_failures_ += tx_size_ - r.frames;
+  const bool whole = r.frames == tx_size_;
+  if (!whole) ++tx_failed_batches_;
+  // A batch cut short with a status that claims success would be a port's bug; count it as one.
+  last_batch_ = whole ? hal::CanStatus::kOk
+                      : (r.status == hal::CanStatus::kOk ? hal::CanStatus::kError : r.status);
   tx_size_ = 0;
+  return last_batch_;
 }
 
 hal::CanStatus BatchedCanPort::send(const hal::CanFrame& frame, std::uint32_t /*timeout_us*/) {
   if (tx_size_ == kTxCapacity) {
     ++tx_failures_;
+    ++ring_full_drops_;
     return hal::CanStatus::kWouldBlock;
   }
   tx_[tx_size_++] = frame;
-  return hal::CanStatus::kOk;
+  return last_batch_;
+}
+
+hal::CanErrorCounters BatchedCanPort::error_counters() const {
+  hal::CanErrorCounters c = port_.error_counters();
+  c.tx_dropped += ring_full_drops_;
+  return c;
 }
 
 hal::CanStatus BatchedCanPort::poll(hal::CanFrame& out) {

@@ -10,6 +10,7 @@ bool write_stats_json(std::FILE* out, const RunStats& s) {
       "{\"strut\": %d, \"cycles\": %" PRIu64 ", \"missed_deadlines\": %" PRIu64
       ", \"skipped_cycles\": %" PRIu64 ", \"max_late_us\": %" PRIu64 ", \"rx_frames\": %" PRIu64
       ", \"rx_rejected\": %" PRIu64 ", \"tx_frames\": %" PRIu64 ", \"tx_failures\": %" PRIu64
+      ", \"tx_failed_batches\": %" PRIu64 ", \"status_send_failures\": %" PRIu64
       ", \"setpoints_sent\": %" PRIu64 ", \"drive_feedback_frames\": %" PRIu64
       ", \"endcap_frames\": %" PRIu64
       ", \"fault_word\": %u, \"fault_history\": %u, \"pool_version\": %" PRIu32
@@ -19,10 +20,11 @@ bool write_stats_json(std::FILE* out, const RunStats& s) {
       ", \"watchdog_kicks_withheld\": %" PRIu64
       ", \"memory_locked\": %s, \"sched_fifo\": %s, \"exit_signal\": %d}\n",
       s.strut, s.cycles, s.missed_deadlines, s.skipped_cycles, s.max_late_us, s.rx_frames,
-      s.rx_rejected, s.tx_frames, s.tx_failures, s.setpoints_sent, s.drive_feedback_frames,
-      s.endcap_frames, s.fault_word, s.fault_history, s.pool_version, s.pool_crc32, s.pool_source,
-      s.watchdog, s.watchdog_kicks, s.watchdog_kick_failures, s.watchdog_kicks_withheld,
-      s.memory_locked ? "true" : "false", s.sched_fifo ? "true" : "false", s.exit_signal);
+      s.rx_rejected, s.tx_frames, s.tx_failures, s.tx_failed_batches, s.status_send_failures,
+      s.setpoints_sent, s.drive_feedback_frames, s.endcap_frames, s.fault_word, s.fault_history,
+      s.pool_version, s.pool_crc32, s.pool_source, s.watchdog, s.watchdog_kicks,
+      s.watchdog_kick_failures, s.watchdog_kicks_withheld, s.memory_locked ? "true" : "false",
+      s.sched_fifo ? "true" : "false", s.exit_signal);
   return n > 0 && std::fflush(out) == 0;
 }
 

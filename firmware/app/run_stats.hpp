@@ -14,7 +14,9 @@ struct RunStats {
   std::uint64_t rx_frames = 0;
   std::uint64_t rx_rejected = 0;
   std::uint64_t tx_frames = 0;
-  std::uint64_t tx_failures = 0;
+  std::uint64_t tx_failures = 0;           // frames never sent (full ring, failed batches)
+  std::uint64_t tx_failed_batches = 0;     // cycles whose frames did not all go out
+  std::uint64_t status_send_failures = 0;  // status frames the node knows were not sent
   std::uint64_t setpoints_sent = 0;
   std::uint64_t drive_feedback_frames = 0;
   std::uint64_t endcap_frames = 0;

@@ -140,6 +140,8 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
       t.rx_rejected + drives.stats().rejected_frames + endcaps.stats().rejected_frames;
   stats.tx_frames = port.tx_frames();
   stats.tx_failures = port.tx_failures();
+  stats.tx_failed_batches = port.tx_failed_batches();
+  stats.status_send_failures = t.tx_failures;
   stats.setpoints_sent = drives.stats().setpoints_sent;
   stats.drive_feedback_frames = drives.stats().rest_length_frames + drives.stats().tension_frames;
   stats.endcap_frames = endcaps.stats().frames;

@@ -81,8 +81,10 @@ CanStatus SocketCanPort::send(const CanFrame& frame, std::uint32_t timeout_us) {
     if (n == static_cast<ssize_t>(sizeof cf)) return CanStatus::kOk;
     const int err = n < 0 ? errno : EIO;
     if (err == EINTR) continue;
-    if (is_down_errno(err)) return CanStatus::kDown;
-    if (!is_full_errno(err)) return CanStatus::kError;
+    if (is_down_errno(err) || !is_full_errno(err)) {
+      ++counters_.tx_dropped;
+      return is_down_errno(err) ? CanStatus::kDown : CanStatus::kError;
+    }
     if (deadline_us == 0 && timeout_us != 0) deadline_us = monotonic_now_us() + timeout_us;
     const CanStatus waited = wait_for_room(err, deadline_us, backoff_us);
     if (waited != CanStatus::kOk) return waited;
@@ -132,6 +134,8 @@ CanBatchResult SocketCanPort::send_batch(std::span<const CanFrame> frames,
       ++valid;
     }
     if (valid == 0) {
+      // The invalid frame is a caller's bug, not the bus's; the valid ones after it are dropped.
+      counters_.tx_dropped += static_cast<std::uint32_t>(frames.size() - result.frames - 1);
       result.status = CanStatus::kError;
       return result;
     }
@@ -142,12 +146,10 @@ CanBatchResult SocketCanPort::send_batch(std::span<const CanFrame> frames,
     }
     const int err = n < 0 ? errno : EIO;
     if (err == EINTR) continue;
-    if (is_down_errno(err)) {
-      result.status = CanStatus::kDown;
-      return result;
-    }
-    if (!is_full_errno(err)) {
-      result.status = CanStatus::kError;
+    if (is_down_errno(err) || !is_full_errno(err)) {
+      // Nothing more goes out this call: the frames not sent are lost like a full queue's.
+      counters_.tx_dropped += static_cast<std::uint32_t>(frames.size() - result.frames);
+      result.status = is_down_errno(err) ? CanStatus::kDown : CanStatus::kError;
       return result;
     }
     if (deadline_us == 0 && timeout_us != 0) deadline_us = monotonic_now_us() + timeout_us;

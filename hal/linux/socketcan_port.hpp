@@ -39,12 +39,6 @@ struct SocketCanOptions {
   bool receive_own_frames = false;  // a board never needs to read back what it sent itself
 };
 
-// How many frames a batch call moved, and how it ended (kOk, or why it stopped early).
-struct CanBatchResult {
-  std::size_t frames = 0;
-  CanStatus status = CanStatus::kOk;
-};
-
 class SocketCanPort;
 
 struct SocketCanOpenResult {
@@ -53,7 +47,7 @@ struct SocketCanOpenResult {
   OpenError error;
 };
 
-class SocketCanPort final : public CanPort {
+class SocketCanPort final : public CanBatchPort {
  public:
   static constexpr std::size_t kBatchFrames = 64;  // frames per sendmmsg/recvmmsg call
 
@@ -64,9 +58,10 @@ class SocketCanPort final : public CanPort {
   SocketCanPort(const SocketCanPort&) = delete;
   SocketCanPort& operator=(const SocketCanPort&) = delete;
 
-  // kOk; kWouldBlock when the queue stayed full for timeout_us (counted in tx_dropped);
-  // kBusOff when that happened while the controller is bus-off; kDown when the interface is down
-  // or gone; kError for a frame that is not a classic 11-bit frame.
+  // kOk; kWouldBlock when the queue stayed full for timeout_us; kBusOff when that happened while
+  // the controller is bus-off; kDown when the interface is down or gone; kError for a frame that
+  // is not a classic 11-bit frame (not counted: no bus was asked) or another failing call. Every
+  // frame that was valid but not sent counts in tx_dropped.
   CanStatus send(const CanFrame& frame, std::uint32_t timeout_us) override;
   // kOk with a frame; kWouldBlock when none is queued; kBusOff once per bus-off report;
   // kDown once when the interface went down (the port works again when it comes back up).
@@ -75,12 +70,13 @@ class SocketCanPort final : public CanPort {
   CanErrorCounters error_counters() const override { return counters_; }
 
   // Sends frames in order, in sendmmsg calls, with one timeout_us budget for the whole batch.
-  // frames says how many went out; on kWouldBlock the rest were counted in tx_dropped.
-  CanBatchResult send_batch(std::span<const CanFrame> frames, std::uint32_t timeout_us);
+  // frames says how many went out; the rest count in tx_dropped (interface down and failing
+  // calls too), except an invalid frame, at which the batch stops with kError.
+  CanBatchResult send_batch(std::span<const CanFrame> frames, std::uint32_t timeout_us) override;
   // Takes up to out.size() queued frames without blocking; kOk, or kWouldBlock when none was
   // queued. kBusOff when a bus-off report was among them and kDown as for poll(): out[0, frames)
   // then still holds every data frame taken (from a batch the kernel has already handed over).
-  CanBatchResult recv_batch(std::span<CanFrame> out);
+  CanBatchResult recv_batch(std::span<CanFrame> out) override;
 
   // Waits up to timeout_us for something to read (a frame, or an error poll() will report).
   // kOk when readable, kWouldBlock when the time ran out.

@@ -128,6 +128,10 @@ TEST_F(SocketCan, InvalidFramesAreNotSent) {
   const CanBatchResult r = a->send_batch(batch, 0);
   EXPECT_EQ(r.frames, 1u);
   EXPECT_EQ(r.status, CanStatus::kError);
+  EXPECT_EQ(a->error_counters().tx_dropped, 0u) << "a caller's bad frame is no bus failure";
+  const std::array<CanFrame, 3> cut = {frame(0x100, 0), bad, frame(0x100, 0)};
+  EXPECT_EQ(a->send_batch(cut, 0).frames, 1u);
+  EXPECT_EQ(a->error_counters().tx_dropped, 1u) << "the valid frame after it was dropped";
 }
 
 TEST_F(SocketCan, FiltersKeepUnwantedFramesOutOfTheSocket) {
@@ -364,7 +368,14 @@ TEST_F(SocketCan, InterfaceDownIsReportedAndThePortRecovers) {
   if (std::system("ip link set down dev vcan0") != 0) {
     GTEST_SKIP() << "cannot set vcan0 down here (needs root, as inside tools/vcan-sandbox)";
   }
+  const std::uint32_t dropped_before = a->error_counters().tx_dropped;
   EXPECT_EQ(a->send(frame(0x400, 1), 0), CanStatus::kDown);
+  EXPECT_EQ(a->error_counters().tx_dropped, dropped_before + 1) << "a frame lost to a down link";
+  const std::array<CanFrame, 3> batch = {frame(0x400, 1), frame(0x400, 1), frame(0x400, 1)};
+  const CanBatchResult down = a->send_batch(batch, 0);
+  EXPECT_EQ(down.frames, 0u);
+  EXPECT_EQ(down.status, CanStatus::kDown);
+  EXPECT_EQ(a->error_counters().tx_dropped, dropped_before + 4) << "the whole batch, counted";
   CanFrame got;
   EXPECT_EQ(b->poll(got), CanStatus::kDown);  // reported once...
   EXPECT_EQ(b->poll(got), CanStatus::kWouldBlock);
