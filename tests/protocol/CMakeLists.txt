@@ -111,8 +111,3 @@ set_tests_properties(strut_fw.print_config PROPERTIES PASS_REGULAR_EXPRESSION
 # node's bus-error fault in the next cycle.
 superball_test(test_batched_can_port test_batched_can_port.cpp)
 target_link_libraries(test_batched_can_port PRIVATE sb_strut_fw_app)
-
-# strut-fw's batched port on a fake batch port that fails: counted, reported by send(), and the
-# node's bus-error fault in the next cycle.
-superball_test(test_batched_can_port test_batched_can_port.cpp)
-target_link_libraries(test_batched_can_port PRIVATE sb_strut_fw_app)
