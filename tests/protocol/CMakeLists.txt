@@ -22,6 +22,28 @@ add_test(NAME strut_fw.bad_strut
                  -DEXPECT_RC=2 "-DEXPECT_TEXT=--strut must be a strut id 0..5"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
 
+# strut-fw's watchdog (a fake, a real notify socket, the device's magic close) and real-time setup.
+superball_test(test_strut_fw_watchdog test_strut_fw_watchdog.cpp)
+target_link_libraries(test_strut_fw_watchdog PRIVATE sb_strut_fw_app)
+
+# strut-fw --config: the field table, every range at both sides, the file syntax; and the real
+# binary refusing a file with one bad field in one line, before it opens any bus.
+superball_test(test_strut_fw_config test_strut_fw_config.cpp)
+target_link_libraries(test_strut_fw_config PRIVATE sb_strut_fw_app)
+add_test(NAME strut_fw.bad_config_field
+         COMMAND ${CMAKE_COMMAND}
+                 "-DCMD=${_strut_fw};--bus;vcan0;--strut;0;--config;${CMAKE_CURRENT_SOURCE_DIR}/data/strut_fw_bad_field.conf"
+                 -DEXPECT_RC=2 "-DEXPECT_TEXT=:2: cycle_period_us = 0 is out of range 1000..100000"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+add_test(NAME strut_fw.print_config COMMAND ${_strut_fw} --print-config)
+set_tests_properties(strut_fw.print_config PROPERTIES PASS_REGULAR_EXPRESSION
+                     "\ncycle_period_us = 10000\n.*\nrecovery\\.flop_fallbacks = 3\n")
+
+# strut-fw's batched port on a fake batch port that fails: counted, reported by send(), and the
+# node's bus-error fault in the next cycle.
+superball_test(test_batched_can_port test_batched_can_port.cpp)
+target_link_libraries(test_batched_can_port PRIVATE sb_strut_fw_app)
+
 # The rest needs the host tools (protocol generator, pool signing): not in a cross build.
 if(SUPERBALL_FIRMWARE_ONLY)
   return()
@@ -89,25 +111,3 @@ add_test(NAME protocol.decode_cli
                  ${CMAKE_CURRENT_SOURCE_DIR}/sample_candump.log)
 set_tests_properties(protocol.decode_cli PROPERTIES PASS_REGULAR_EXPRESSION
   "081 STRUT_STATUS_STRUT1 contact_lo=0 contact_hi=1 contact_valid=1 recovery=0 \\(none\\) recovery_gave_up=0 drives_settled=0 sequence=5 face=255 \\(unknown\\)")
-
-# strut-fw's watchdog (a fake, a real notify socket, the device's magic close) and real-time setup.
-superball_test(test_strut_fw_watchdog test_strut_fw_watchdog.cpp)
-target_link_libraries(test_strut_fw_watchdog PRIVATE sb_strut_fw_app)
-
-# strut-fw --config: the field table, every range at both sides, the file syntax; and the real
-# binary refusing a file with one bad field in one line, before it opens any bus.
-superball_test(test_strut_fw_config test_strut_fw_config.cpp)
-target_link_libraries(test_strut_fw_config PRIVATE sb_strut_fw_app)
-add_test(NAME strut_fw.bad_config_field
-         COMMAND ${CMAKE_COMMAND}
-                 "-DCMD=$<TARGET_FILE:strut-fw>;--bus;vcan0;--strut;0;--config;${CMAKE_CURRENT_SOURCE_DIR}/data/strut_fw_bad_field.conf"
-                 -DEXPECT_RC=2 "-DEXPECT_TEXT=:2: cycle_period_us = 0 is out of range 1000..100000"
-                 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
-add_test(NAME strut_fw.print_config COMMAND strut-fw --print-config)
-set_tests_properties(strut_fw.print_config PROPERTIES PASS_REGULAR_EXPRESSION
-                     "\ncycle_period_us = 10000\n.*\nrecovery\\.flop_fallbacks = 3\n")
-
-# strut-fw's batched port on a fake batch port that fails: counted, reported by send(), and the
-# node's bus-error fault in the next cycle.
-superball_test(test_batched_can_port test_batched_can_port.cpp)
-target_link_libraries(test_batched_can_port PRIVATE sb_strut_fw_app)
