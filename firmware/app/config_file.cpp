@@ -87,7 +87,7 @@ bool parse_value(const char* s, std::uint32_t& out) {
 bool parse_value(const char* s, int& out) {
   errno = 0;
   char* end = nullptr;
-  const long v = std::strtol(s, &end, 10);
+  const long long v = std::strtoll(s, &end, 10);  // long is 32 bits on armhf
   if (end == s || *end != '\0' || errno != 0 || v < INT32_MIN || v > INT32_MAX) return false;
   out = static_cast<int>(v);
   return true;
