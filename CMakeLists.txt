@@ -29,6 +29,7 @@ include(cmake/ProjectDefaults.cmake)
 include(cmake/FirmwareVersion.cmake)
 
 if(SUPERBALL_BARE_METAL)
+  set(CMAKE_POSITION_INDEPENDENT_CODE OFF)  # one image at fixed addresses
   include(cmake/HostTools.cmake)
   add_subdirectory(hal)
   add_subdirectory(firmware)

@@ -166,6 +166,16 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hil/CMakeLists.txt)
   add_subdirectory(hil)
 endif()
 
+# ---- the portable core on a bare-metal Cortex-M4F (preset cortex-m4, firmware/baremetal) ------
+# Its own build directory inside this one; the first run builds the core (about a minute).
+find_program(SUPERBALL_ARM_NONE_EABI_GXX arm-none-eabi-g++)
+if(SUPERBALL_ARM_NONE_EABI_GXX)
+  add_test(NAME baremetal.cortex_m4
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/baremetal/check_cortex_m4.sh ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_BINARY_DIR}/cortex-m4)
+  set_tests_properties(baremetal.cortex_m4 PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+endif()
+
 # ---- code style: clang-format over every C++ file (clang-tidy is `tools/superball lint`) ------
 add_test(NAME lint.format COMMAND ${PROJECT_SOURCE_DIR}/tools/lint --format-only)
 
