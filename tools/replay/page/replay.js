@@ -441,6 +441,20 @@ function resize() {
   if (cameraMode === 'top') setCamera('top'); else render();
 }
 
+// Over the marks: the nearest one's label as a tooltip; a click seeks to it.
+function markerNear(event) {
+  const c = $('marks');
+  const x = event.offsetX, w = c.clientWidth;
+  let best = null, best_px = 6;
+  for (const m of data.markers) {
+    const x0 = (m.start_s / duration) * w, x1 = (m.end_s / duration) * w;
+    const d = x < x0 ? x0 - x : x > x1 ? x - x1 : 0;
+    if (d < best_px) { best = m; best_px = d; }
+  }
+  return best;
+}
+$('marks').addEventListener('mousemove', (e) => { const m = markerNear(e); $('marks').title = m ? m.label : ''; });
+$('marks').addEventListener('click', (e) => { const m = markerNear(e); if (m) showAt(m.start_s); });
 $('scrub').max = duration;
 $('scrub').addEventListener('input', (e) => showAt(Number(e.target.value)));
 $('play').addEventListener('click', () => setPlaying(!playing));
