@@ -167,6 +167,13 @@ void sign_pool_file(PoolFile& file, const KeyPair& key) {
                        key.secret_key.data());
 }
 
+hal::Signature sign_message(std::span<const std::uint8_t> message, const KeyPair& key) {
+  init_sodium();
+  hal::Signature sig{};
+  crypto_sign_detached(sig.data(), nullptr, message.data(), message.size(), key.secret_key.data());
+  return sig;
+}
+
 bool pool_file_signed_by(const PoolFile& file, const hal::PublicKey& key) {
   init_sodium();
   if (!file.signature || file.signature->key_id != fw::key_id_of(key)) return false;

@@ -14,6 +14,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -60,6 +61,9 @@ std::vector<std::uint8_t> pool_record_bytes(const PoolFile& file);
 
 // Sets file.signature: the signature of the record's signed bytes under `key`.
 void sign_pool_file(PoolFile& file, const KeyPair& key);
+
+// The Ed25519 signature of any message (the signed commands' record, firmware/command).
+hal::Signature sign_message(std::span<const std::uint8_t> message, const KeyPair& key);
 
 // Whether file.signature is a valid signature by `key` (false when absent or by another key).
 bool pool_file_signed_by(const PoolFile& file, const hal::PublicKey& key);

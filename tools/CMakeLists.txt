@@ -17,7 +17,9 @@ add_executable(superball_cli
   cli/cmd_keys.cpp
   cli/cmd_pool.cpp
   cli/pool_acceptance.cpp
+  cli/cmd_command.cpp
   cli/cmd_upload.cpp
+  cli/command_bus.cpp
   cli/cmd_upload_pools.cpp
 )
 set_target_properties(superball_cli PROPERTIES OUTPUT_NAME superball)

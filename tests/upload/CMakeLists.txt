@@ -18,6 +18,15 @@ if(NOT SUPERBALL_ROBOT_PUBLIC_KEY)
   math(EXPR _upload_vcan_timeout "${SUPERBALL_VCAN_TIMEOUT_S} + 30")
   set_tests_properties(vcan.upload PROPERTIES LABELS vcan RUN_SERIAL TRUE
                        TIMEOUT ${_upload_vcan_timeout})
+  # Activation, replays, a rogue key, two tools, a board killed mid-transfer, then hil run.
+  add_test(NAME vcan.activate
+           COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan-sandbox --timeout ${SUPERBALL_VCAN_TIMEOUT_S}
+                   -- ${CMAKE_CURRENT_SOURCE_DIR}/activate_vcan.sh $<TARGET_FILE:strut-fw>
+                   $<TARGET_FILE:superball_cli>
+                   $<TARGET_PROPERTY:sb_robot_key,SUPERBALL_TEST_KEY_DIR>
+                   ${PROJECT_SOURCE_DIR}/policies/pools/default.json)
+  set_tests_properties(vcan.activate PROPERTIES LABELS vcan RUN_SERIAL TRUE
+                       TIMEOUT ${_upload_vcan_timeout})
 endif()
 
 # libFuzzer over the board's UploadServer (fuzz_upload_server.cpp). clang builds it directly

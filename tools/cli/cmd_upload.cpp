@@ -1,13 +1,16 @@
-// superball upload --bus IFACE POOL [--struts 0,1,...] [--json]: writes a signed pool into the
-// inactive store slot of the addressed boards over CAN (tools/upload/upload_client.hpp; the
-// boards' side is firmware/upload/upload_server.hpp). The pool file and its signature are checked
-// with the boards' own checks before the first frame; the boards are written in parallel; the
-// result is one line per board (ok / aborted and why / timed out) and a non-zero exit on any
-// failure. Nothing is activated: a stored pool runs only once activated.
+// superball upload --bus IFACE POOL [--struts 0,1,...] [--activate --sign-key DIR] [--json]:
+// writes a signed pool into the inactive store slot of the addressed boards over CAN
+// (tools/upload/upload_client.hpp; the boards' side is firmware/upload/upload_server.hpp). The
+// pool file and its signature are checked with the boards' own checks before the first frame;
+// the boards are written in parallel; the result is one line per board (ok / aborted and why /
+// timed out) and a non-zero exit on any failure. With --activate, and only when every board
+// stored it, the pool is activated all or none (tools/cli/command_bus.hpp): a signed command,
+// sent only when every board reports holding the exact version and CRC.
 #include <chrono>
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -21,6 +24,7 @@
 #include "policies/generated_key.hpp"
 #include "policies/pool_file.hpp"
 #include "policies/pool_signing.hpp"
+#include "tools/cli/command_bus.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/pool_acceptance.hpp"
 #include "tools/cli/progress.hpp"
@@ -33,7 +37,9 @@ struct UploadArgs {
   std::string bus;
   std::string pool;
   std::vector<int> struts{0, 1, 2, 3, 4, 5};
-  std::string key;  // empty: the robot key compiled into strut-fw
+  std::string key;       // empty: the robot key compiled into strut-fw
+  std::string sign_key;  // --activate: the robot's secret key directory
+  bool activate = false;
   int session = fw::proto::kHostNode;
   int retries = 2;
   bool json = false;
@@ -96,17 +102,16 @@ void run_upload(const UploadArgs& a) {
     if (s < 0 || s >= 6)
       throw std::runtime_error("--struts: " + std::to_string(s) + " is no strut");
   }
+  if (a.activate && a.sign_key.empty()) {
+    throw std::runtime_error("--activate needs --sign-key DIR (the robot's secret key)");
+  }
   policies::PoolFile file;
   const std::vector<std::uint8_t> record = checked_record(a, file);
+  std::optional<policies::KeyPair> sign_key;
+  if (a.activate) sign_key = policies::read_key_pair(a.sign_key);
 
-  hal::SocketCanOpenResult opened = hal::SocketCanPort::open(a.bus.c_str());
-  if (!opened.port) throw std::runtime_error(opened.error.message());
+  hal::SocketCanOpenResult opened = open_command_port(a.bus);
   hal::SocketCanPort& port = *opened.port;
-  const hal::CanFilter replies{fw::proto::make_can_id(fw::proto::MsgClass::kUploadReply, 0),
-                               fw::proto::kClassMask};
-  if (!port.set_filters(std::span(&replies, 1))) {
-    throw std::runtime_error(a.bus + ": refused the CAN filters");
-  }
 
   Progress progress("upload", !a.quiet && !a.json);
   const auto t0 = std::chrono::steady_clock::now();
@@ -135,6 +140,16 @@ void run_upload(const UploadArgs& a) {
   bool ok = true;
   for (const upload::BoardResult& r : results) ok = ok && r.outcome == upload::BoardOutcome::kOk;
   progress.finish(ok ? "stored on every board" : "failed");
+  // All or none: not even asked unless every board stored it.
+  std::optional<ActivationReport> activation;
+  double activate_s = 0.0;
+  if (a.activate && ok) {
+    const auto t1 = std::chrono::steady_clock::now();
+    activation = activate_all_or_none(port, a.bus, file.pool.version, file.pool.crc32, a.struts,
+                                      *sign_key, a.session);
+    activate_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    ok = activation->ok;
+  }
   if (a.json) {
     nlohmann::json j;
     j["pool"] = a.pool;
@@ -156,6 +171,23 @@ void run_upload(const UploadArgs& a) {
                         {"text", upload::describe(r)}});
     }
     j["boards"] = boards;
+    if (a.activate) {
+      nlohmann::json act{{"attempted", activation.has_value()}, {"elapsed_s", activate_s}};
+      if (activation) {
+        act["ok"] = activation->ok;
+        act["rolled_back"] = activation->rolled_back;
+        act["counter"] = activation->counter;
+        nlohmann::json list = nlohmann::json::array();
+        for (const ActivationBoard& b : activation->boards) {
+          list.push_back({{"strut", b.strut}, {"ok", b.ok}, {"text", b.text}});
+        }
+        act["boards"] = list;
+      } else {
+        act["ok"] = false;
+        act["why"] = "not every board stored the pool";
+      }
+      j["activation"] = act;
+    }
     std::printf("%s\n", j.dump(2).c_str());
   } else {
     std::printf(
@@ -166,6 +198,11 @@ void run_upload(const UploadArgs& a) {
         elapsed_s);
     for (const upload::BoardResult& r : results) {
       std::printf("strut %d: %s\n", r.strut, upload::describe(r).c_str());
+    }
+    if (activation) {
+      print_activation(*activation, false);
+    } else if (a.activate) {
+      std::printf("activation: not sent: not every board stored the pool; nobody switched\n");
     }
   }
   if (!ok) set_exit_code(1);
@@ -192,6 +229,11 @@ void register_upload_command(CLI::App& app) {
   c->add_option("--retries", args->retries,
                 "new attempts for boards that timed out or lost frames (default 2)")
       ->check(CLI::Range(0, 10));
+  c->add_flag("--activate", args->activate,
+              "then run it on every board, all or none (needs --sign-key)");
+  c->add_option("--sign-key", args->sign_key,
+                "key directory with the robot's secret key, to sign the activation")
+      ->check(CLI::ExistingDirectory);
   c->add_flag("--json", args->json, "print the result as JSON");
   c->add_flag("--quiet", args->quiet, "no progress bar");
   c->callback([args] { run_upload(*args); });

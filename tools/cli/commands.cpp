@@ -21,6 +21,7 @@ void register_all_commands(CLI::App& app) {
   register_pool_command(app);
   register_upload_command(app);
   register_pools_command(app);
+  register_signed_commands(app);
   register_replay_command(app);
 }
 
