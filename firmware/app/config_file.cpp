@@ -144,9 +144,9 @@ bool in_range(const char* key, T v, T lo, T hi, char* why, std::size_t n) {
 
 // Sets the field named key from text, unless seen says a line before set it.
 struct Setter {
-  const char* key;
-  const char* text;
-  const bool* seen;
+  const char* key = nullptr;
+  const char* text = nullptr;
+  const bool* seen = nullptr;
   bool found = false;
   bool twice = false;
   std::size_t index = 0;
@@ -179,8 +179,8 @@ struct Setter {
 };
 
 struct RangeChecker {
-  const char* source;
-  std::FILE* log;
+  const char* source = nullptr;
+  std::FILE* log = nullptr;
   int bad = 0;
   template <class T, class B>
   void operator()(const char* key, std::size_t, const T& v, B lo, B hi) {
@@ -194,7 +194,7 @@ struct RangeChecker {
 };
 
 struct Printer {
-  std::FILE* out;
+  std::FILE* out = nullptr;
   template <class T, class... B>
   void operator()(const char* key, std::size_t, const T& v, B...) {
     char text[32];
