@@ -311,12 +311,15 @@ def perf(tools, ready_s):
     load_ms = tools.evaluate("window.replay.since_navigation_ms")
     setup_ms = tools.evaluate("window.replay.load_ms")
     tools.evaluate("window.replay.setCamera('follow')")
-    played = tools.evaluate("window.replay.measureFps(5000)", timeout=60)
+    first = tools.evaluate("window.replay.measureFps(1000, {full: true})", timeout=60)
+    played = tools.evaluate("window.replay.measureFps(8000)", timeout=60)
     rows = tools.evaluate("window.replay.rows")
     print(f"perf: {rows} rows; ready {load_ms:.0f} ms after navigation start (script set-up "
-          f"{setup_ms:.0f} ms; {ready_s:.2f} s seen from the test); playing at 1x: "
-          f"{played['fps']:.1f} frames/s, {played['script_ms_per_frame']:.1f} ms of page script "
-          f"per frame; viewport {VIEWPORT[0]}x{VIEWPORT[1]}")
+          f"{setup_ms:.0f} ms; {ready_s:.2f} s seen from the test); playing at 1x: first second "
+          f"{first['fps']:.1f} frames/s at full resolution, then {played['fps']:.1f} frames/s "
+          f"drawn at {played['render_scale'] * 100:.0f} % resolution, "
+          f"{played['script_ms_per_frame']:.1f} ms of page script per frame; viewport "
+          f"{VIEWPORT[0]}x{VIEWPORT[1]}")
     errors = [t for lvl, t in tools.console_lines() if lvl in ("error", "assert")]
     if errors:
         fail(f"console errors: {errors}")

@@ -97,7 +97,6 @@ function groundHeight(x, y) {
 THREE.Object3D.DEFAULT_UP.set(0, 0, 1);
 const canvas = $('scene');
 const renderer = new THREE.WebGLRenderer({ canvas, antialias: false });
-renderer.setPixelRatio(window.devicePixelRatio || 1);
 const scene = new THREE.Scene();
 scene.background = new THREE.Color(0x15191e);
 scene.add(new THREE.HemisphereLight(0xffffff, 0x30343a, 2.2));
@@ -306,43 +305,48 @@ const boardRows = [];
   }
 }
 
+// Only changed text is written: each write re-lays out the panel, which software GL pays for.
+function setText(el, text) {
+  const t = String(text);
+  if (el.textContent !== t) el.textContent = t;
+}
 function updateOverlay(r) {
-  $('s-time').textContent = `${current_s.toFixed(2)} s of ${duration.toFixed(1)} s`;
-  $('clock').textContent = `${current_s.toFixed(2)} / ${duration.toFixed(1)} s`;
+  setText($('s-time'), `${current_s.toFixed(2)} s of ${duration.toFixed(1)} s`);
+  setText($('clock'), `${current_s.toFixed(2)} / ${duration.toFixed(1)} s`);
   const truth = faceDown[r];
   const named = new Set();
   const states = new Set();
   const faults = new Set();
   for (let b = 0; b < RODS; ++b) {
     const cells = boardRows[b];
-    if (!boards) { for (let k = 1; k < 5; ++k) cells[k].textContent = '-'; continue; }
+    if (!boards) { for (let k = 1; k < 5; ++k) setText(cells[k], '-'); continue; }
     const o = (r * RODS + b) * BOARD_FIELDS;
     const alive = boards[o], face = boards[o + 1], state = boards[o + 2], fault = boards[o + 3] & 255;
     const recovery = boards[o + 4], gaveUp = boards[o + 5];
-    cells[0].className = alive ? '' : 'dead';
-    if (!alive) { cells[1].textContent = 'silent'; for (let k = 2; k < 5; ++k) cells[k].textContent = ''; continue; }
-    cells[1].textContent = face < 0 ? 'unknown' : face;
-    cells[2].textContent = state < 0 ? '-' : state;
-    cells[3].textContent = hex(fault);
-    cells[3].title = faultText(fault);
-    cells[4].textContent = recovery ? data.recovery_names[recovery] + (gaveUp ? ' (gave up)' : '') : '';
+    if (cells[0].className !== (alive ? '' : 'dead')) cells[0].className = alive ? '' : 'dead';
+    if (!alive) { setText(cells[1], 'silent'); for (let k = 2; k < 5; ++k) setText(cells[k], ''); continue; }
+    setText(cells[1], face < 0 ? 'unknown' : face);
+    setText(cells[2], state < 0 ? '-' : state);
+    setText(cells[3], hex(fault));
+    if (cells[3].title !== faultText(fault)) cells[3].title = faultText(fault);
+    setText(cells[4], recovery ? data.recovery_names[recovery] + (gaveUp ? ' (gave up)' : '') : '');
     named.add(face < 0 ? 'unknown' : face);
     states.add(state < 0 ? '-' : state);
     if (fault) faults.add(fault);
   }
-  $('s-face').textContent = `${truth} on the ground` + (boards ? `, boards say ${[...named].join(', ') || '-'}` : '');
-  $('s-state').textContent = boards ? [...states].join(', ') || '-' : 'no board columns in this run';
-  $('faults').textContent = [...faults].map((f) => `${hex(f)}: ${faultText(f)}`).join(' | ');
+  setText($('s-face'), `${truth} on the ground` + (boards ? `, boards say ${[...named].join(', ') || '-'}` : ''));
+  setText($('s-state'), boards ? [...states].join(', ') || '-' : 'no board columns in this run');
+  setText($('faults'), [...faults].map((f) => `${hex(f)}: ${faultText(f)}`).join(' | '));
   const ti = targetIndex[r];
-  if (targets.length === 0) $('s-target').textContent = 'no targets recorded';
-  else if (ti >= targets.length) $('s-target').textContent = `all ${targets.length} reached`;
+  if (targets.length === 0) setText($('s-target'), 'no targets recorded');
+  else if (ti >= targets.length) setText($('s-target'), `all ${targets.length} reached`);
   else {
     const d = Math.hypot(com[r * 3] - targets[ti][0], com[r * 3 + 1] - targets[ti][1]);
-    $('s-target').textContent = `${d.toFixed(2)} m to target ${ti + 1} of ${targets.length}`;
+    setText($('s-target'), `${d.toFixed(2)} m to target ${ti + 1} of ${targets.length}`);
   }
   const down = [];
   for (let n = 0; n < NODES; ++n) if (contacts[r] & (1 << n)) down.push(n);
-  $('s-contacts').textContent = down.length ? 'endcaps ' + down.join(' ') : 'none';
+  setText($('s-contacts'), down.length ? 'endcaps ' + down.join(' ') : 'none');
 }
 
 function render() { renderer.render(scene, camera); }
@@ -406,8 +410,20 @@ function drawMarks() {
 
 let playing = false, speed = 1, lastFrame_ms = 0;
 let frames = 0, fpsWindowStart_ms = performance.now(), fps = 0, playedFrames = 0, playedWork_ms = 0;
+// While playing below 45 frames/s (software GL is bound by the pixels it fills), the scene is
+// drawn at a lower resolution, down to half; paused, it is drawn sharp again.
+const SMOOTH_FPS = 45, MIN_RENDER_SCALE = 0.5;
+const baseRatio = window.devicePixelRatio || 1;
+let renderScale = 1;
+function setRenderScale(scale) {
+  if (scale === renderScale) return;
+  renderScale = scale;
+  renderer.setPixelRatio(baseRatio * scale);
+  renderer.setSize($('view').clientWidth, $('view').clientHeight, false);
+}
 function setPlaying(on) {
   playing = on;
+  if (!on && renderScale !== 1) { setRenderScale(1); render(); }
   if (on && current_s >= duration) showAt(0);
   $('play').textContent = on ? 'pause' : 'play';
   lastFrame_ms = performance.now();
@@ -426,7 +442,12 @@ function frame(now_ms) {
     fps = (frames * 1000) / (now_ms - fpsWindowStart_ms);
     frames = 0;
     fpsWindowStart_ms = now_ms;
-    $('fps').textContent = playing ? `${fps.toFixed(0)} frames/s` : '';
+    if (playing && fps < SMOOTH_FPS && renderScale > MIN_RENDER_SCALE) {
+      setRenderScale(Math.max(MIN_RENDER_SCALE, renderScale * 0.75));
+    }
+    $('fps').textContent = playing
+      ? `${fps.toFixed(0)} frames/s` + (renderScale < 1 ? `, drawn at ${Math.round(renderScale * 100)} % resolution` : '')
+      : '';
   }
   requestAnimationFrame(frame);
 }
@@ -434,6 +455,7 @@ function frame(now_ms) {
 function resize() {
   const view = $('view');
   const w = view.clientWidth, h = view.clientHeight;
+  renderer.setPixelRatio(baseRatio * renderScale);
   renderer.setSize(w, h, false);
   camera.aspect = w / Math.max(h, 1);
   camera.updateProjectionMatrix();
@@ -486,15 +508,20 @@ window.replay = {
   canvasRect,
   // Frames drawn per second over ms of playback at 1x, and the page's own milliseconds per frame
   // (scene update, overlay, render calls; the rasterising happens in the GPU process).
-  measureFps(ms) {
+  // The first second (and the resolution it settles at) is left out; full: from the first frame.
+  measureFps(ms, { full = false } = {}) {
     return new Promise((resolve) => {
       this.play(1);
-      const n0 = playedFrames, w0 = playedWork_ms, t0 = performance.now();
+      const settle_ms = full ? 0 : Math.min(3000, ms / 2);
       setTimeout(() => {
-        const n = playedFrames - n0, s = (performance.now() - t0) / 1000;
-        this.pause();
-        resolve({ fps: n / s, script_ms_per_frame: n ? (playedWork_ms - w0) / n : 0 });
-      }, ms);
+        const n0 = playedFrames, w0 = playedWork_ms, t0 = performance.now();
+        setTimeout(() => {
+          const n = playedFrames - n0, s = (performance.now() - t0) / 1000;
+          const scale = renderScale;
+          this.pause();
+          resolve({ fps: n / s, script_ms_per_frame: n ? (playedWork_ms - w0) / n : 0, render_scale: scale });
+        }, ms - settle_ms);
+      }, settle_ms);
     });
   },
 };
