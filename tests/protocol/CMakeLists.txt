@@ -25,6 +25,9 @@ add_test(NAME strut_fw.bad_strut
 # strut-fw's watchdog (a fake, a real notify socket, the device's magic close) and real-time setup.
 superball_test(test_strut_fw_watchdog test_strut_fw_watchdog.cpp)
 target_link_libraries(test_strut_fw_watchdog PRIVATE sb_strut_fw_app)
+if(CMAKE_CROSSCOMPILING)
+  target_compile_definitions(test_strut_fw_watchdog PRIVATE SB_TESTS_UNDER_EMULATOR=1)
+endif()
 
 # strut-fw --config: the field table, every range at both sides, the file syntax; and the real
 # binary refusing a file with one bad field in one line, before it opens any bus.

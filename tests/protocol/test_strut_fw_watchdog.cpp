@@ -293,6 +293,10 @@ TEST(Realtime, PriorityZeroChangesNothing) {
 // In a child that may neither lock memory nor raise its priority (an unprivileged user with
 // RLIMIT_MEMLOCK and RLIMIT_RTPRIO at 0): one line each, and the process carries on.
 TEST(Realtime, RefusedIsOneLineEachNotAnExit) {
+#if SB_TESTS_UNDER_EMULATOR
+  GTEST_SKIP()
+      << "qemu-user: a forked child dies before it runs (set_robust_list); tested natively";
+#endif
   int pipe_fd[2];
   ASSERT_EQ(pipe(pipe_fd), 0);
   const pid_t child = fork();
@@ -329,6 +333,10 @@ TEST(Realtime, RefusedIsOneLineEachNotAnExit) {
 
 // Where permitted (root here, or a user with the limits): both take effect, and nothing is said.
 TEST(Realtime, PermittedLocksAndRunsFifoSilently) {
+#if SB_TESTS_UNDER_EMULATOR
+  GTEST_SKIP()
+      << "qemu-user: a forked child dies before it runs (set_robust_list); tested natively";
+#endif
   const pid_t child = fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
