@@ -79,8 +79,12 @@ bool StrutNode::init() {
 }
 
 void StrutNode::load_pool() {
-  const PoolError key_error = load_rotated_key(hw_.store, trust_);
-  const BootPool boot = select_boot_pool(hw_.store, config_.rest_length, trust_, slot_buffer_);
+  key_error_ = load_rotated_key(hw_.store, trust_);
+  apply_boot_pool(select_boot_pool(hw_.store, config_.rest_length, trust_, slot_buffer_));
+}
+
+void StrutNode::apply_boot_pool(const BootPool& boot) {
+  const PoolError key_error = key_error_;
   pool_ = boot.slot >= 0 ? boot.record.pool : builtin_;
   telemetry_.pool_source = boot.slot >= 0 ? PoolSource::kStore : PoolSource::kBuiltIn;
   // A board without any stored pool is normal; one whose newest pool or second key is unusable
@@ -401,7 +405,7 @@ void StrutNode::step() {
   upload_.step(now_us, !may_move);
   switch (command_.step(now_us, !may_move)) {
     case CommandEffect::kPoolChanged:
-      load_pool();  // what a reboot would run now
+      apply_boot_pool(command_.boot_pool());  // what a reboot would run now
       break;
     case CommandEffect::kClearFaults:
       clear_faults();

@@ -107,6 +107,12 @@ class StrutNode {
   const UploadServer& upload() const { return upload_; }
   // The signed commands (activate, roll back, built-in pool, clear faults).
   const CommandServer& commands() const { return command_; }
+  // Where store writes and signature checks run, away from step() (default: inline, for tests and
+  // simulated time). Set it before init().
+  void set_background_worker(hal::BackgroundWorker& worker) {
+    upload_.set_worker(worker);
+    command_.set_worker(worker);
+  }
 
  private:
   void drain_bus(std::uint64_t now_us);
@@ -124,6 +130,7 @@ class StrutNode {
   // Own (as published last cycle) and every fresh peer's drives_settled.
   bool all_settled(std::uint64_t now_us) const;
   void load_pool();
+  void apply_boot_pool(const BootPool& boot);
   void clear_faults();
   void note_bus_counters();
 
@@ -135,6 +142,7 @@ class StrutNode {
   Pool pool_{};
   PoolTrust trust_{};
   bool pool_fault_ = false;
+  PoolError key_error_ = PoolError::kEmpty;  // of the store's key record, at init()
   bool initialised_ = false;
 
   ContactAssembler contacts_;

@@ -10,11 +10,12 @@ add_library(sb_strut_fw_app STATIC
   run_stats.cpp
   shutdown_signal.cpp
   strut_fw.cpp
+  thread_worker.cpp
   watchdog_choice.cpp
 )
 superball_embedded_defaults(sb_strut_fw_app)
 target_link_libraries(sb_strut_fw_app PUBLIC sb_firmware sb_can_drives sb_hal_linux sb_builtin_pool
-                                             sb_robot_key)
+                                             sb_robot_key Threads::Threads)
 
 add_executable(strut-fw main.cpp)
 superball_embedded_defaults(strut-fw)

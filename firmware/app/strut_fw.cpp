@@ -12,6 +12,7 @@
 #include "firmware/app/realtime.hpp"
 #include "firmware/app/run_stats.hpp"
 #include "firmware/app/shutdown_signal.hpp"
+#include "firmware/app/thread_worker.hpp"
 #include "firmware/app/watchdog_kicker.hpp"
 #include "firmware/drives/can_endcap_sensor_pair.hpp"
 #include "firmware/drives/can_muscle_drive_bank.hpp"
@@ -87,6 +88,9 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
   StrutNode node(args.strut, hw, policies::kBuiltinPool, config);
   const hal::SodiumSignatureVerifier verifier;
   trust_robot_key(node, verifier);
+  // After the node: destroyed first, it waits for a write in flight before the node goes.
+  ThreadWorker worker;
+  node.set_background_worker(worker);
   node.set_frame_sink(&sink);  // before init(): it also sets the endcap frames' filter
   if (!node.init()) {
     std::fprintf(stderr, "strut-fw: warning: %s refused the CAN filters; running unfiltered\n",

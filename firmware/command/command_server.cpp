@@ -83,6 +83,7 @@ void CommandServer::on_begin(const proto::CommandBeginMsg& m, std::uint64_t now_
     reply(m.session, cmd, Result::kBusy, static_cast<std::uint8_t>(session_), m.counter);
     return;
   }
+  if (state_ == State::kExecuting) return;  // the holder's command is being carried out
   // A new command, or the holder starting its own over.
   state_ = State::kReceiving;
   session_ = m.session;
@@ -101,7 +102,16 @@ bool CommandServer::complete() const {
 }
 
 CommandEffect CommandServer::step(std::uint64_t now_us, bool holding) {
-  if (complete()) return execute(holding);
+  if (state_ == State::kExecuting) return worker_->idle() ? finish() : CommandEffect::kNone;
+  if (complete()) {
+    if (!worker_->idle()) return CommandEffect::kNone;  // the upload's write: next cycle
+    job_cmd_ = cmd_;
+    job_signature_ = signature_;
+    job_holding_ = holding;
+    if (!worker_->start(job_)) return CommandEffect::kNone;
+    state_ = State::kExecuting;
+    return worker_->idle() ? finish() : CommandEffect::kNone;  // an inline worker
+  }
   if (state_ == State::kReceiving && now_us > last_rx_us_ &&
       now_us - last_rx_us_ > config_.frame_timeout_us) {
     reply(session_, cmd_.command, Result::kTimeout, 0, cmd_.counter);
@@ -112,44 +122,55 @@ CommandEffect CommandServer::step(std::uint64_t now_us, bool holding) {
 
 bool CommandServer::signature_ok() const {
   if (trust_.verifier == nullptr) return false;
-  const command::CommandRecord record = command::command_record(cmd_);
+  const command::CommandRecord record = command::command_record(job_cmd_);
   const std::span<const std::uint8_t> bytes(record);
-  if (trust_.verifier->verify(bytes, signature_, trust_.robot_key)) return true;
-  return trust_.has_rotated_key && trust_.verifier->verify(bytes, signature_, trust_.rotated.key);
+  if (trust_.verifier->verify(bytes, job_signature_, trust_.robot_key)) return true;
+  return trust_.has_rotated_key &&
+         trust_.verifier->verify(bytes, job_signature_, trust_.rotated.key);
 }
 
-CommandEffect CommandServer::execute(bool holding) {
-  drop();
-  CommandEffect effect = CommandEffect::kNone;
+void CommandServer::execute() {
+  job_effect_ = CommandEffect::kNone;
+  job_detail_ = 0;
+  job_reply_counter_ = job_cmd_.counter;
   // A repeat of the command just answered (its reply was lost): the same answer, nothing done.
-  if (have_last_ && cmd_ == last_) {
-    reply(session_, cmd_.command, last_result_, last_detail_, cmd_.counter);
-    return effect;
+  if (have_last_ && job_cmd_ == last_) {
+    job_result_ = last_result_;
+    job_detail_ = last_detail_;
+    return;
   }
   const std::uint32_t held = store_.command_counter();
-  if (cmd_.counter <= held) {
-    reply(session_, cmd_.command, Result::kReplayed, 0, held);
-    return effect;
+  if (job_cmd_.counter <= held) {
+    job_result_ = Result::kReplayed;
+    job_reply_counter_ = held;
+    return;
   }
   if (!signature_ok()) {
-    reply(session_, cmd_.command, Result::kBadSignature, 0, cmd_.counter);
-    return effect;
+    job_result_ = Result::kBadSignature;
+    return;
   }
   // Kept before anything is done, so a command refused now (rolling, not held) cannot be
   // replayed once it would be carried out.
-  if (!store_.write_command_counter(cmd_.counter)) {
-    reply(session_, cmd_.command, Result::kStoreFailed, 0, cmd_.counter);
-    return effect;
+  if (!store_.write_command_counter(job_cmd_.counter)) {
+    job_result_ = Result::kStoreFailed;
+    return;
   }
-  std::uint8_t detail = 0;
-  const Result result =
-      changes_pool(cmd_.command) && !holding ? Result::kRolling : carry_out(effect, detail);
-  last_ = cmd_;
+  job_result_ = changes_pool(job_cmd_.command) && !job_holding_
+                    ? Result::kRolling
+                    : carry_out(job_effect_, job_detail_);
+  if (job_effect_ == CommandEffect::kPoolChanged) {
+    job_boot_ = select_boot_pool(store_, limits_, trust_, scratch_);
+  }
+  last_ = job_cmd_;
   have_last_ = true;
-  last_result_ = result;
-  last_detail_ = detail;
-  reply(session_, cmd_.command, result, detail, cmd_.counter);
-  return effect;
+  last_result_ = job_result_;
+  last_detail_ = job_detail_;
+}
+
+CommandEffect CommandServer::finish() {
+  drop();
+  reply(job_cmd_.session, job_cmd_.command, job_result_, job_detail_, job_reply_counter_);
+  return job_effect_;
 }
 
 Result CommandServer::activate_checked(int slot, bool match, CommandEffect& effect,
@@ -158,7 +179,8 @@ Result CommandServer::activate_checked(int slot, bool match, CommandEffect& effe
   if (read_stored_pool(store_, slot, limits_, trust_, scratch_, record) != PoolError::kOk) {
     return Result::kNotHeld;
   }
-  if (match && (record.pool.version != cmd_.pool_version || record.pool.crc32 != cmd_.pool_crc32)) {
+  if (match &&
+      (record.pool.version != job_cmd_.pool_version || record.pool.crc32 != job_cmd_.pool_crc32)) {
     return Result::kNotHeld;
   }
   if (slot == store_.active_slot()) return Result::kDone;  // already runs it: detail 0
@@ -169,7 +191,7 @@ Result CommandServer::activate_checked(int slot, bool match, CommandEffect& effe
 }
 
 Result CommandServer::carry_out(CommandEffect& effect, std::uint8_t& detail) {
-  switch (cmd_.command) {
+  switch (job_cmd_.command) {
     case Command::kActivate: {
       for (int slot = 0; slot < hal::kPolicySlots; ++slot) {
         const Result r = activate_checked(slot, true, effect, detail);

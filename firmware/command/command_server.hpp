@@ -27,8 +27,10 @@
 // what it would run after a reboot: step() tells the node to reload its pool. Clear faults is
 // honoured at any time.
 //
-// One command at a time: a second session's gets "busy" with the holder's session. Fixed
-// buffers; nothing allocates, throws or waits.
+// One command at a time: a second session's gets "busy" with the holder's session. The checks and
+// the store writes (counter, activation order) and the new boot-pool choice run on the
+// background worker (hal/background_worker.hpp), never in the control step; a later step()
+// answers and hands the node its effect. Fixed buffers; nothing allocates, throws or waits.
 #include <array>
 #include <cstdint>
 
@@ -37,6 +39,7 @@
 #include "firmware/config.hpp"
 #include "firmware/control/pool_trust.hpp"
 #include "firmware/protocol/messages.hpp"
+#include "hal/background_worker.hpp"
 #include "hal/can_port.hpp"
 #include "hal/policy_store.hpp"
 
@@ -63,20 +66,36 @@ class CommandServer {
   // Handles a command_begin / args / signature frame; false for any other frame.
   bool on_frame(const hal::CanFrame& frame, std::uint64_t now_us);
 
-  // Once per control cycle: a complete command is checked and carried out, a stalled one timed
-  // out. `holding`: no muscle is driven, so the pool may change.
+  // Once per control cycle: a complete command is handed to the worker and, once the worker is
+  // done, answered; a stalled one is timed out. `holding`: no muscle is driven, so the pool may
+  // change (judged when the command is handed over).
   CommandEffect step(std::uint64_t now_us, bool holding);
+
+  // After kPoolChanged: what the board runs now, chosen as a boot would choose it.
+  const BootPool& boot_pool() const { return job_boot_; }
+
+  // Where the checks and writes run (default: inline, in step()). Shared with the upload, so
+  // that one job at a time touches the store.
+  void set_worker(hal::BackgroundWorker& worker) { worker_ = &worker; }
 
   bool busy() const { return state_ != State::kIdle; }
   int holder() const { return busy() ? session_ : -1; }
   const CommandStats& stats() const { return stats_; }
 
  private:
-  enum class State : std::uint8_t { kIdle, kReceiving };
+  enum class State : std::uint8_t { kIdle, kReceiving, kExecuting };
+
+  struct Job final : hal::BackgroundJob {
+    explicit Job(CommandServer& s) : server(s) {}
+    void run() override { server.execute(); }
+    CommandServer& server;
+  };
 
   void on_begin(const proto::CommandBeginMsg& m, std::uint64_t now_us);
   bool complete() const;
-  CommandEffect execute(bool holding);
+  // On the worker: every check and store write of job_cmd_; results in the job_ fields.
+  void execute();
+  CommandEffect finish();
   // The command itself, after the counter was kept.
   command::Result carry_out(CommandEffect& effect, std::uint8_t& detail);
   // Activates `slot` when its record passes the boot checks (and matches, for activate).
@@ -108,6 +127,17 @@ class CommandServer {
   std::uint8_t last_detail_ = 0;
   std::array<std::uint8_t, hal::kPolicySlotBytes> scratch_{};
   CommandStats stats_{};
+  hal::BackgroundWorker* worker_ = &hal::inline_worker();
+  Job job_{*this};
+  // The job's input (a copy: frames may arrive while it runs) and its results.
+  command::SignedCommand job_cmd_{};
+  hal::Signature job_signature_{};
+  bool job_holding_ = false;
+  command::Result job_result_ = command::Result::kNone;
+  std::uint8_t job_detail_ = 0;
+  std::uint32_t job_reply_counter_ = 0;
+  CommandEffect job_effect_ = CommandEffect::kNone;
+  BootPool job_boot_{};
 };
 
 }  // namespace sb::fw

@@ -39,7 +39,8 @@ bool UploadServer::on_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
     }
     case proto::MsgId::kUploadCancel: {
       proto::UploadCancelMsg msg;
-      if (proto::decode(frame, msg) && msg.session == holder() &&
+      // Too late once the write has begun: it ends, and is answered, as it would have.
+      if (proto::decode(frame, msg) && msg.session == holder() && state_ != State::kWriting &&
           (msg.targets & (1u << strut_)) != 0) {
         stats_.last_abort = AbortReason::kCancelled;
         drop();
@@ -67,6 +68,8 @@ void UploadServer::on_begin(const proto::UploadBeginMsg& m, std::uint64_t now_us
     abort(m.session, AbortReason::kBusy, static_cast<std::uint8_t>(session_));
     return;
   }
+  // The record is being checked and written (the worker reads the buffer): answered when done.
+  if (state_ == State::kStoring || state_ == State::kWriting) return;
   if (m.size == 0 || m.size > kMaxUploadBytes) {
     if (m.session == holder()) drop();
     abort(m.session, AbortReason::kBadSize, 0);
@@ -126,6 +129,12 @@ void UploadServer::on_end(const proto::UploadEndMsg& m, std::uint64_t now_us) {
 
 void UploadServer::step(std::uint64_t now_us, bool may_write) {
   may_write_ = may_write;
+  const bool worker_idle = worker_->idle();
+  if (state_ == State::kWriting) {
+    if (worker_idle) finish_store();
+    return;
+  }
+  if (!worker_idle) return;  // another job (a command's) owns the store
   if (query_next_slot_ < hal::kPolicySlots) answer_query();
   if (state_ == State::kStoring) {
     store_record();
@@ -142,31 +151,44 @@ void UploadServer::store_record() {
     abort(session_, AbortReason::kRolling, 0);
     return;
   }
+  job_abort_ = AbortReason::kNone;
+  job_error_ = PoolError::kOk;
+  job_slot_ = -1;
+  if (worker_->start(job_)) state_ = State::kWriting;                // else: again next cycle
+  if (state_ == State::kWriting && worker_->idle()) finish_store();  // an inline worker
+}
+
+void UploadServer::check_and_store() {
   const std::span<const std::uint8_t> bytes(buffer_.data(), size_);
-  PoolRecord record;
   // An unsigned record is judged below, by the same check the write makes.
-  const PoolError parsed = parse_pool_record(bytes, limits_, record);
+  const PoolError parsed = parse_pool_record(bytes, limits_, job_record_);
   if (parsed != PoolError::kOk && parsed != PoolError::kUnsigned) {
-    stats_.last_pool_error = parsed;
-    abort(session_, AbortReason::kRefused, static_cast<std::uint8_t>(parsed));
+    job_error_ = parsed;
+    job_abort_ = AbortReason::kRefused;
     return;
   }
-  if ((record.pool.version & 0xFFFFu) != announced_version_ ||
-      record.pool.crc32 != announced_crc32_) {
-    abort(session_, AbortReason::kNotAnnounced, 0);
+  if ((job_record_.pool.version & 0xFFFFu) != announced_version_ ||
+      job_record_.pool.crc32 != announced_crc32_) {
+    job_abort_ = AbortReason::kNotAnnounced;
     return;
   }
-  const int slot = inactive_slot(store_);
-  const PoolError stored = store_pool_record(store_, slot, bytes, limits_, trust_);
-  if (stored != PoolError::kOk) {
-    stats_.last_pool_error = stored;
-    abort(session_, AbortReason::kRefused, static_cast<std::uint8_t>(stored));
+  job_slot_ = inactive_slot(store_);
+  job_error_ = store_pool_record(store_, job_slot_, bytes, limits_, trust_);
+  if (job_error_ != PoolError::kOk) job_abort_ = AbortReason::kRefused;
+}
+
+void UploadServer::finish_store() {
+  state_ = State::kStoring;  // the holder's, until answered
+  if (job_abort_ != AbortReason::kNone) {
+    if (job_abort_ == AbortReason::kRefused) stats_.last_pool_error = job_error_;
+    abort(session_, job_abort_,
+          job_abort_ == AbortReason::kRefused ? static_cast<std::uint8_t>(job_error_) : 0);
     return;
   }
   ++stats_.stored;
-  stats_.last_stored_version = record.pool.version;
-  stats_.last_stored_crc32 = record.pool.crc32;
-  stats_.last_stored_slot = slot;
+  stats_.last_stored_version = job_record_.pool.version;
+  stats_.last_stored_crc32 = job_record_.pool.crc32;
+  stats_.last_stored_slot = job_slot_;
   send_ack(AckKind::kStored);
   drop();
 }

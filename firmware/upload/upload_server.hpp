@@ -9,10 +9,11 @@
 //     of a block ack_request        expected; duplicates and frames after a gap are dropped;
 //                                   an ack_request is answered upload_ack(block, last_good)
 //   (host resends from last_good + 1)
-//   upload_end(transfer CRC, n)  -> CRC and count of what arrived, then in step(): the record
-//                                   must parse, be the one begin announced, pass
-//                                   check_pool_record, and the robot must still hold; then
-//                                   store_pool_record into the inactive slot, upload_ack(stored)
+//   upload_end(transfer CRC, n)  -> CRC and count of what arrived, then, if the robot still
+//                                   holds, on the background worker (never in the step): the
+//                                   record must parse, be the one begin announced, pass
+//                                   check_pool_record; then store_pool_record into the inactive
+//                                   slot; a later step() answers upload_ack(stored)
 //
 // One transfer at a time (a second session gets abort "busy" with the holder's session); a
 // holder silent for UploadConfig::frame_timeout_us is dropped (abort "timeout"). Only the bytes
@@ -31,6 +32,7 @@
 #include "firmware/control/pool_trust.hpp"
 #include "firmware/protocol/messages.hpp"
 #include "firmware/upload/upload_codes.hpp"
+#include "hal/background_worker.hpp"
 #include "hal/can_port.hpp"
 #include "hal/policy_store.hpp"
 
@@ -76,18 +78,31 @@ class UploadServer {
   // also what the next upload_begin is judged by.
   void step(std::uint64_t now_us, bool may_write);
 
+  // Where the check and the write run (default: inline, in step()). The store is touched only
+  // while the worker is idle; set it before the first frame.
+  void set_worker(hal::BackgroundWorker& worker) { worker_ = &worker; }
+
   bool busy() const { return state_ != State::kIdle; }
   int holder() const { return busy() ? session_ : -1; }
   const UploadStats& stats() const { return stats_; }
 
  private:
-  enum class State : std::uint8_t { kIdle, kReceiving, kStoring };
+  enum class State : std::uint8_t { kIdle, kReceiving, kStoring, kWriting };
+
+  struct StoreJob final : hal::BackgroundJob {
+    explicit StoreJob(UploadServer& s) : server(s) {}
+    void run() override { server.check_and_store(); }
+    UploadServer& server;
+  };
 
   void on_begin(const proto::UploadBeginMsg& m, std::uint64_t now_us);
   void on_data(const proto::UploadDataMsg& m, std::uint64_t now_us);
   void on_end(const proto::UploadEndMsg& m, std::uint64_t now_us);
   void answer_query();
   void store_record();
+  // On the worker: the checks and the write; only the job's fields are written.
+  void check_and_store();
+  void finish_store();
   void send_ack(upload::AckKind kind);
   // Sends the abort to `session` and, when it is the holder's, drops the transfer.
   void abort(int session, upload::AbortReason reason, std::uint8_t detail);
@@ -115,6 +130,13 @@ class UploadServer {
   int query_next_slot_ = hal::kPolicySlots;  // the slot answered next; kPolicySlots: none asked
   std::array<std::uint8_t, hal::kPolicySlotBytes> query_scratch_{};
   UploadStats stats_{};
+  hal::BackgroundWorker* worker_ = &hal::inline_worker();
+  StoreJob job_{*this};
+  // The job's result, read once the worker is idle again.
+  upload::AbortReason job_abort_ = upload::AbortReason::kNone;
+  PoolError job_error_ = PoolError::kOk;
+  int job_slot_ = -1;
+  PoolRecord job_record_{};
 };
 
 }  // namespace sb::fw

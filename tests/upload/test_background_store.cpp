@@ -1,0 +1,144 @@
+// The store writes out of the control step (hal/background_worker.hpp): with a worker that runs a
+// job only when the test says so, step() returns at once, answers only after the job ended, lets
+// nothing touch the store or the job's buffer meanwhile, and the upload and the commands never
+// run two jobs at a time.
+#include <gtest/gtest.h>
+
+#include "firmware/command/command_server.hpp"
+#include "firmware/upload/upload_server.hpp"
+#include "tests/unit/fake_verifier.hpp"
+#include "tests/unit/firmware_fakes.hpp"
+#include "tests/unit/signed_commands.hpp"
+#include "tests/unit/strut_bench.hpp"
+#include "tests/upload/upload_frames.hpp"
+
+namespace sb::fw::test {
+namespace {
+
+class ManualWorker final : public hal::BackgroundWorker {
+ public:
+  bool start(hal::BackgroundJob& job) override {
+    if (pending_ != nullptr) return false;
+    pending_ = &job;
+    ++started;
+    return true;
+  }
+  bool idle() const override { return pending_ == nullptr; }
+  void run_pending() {
+    ASSERT_NE(pending_, nullptr);
+    pending_->run();
+    pending_ = nullptr;
+  }
+  int started = 0;
+
+ private:
+  hal::BackgroundJob* pending_ = nullptr;
+};
+
+constexpr int kStrut = 1;
+const hal::PublicKey kRobot = fake_key(1);
+
+class BackgroundStore : public testing::Test {
+ protected:
+  BackgroundStore()
+      : upload(kStrut, can, store, trust, RestLengthLimits{}, UploadConfig{}),
+        commands(kStrut, can, store, trust, RestLengthLimits{}, CommandConfig{}) {
+    trust.verifier = &verifier;
+    trust.robot_key = kRobot;
+    upload.set_worker(worker);
+    commands.set_worker(worker);
+    tick();
+  }
+  void tick() {
+    now += 10'000;
+    upload.step(now, true);
+    effect = commands.step(now, true);
+  }
+  void send_upload() {
+    upload.on_frame(begin_frame(record, 0x3F), now);
+    for (int s = 1; s <= upload_frames_for(record.size()); ++s) {
+      upload.on_frame(data_frame(record, s, s % 16 == 0), now);
+    }
+    upload.on_frame(end_frame(record), now);
+  }
+  bool stored_acked() const {
+    for (const auto& a : sent_of<proto::UploadAckMsg>(can)) {
+      if (a.kind == static_cast<std::uint8_t>(upload::AckKind::kStored)) return true;
+    }
+    return false;
+  }
+
+  std::uint64_t now = 1'000'000;
+  FakeCanPort can;
+  FakeStore store;
+  FakeVerifier verifier;
+  PoolTrust trust;
+  ManualWorker worker;
+  UploadServer upload;
+  CommandServer commands;
+  CommandEffect effect = CommandEffect::kNone;
+  Pool pool = make_pool(31, ramp_targets(0.65f, 0.003f));
+  std::array<std::uint8_t, kPoolRecordBytes> record = fake_signed_record(pool, kRobot);
+};
+
+TEST_F(BackgroundStore, TheUploadIsWrittenOnTheWorkerAndAnsweredAfterIt) {
+  send_upload();
+  tick();
+  EXPECT_EQ(worker.started, 1);
+  EXPECT_EQ(store.sizes[0], 0u) << "nothing written in the step";
+  EXPECT_FALSE(stored_acked());
+  // Meanwhile: the holder's new begin, its cancel and a pool query change nothing.
+  upload.on_frame(begin_frame(record, 0x3F), now);
+  proto::UploadCancelMsg cancel{.session = kSession, .targets = 0x3F};
+  hal::CanFrame f;
+  ASSERT_TRUE(proto::encode(cancel, f));
+  upload.on_frame(f, now);
+  ASSERT_TRUE(proto::encode(proto::PoolQueryMsg{.session = kSession, .targets = 0x3F}, f));
+  upload.on_frame(f, now);
+  tick();
+  EXPECT_TRUE(sent_of<proto::PoolSlotMsg>(can).empty()) << "the store is the worker's";
+  EXPECT_TRUE(upload.busy());
+  worker.run_pending();
+  EXPECT_EQ(store.sizes[0], record.size());
+  EXPECT_FALSE(stored_acked()) << "answered by the next step";
+  tick();
+  EXPECT_TRUE(stored_acked());
+  EXPECT_FALSE(upload.busy());
+  tick();
+  EXPECT_EQ(sent_of<proto::PoolSlotMsg>(can).size(), 1u) << "the deferred query is answered";
+}
+
+TEST_F(BackgroundStore, ACommandWaitsForTheUploadsWriteThenRunsOnTheWorker) {
+  ASSERT_TRUE(store.write(0, record));
+  send_upload();  // into slot 1
+  tick();
+  ASSERT_EQ(worker.started, 1);
+  const command::SignedCommand activate{.command = command::Command::kActivate,
+                                        .targets = 0x3F,
+                                        .session = kSession,
+                                        .counter = 1,
+                                        .pool_version = pool.version,
+                                        .pool_crc32 = pool.crc32};
+  for (const hal::CanFrame& fr : fake_signed_command(activate, kRobot)) commands.on_frame(fr, now);
+  tick();
+  EXPECT_EQ(worker.started, 1) << "one job at a time";
+  worker.run_pending();
+  tick();  // the upload answers; the command's job starts
+  EXPECT_EQ(worker.started, 2);
+  EXPECT_EQ(effect, CommandEffect::kNone);
+  EXPECT_EQ(store.active, -1);
+  EXPECT_TRUE(sent_of<proto::CommandReplyMsg>(can).empty());
+  worker.run_pending();
+  EXPECT_EQ(store.active, 0);
+  EXPECT_EQ(store.counter, 1u);
+  tick();
+  EXPECT_EQ(effect, CommandEffect::kPoolChanged);
+  EXPECT_EQ(commands.boot_pool().slot, 0);
+  EXPECT_EQ(commands.boot_pool().record.pool.version, pool.version);
+  const auto replies = sent_of<proto::CommandReplyMsg>(can);
+  ASSERT_EQ(replies.size(), 1u);
+  EXPECT_EQ(replies[0].result, static_cast<std::uint8_t>(command::Result::kDone));
+}
+
+}  // namespace
+}  // namespace sb::fw::test
