@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "firmware/command/command_server.hpp"
+#include "firmware/protocol/bus_load.hpp"
 #include "tests/unit/fake_verifier.hpp"
 #include "tests/unit/firmware_fakes.hpp"
 #include "tools/upload/command_client.hpp"
@@ -54,6 +55,8 @@ class CommandClientTest : public testing::Test {
             --b->drop_replies;
             continue;
           }
+          ++wire_frames;
+          wire_bits += fw::proto::worst_case_frame_bits(b->can.sent[i].dlc);
           deliver(client.on_frame(b->can.sent[i], now));
         }
         b->can.sent.clear();
@@ -64,6 +67,8 @@ class CommandClientTest : public testing::Test {
   }
   void deliver(const std::vector<hal::CanFrame>& frames) {
     for (const hal::CanFrame& f : frames) {
+      ++wire_frames;
+      wire_bits += fw::proto::worst_case_frame_bits(f.dlc);
       for (auto& b : boards) {
         if (!b->silent) b->server.on_frame(f, now);
       }
@@ -72,6 +77,8 @@ class CommandClientTest : public testing::Test {
   std::vector<int> all() const { return {0, 1, 2, 3, 4, 5}; }
 
   std::uint64_t now = 1'000'000;
+  int wire_frames = 0;
+  int wire_bits = 0;  // worst-case stuffing
   fw::test::FakeVerifier verifier;
   fw::PoolTrust trust;
   std::array<std::optional<Board>, 6> boards;
@@ -95,6 +102,19 @@ TEST_F(CommandClientTest, EveryBoardTakesOneCounterAboveTheHighest) {
   EXPECT_EQ(boards[2]->effects, 2);
   // 1 query, then the 12 frames of the command, once each.
   EXPECT_EQ(second.frames_sent(), 1u + fw::command::kCommandFrames);
+}
+
+// The figure in docs/RESULTS.md: one command to six boards on a clean bus.
+TEST_F(CommandClientTest, FramesAndBitsOfOneCommandToSixBoards) {
+  CommandClient c(Command::kClearFaults, 0, 0, all(), fake_signer(kRobot));
+  run(c);
+  ASSERT_TRUE(c.all_done());
+  // Query, six counters, 12 command frames, six replies.
+  EXPECT_EQ(wire_frames, 1 + 6 + fw::command::kCommandFrames + 6);
+  EXPECT_EQ(wire_frames, 25);
+  EXPECT_EQ(wire_bits, 3335) << "worst-case stuffed bits";
+  std::printf("one signed command to six boards: %d frames, %d bits (worst-case stuffing)\n",
+              wire_frames, wire_bits);
 }
 
 TEST_F(CommandClientTest, ALostReplyIsAskedAgainAndNothingHappensTwice) {
