@@ -138,23 +138,32 @@ for (const t of targets) {
     if (terrain.kind === 'incline') {
       const p = g.attributes.position;
       for (let k = 0; k < p.count; ++k) p.setZ(k, groundHeight(p.getX(k), p.getY(k)));
-      g.computeVertexNormals();
-      ground = new THREE.Mesh(g, new THREE.MeshLambertMaterial({ color: 0x2e353d }));
-    } else {
-      // Unlit: a flat floor has one shade, which keeps it apart from the rods in a screenshot.
-      ground = new THREE.Mesh(g, new THREE.MeshBasicMaterial({ color: 0x262c33 }));
     }
+    // Unlit: a plane has one shade, which keeps it apart from the rods in a screenshot; its grid
+    // shows the slope.
+    // Drawn first and leaving the depth buffer alone, so the grid on it never loses a depth test.
+    ground = new THREE.Mesh(g, new THREE.MeshBasicMaterial({ color: 0x262c33, depthWrite: false }));
+    ground.renderOrder = -1;
   }
   scene.add(ground);
   if (terrain.kind !== 'hills') {
-    const grid = new THREE.GridHelper(size, size, 0x3a424c, 0x313840);
-    grid.rotation.x = Math.PI / 2;
-    grid.position.set(Math.round(cx), Math.round(cy), 0.002);
-    if (terrain.kind === 'incline') {
-      grid.rotation.set(Math.PI / 2, 0, 0);
-      grid.visible = false;  // a tilted grid would float: the incline is shaded instead
+    // A 1 m grid drawn on the ground itself (flat or inclined), every fifth line brighter, in
+    // 1 m segments: SwiftShader drops a whole line that reaches behind the camera.
+    const x0 = Math.round(cx) - size / 2, y0 = Math.round(cy) - size / 2;
+    const minor = [], major = [];
+    const z = (x, y) => groundHeight(x, y) + 0.005;
+    for (let k = 0; k <= size; ++k) {
+      const lines = k % 5 === 0 ? major : minor;
+      for (let m = 0; m < size; ++m) {
+        lines.push(x0 + k, y0 + m, z(x0 + k, y0 + m), x0 + k, y0 + m + 1, z(x0 + k, y0 + m + 1));
+        lines.push(x0 + m, y0 + k, z(x0 + m, y0 + k), x0 + m + 1, y0 + k, z(x0 + m + 1, y0 + k));
+      }
     }
-    scene.add(grid);
+    for (const [points, color] of [[minor, 0x3a434d], [major, 0x4c5662]]) {
+      const g = new THREE.BufferGeometry();
+      g.setAttribute('position', new THREE.Float32BufferAttribute(points, 3));
+      scene.add(new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color })));
+    }
   }
 }
 
