@@ -223,6 +223,15 @@ class DevTools:
 
 def open_page(chromium, url, workdir):
     tools = DevTools(chromium, os.path.join(workdir, "profile"), os.path.join(workdir, "chromium.log"))
+    try:
+        return tools, load_page(tools, url)
+    except BaseException:
+        tools.close()  # fail() exits: never leave a browser behind
+        raise
+
+
+def load_page(tools, url):
+    """Attaches to the browser's page, opens url, waits for window.replay: seconds it took."""
     targets = tools.send("Target.getTargets", session=False)["targetInfos"]
     page = next((t for t in targets if t["type"] == "page"), None)
     if page is None:
@@ -243,7 +252,7 @@ def open_page(chromium, url, workdir):
             errors = [t for lvl, t in tools.console_lines() if lvl in ("error", "assert")]
             fail(f"the page did not become ready in 30 s; console errors: {errors}")
         time.sleep(0.05)
-    return tools, time.monotonic() - start
+    return time.monotonic() - start
 
 
 def screenshot(tools, clip=None):
