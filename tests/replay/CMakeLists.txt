@@ -4,8 +4,10 @@ target_link_libraries(test_replay_data PRIVATE sb_replay)
 target_compile_definitions(test_replay_data PRIVATE
   SB_REPLAY_TEST_RUN="${CMAKE_CURRENT_SOURCE_DIR}/data")
 # The HIL server's trajectory (what `hil run --log-dir` writes) on a fake port.
-superball_test(test_replay_hil_trajectory test_replay_hil_trajectory.cpp)
-target_link_libraries(test_replay_hil_trajectory PRIVATE sb_replay sb_hil)
+if(TARGET sb_hil)
+  superball_test(test_replay_hil_trajectory test_replay_hil_trajectory.cpp)
+  target_link_libraries(test_replay_hil_trajectory PRIVATE sb_replay sb_hil)
+endif()
 
 # The committed run (data/) was made by
 #   superball run --duration 11 --targets "8,0;8,8" --seed 1 --trajectory data/trajectory.csv \
