@@ -42,6 +42,12 @@ std::string base64(const std::vector<std::uint8_t>& bytes) {
   return out;
 }
 
+// A small integer column (-128..255: faces, states, fault words) as one byte; the page reads it
+// as int8 and masks the fault word back to 0..255.
+std::uint8_t byte_of(double v) {
+  return static_cast<std::uint8_t>(static_cast<int>(v) & 0xFF);
+}
+
 template <typename T>
 void put(std::vector<std::uint8_t>& bytes, T v) {
   for (std::size_t k = 0; k < sizeof(T); ++k) {
@@ -202,7 +208,7 @@ nlohmann::json build_replay_data(const RunFiles& files) {
       put(tension, static_cast<std::uint16_t>(std::lround(v)));
     }
     put(contacts, static_cast<std::uint16_t>(run.at(r, contacts_col)));
-    put(face, static_cast<std::int8_t>(run.at(r, face_col)));
+    face.push_back(byte_of(run.at(r, face_col)));
   }
   d["tension_dN_u16"] = base64(tension);
   d["contacts_u16"] = base64(contacts);
@@ -218,7 +224,7 @@ nlohmann::json build_replay_data(const RunFiles& files) {
       }
     }
     for (std::size_t r = 0; r < run.rows(); ++r) {
-      for (int c : cols) put(boards, static_cast<std::int8_t>(run.at(r, c)));
+      for (int c : cols) boards.push_back(byte_of(run.at(r, c)));
     }
     d["boards_i8"] = base64(boards);
   }
