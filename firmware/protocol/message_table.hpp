@@ -116,12 +116,13 @@ enum class MsgId : std::uint8_t {
   kUploadAbort,
   kPoolQuery,
   kPoolSlot,
+  kPoolSlotOrigin,
   kCommandBegin,
   kCommandArgs,
   kCommandSignature,
   kCommandReply,
 };
-inline constexpr int kMessageCount = 20;
+inline constexpr int kMessageCount = 21;
 
 struct MessageDesc {
   MsgId key{};
@@ -355,6 +356,19 @@ inline constexpr std::array<MessageDesc, kMessageCount> kMessages{{
          uint_sig("pool_crc32", 32, 32, "the record's pool CRC-32"),
      }},
      .comment = "A board's answer to pool_query, one per slot"},
+
+    {.key = MsgId::kPoolSlotOrigin, .name = "pool_slot_origin",
+     .msg_class = MsgClass::kUploadReply, .node_base = 24, .node_count = 6,
+     .sender = Sender::kStrutBoard, .period_ms = 0, .dlc = 8,
+     .signals = {{
+         uint_sig("slot", 0, 1, "store slot 0 or 1"),
+         uint_sig("signer", 1, 2, "0 unsigned or empty, 1 the robot key, 2 the store's rotated "
+                                  "key, 3 another key"),
+         uint_sig("signer_id", 8, 24, "first 3 bytes of the signer's key id"),
+         uint_sig("origin", 32, 32, "first 4 characters of the record's origin kind, the first "
+                                    "in the lowest byte"),
+     }},
+     .comment = "Who signed a slot's record and where it came from; follows its pool_slot"},
 
     {.key = MsgId::kCommandBegin, .name = "command_begin", .msg_class = MsgClass::kSignedCommand,
      .node_count = kUploadSessions, .sender = Sender::kHost, .period_ms = 0, .dlc = 6,

@@ -74,6 +74,15 @@ constexpr int kSequence = signal_index(kId, "sequence");
 constexpr int kUptime = signal_index(kId, "uptime");
 }  // namespace heartbeat
 
+namespace origin {
+constexpr MsgId kId = MsgId::kPoolSlotOrigin;
+constexpr int kSlot = signal_index(kId, "slot");
+constexpr int kSigner = signal_index(kId, "signer");
+constexpr int kSignerId = signal_index(kId, "signer_id");
+constexpr int kOrigin = signal_index(kId, "origin");
+static_assert(message(kId).signals[kOrigin].bit_length == 8 * kOriginChars);
+}  // namespace origin
+
 namespace cmd_begin {
 constexpr MsgId kId = MsgId::kCommandBegin;
 constexpr int kCommand = signal_index(kId, "command");
@@ -486,6 +495,40 @@ bool decode(const hal::CanFrame& frame, PoolSlotMsg& out) {
   out.state = f.u8(slot::kState);
   out.pool_version = static_cast<std::uint32_t>(f.get(slot::kVersion));
   out.pool_crc32 = static_cast<std::uint32_t>(f.get(slot::kCrc));
+  return true;
+}
+
+bool encode(const PoolSlotOriginMsg& m, hal::CanFrame& out) {
+  Fields<origin::kId> f;
+  f.instance = m.strut;
+  f.set(origin::kSlot, m.slot);
+  f.set(origin::kSigner, static_cast<std::int64_t>(m.signer));
+  std::int64_t id = 0;
+  for (int i = 2; i >= 0; --i) id = (id << 8) | m.signer_id[i];
+  f.set(origin::kSignerId, id);
+  std::int64_t text = 0;
+  for (int i = kOriginChars - 1; i >= 0; --i)
+    text = (text << 8) | static_cast<std::uint8_t>(m.origin[i]);
+  f.set(origin::kOrigin, text);
+  return f.pack(out);
+}
+
+bool decode(const hal::CanFrame& frame, PoolSlotOriginMsg& out) {
+  Fields<origin::kId> f;
+  if (!f.unpack(frame)) return false;
+  out.strut = f.instance;
+  out.slot = f.u8(origin::kSlot);
+  out.signer = static_cast<SlotSigner>(f.u8(origin::kSigner));
+  auto id = static_cast<std::uint64_t>(f.get(origin::kSignerId));
+  for (auto& b : out.signer_id) {
+    b = static_cast<std::uint8_t>(id & 0xFFu);
+    id >>= 8;
+  }
+  auto text = static_cast<std::uint64_t>(f.get(origin::kOrigin));
+  for (auto& c : out.origin) {
+    c = static_cast<char>(text & 0xFFu);
+    text >>= 8;
+  }
   return true;
 }
 

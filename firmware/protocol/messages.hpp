@@ -152,6 +152,18 @@ struct PoolSlotMsg {
   constexpr bool operator==(const PoolSlotMsg&) const = default;
 };
 
+enum class SlotSigner : std::uint8_t { kNone = 0, kRobotKey = 1, kRotatedKey = 2, kOther = 3 };
+inline constexpr int kOriginChars = 4;  // of the origin kind, in pool_slot_origin
+
+struct PoolSlotOriginMsg {
+  int strut = 0;
+  std::uint8_t slot = 0;
+  SlotSigner signer = SlotSigner::kNone;
+  std::array<std::uint8_t, 3> signer_id{};
+  std::array<char, kOriginChars> origin{};  // NUL-padded
+  constexpr bool operator==(const PoolSlotOriginMsg&) const = default;
+};
+
 // The signed commands (firmware/command). `session` as for the upload; codes are
 // command::Command / Result values.
 struct CommandBeginMsg {
@@ -204,6 +216,7 @@ bool encode(const UploadAckMsg& m, hal::CanFrame& out);
 bool encode(const UploadAbortMsg& m, hal::CanFrame& out);
 bool encode(const PoolQueryMsg& m, hal::CanFrame& out);
 bool encode(const PoolSlotMsg& m, hal::CanFrame& out);
+bool encode(const PoolSlotOriginMsg& m, hal::CanFrame& out);
 bool encode(const CommandBeginMsg& m, hal::CanFrame& out);
 bool encode(const CommandArgsMsg& m, hal::CanFrame& out);
 bool encode(const CommandSignatureMsg& m, hal::CanFrame& out);
@@ -225,6 +238,7 @@ bool decode(const hal::CanFrame& f, UploadAckMsg& out);
 bool decode(const hal::CanFrame& f, UploadAbortMsg& out);
 bool decode(const hal::CanFrame& f, PoolQueryMsg& out);
 bool decode(const hal::CanFrame& f, PoolSlotMsg& out);
+bool decode(const hal::CanFrame& f, PoolSlotOriginMsg& out);
 bool decode(const hal::CanFrame& f, CommandBeginMsg& out);
 bool decode(const hal::CanFrame& f, CommandArgsMsg& out);
 bool decode(const hal::CanFrame& f, CommandSignatureMsg& out);

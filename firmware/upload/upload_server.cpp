@@ -219,6 +219,21 @@ void UploadServer::answer_query() {
   m.pool_crc32 = record.pool.crc32;
   hal::CanFrame frame;
   if (proto::encode(m, frame)) send(frame);
+  // Who signed it (which of the keys the board trusts, if any) and where it came from.
+  proto::PoolSlotOriginMsg o;
+  o.strut = strut_;
+  o.slot = m.slot;
+  const KeyId& id = record.signature.key_id;
+  const bool unsigned_record =
+      std::all_of(id.begin(), id.end(), [](std::uint8_t b) { return b == 0; });
+  o.signer = unsigned_record                     ? proto::SlotSigner::kNone
+             : id == key_id_of(trust_.robot_key) ? proto::SlotSigner::kRobotKey
+             : trust_.has_rotated_key && id == key_id_of(trust_.rotated.key)
+                 ? proto::SlotSigner::kRotatedKey
+                 : proto::SlotSigner::kOther;
+  for (std::size_t i = 0; i < o.signer_id.size(); ++i) o.signer_id[i] = id[i];
+  for (std::size_t i = 0; i < o.origin.size(); ++i) o.origin[i] = record.provenance.origin_kind[i];
+  if (proto::encode(o, frame)) send(frame);
 }
 
 void UploadServer::send_ack(AckKind kind) {

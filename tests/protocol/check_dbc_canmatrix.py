@@ -28,8 +28,8 @@ def main(path):
         return float(decoded[name].phys_value)
 
     # 48 rolling frames, 5 x 16 upload and 3 x 16 command frames of the host sessions,
-    # 3 x 6 upload answers and 6 command replies.
-    check(len(db.frames) == 200, f"expected 200 frames, got {len(db.frames)}")
+    # 4 x 6 upload answers and 6 command replies.
+    check(len(db.frames) == 206, f"expected 206 frames, got {len(db.frames)}")
     # Command reply of strut 2: session 10, clear_faults, replayed, counter 0x01020304.
     cr = frame(0x4C2).decode(bytearray([10, 5, 4, 0, 4, 3, 2, 1]))
     check(phys(cr, "counter") == 0x01020304 and phys(cr, "session") == 10, "command_reply")

@@ -101,6 +101,20 @@ TEST(UploadMessages, TypedRoundTrips) {
     ASSERT_TRUE(decode(f, out));
     EXPECT_EQ(out, in);
   }
+  {
+    const PoolSlotOriginMsg in{.strut = 5,
+                               .slot = 1,
+                               .signer = SlotSigner::kRotatedKey,
+                               .signer_id = {0xAB, 0x00, 0xFF},
+                               .origin = {'e', 'v', 'o', 'l'}};
+    PoolSlotOriginMsg out;
+    ASSERT_TRUE(encode(in, f));
+    EXPECT_EQ(f.id, 0x41D);
+    ASSERT_TRUE(decode(f, out));
+    EXPECT_EQ(out, in);
+    PoolSlotMsg not_a_slot;
+    EXPECT_FALSE(decode(f, not_a_slot));
+  }
 }
 
 TEST(UploadMessages, AckAndAbortAreNotMistakenForEachOther) {

@@ -373,6 +373,14 @@ TEST_F(UploadServerTest, APoolQueryIsAnsweredOneSlotPerCycleWithTheBootChecks) {
   EXPECT_EQ(slots[1].state, static_cast<std::uint8_t>(PoolError::kOk));
   EXPECT_EQ(slots[1].pool_version, 0x10203u);
   EXPECT_EQ(slots[1].pool_crc32, pool.crc32);
+  // Each followed by who signed it and where it came from.
+  const auto origins = sent_of<proto::PoolSlotOriginMsg>(can);
+  ASSERT_EQ(origins.size(), 2u);
+  EXPECT_EQ(origins[0].signer, proto::SlotSigner::kOther) << "a key the board does not trust";
+  EXPECT_EQ(origins[0].signer_id[0], key_id_of(kStranger)[0]);
+  EXPECT_EQ(origins[1].signer, proto::SlotSigner::kRobotKey);
+  EXPECT_EQ(origins[1].signer_id[2], key_id_of(kRobot)[2]);
+  EXPECT_EQ(std::string(origins[1].origin.data(), 4), "test");
   // Not addressed: no answer; an empty slot is kEmpty.
   store.sizes[0] = 0;
   proto::encode(proto::PoolQueryMsg{.session = kSession, .targets = 0x01}, f);
@@ -386,6 +394,7 @@ TEST_F(UploadServerTest, APoolQueryIsAnsweredOneSlotPerCycleWithTheBootChecks) {
   ASSERT_EQ(slots.size(), 3u);
   EXPECT_EQ(slots[2].state, static_cast<std::uint8_t>(PoolError::kEmpty));
   EXPECT_EQ(slots[2].pool_version, 0u);
+  EXPECT_EQ(sent_of<proto::PoolSlotOriginMsg>(can).back().signer, proto::SlotSigner::kNone);
 }
 
 // The same through StrutNode: the frames pass its filters, it stores while holding and refuses

@@ -2,7 +2,9 @@
 // (pool_query / pool_slot, firmware/upload/upload_server.hpp; the running pool from the status
 // frames), and whether the robot's pools are synchronised: all six boards answer, run the same
 // pool (version and CRC as the status frame carries them) and none reports the pool fault. Exits
-// non-zero when they are not, so a script can wait for it.
+// non-zero when they are not, so a script can wait for it. Per slot it shows the signer (which of
+// the board's trusted keys, and the first 3 bytes of its id) and the first 4 characters of the
+// origin kind: what one pool_slot_origin frame carries; the full provenance is in the pool file.
 #include <array>
 #include <chrono>
 #include <cstdio>
@@ -35,7 +37,37 @@ struct PoolsArgs {
 struct BoardView {
   std::optional<fw::proto::StrutStatusMsg> status;
   std::array<std::optional<fw::proto::PoolSlotMsg>, 2> slots{};
+  std::array<std::optional<fw::proto::PoolSlotOriginMsg>, 2> origins{};
 };
+
+const char* signer_name(fw::proto::SlotSigner s) {
+  switch (s) {
+    case fw::proto::SlotSigner::kNone:
+      return "none";
+    case fw::proto::SlotSigner::kRobotKey:
+      return "robot_key";
+    case fw::proto::SlotSigner::kRotatedKey:
+      return "rotated_key";
+    case fw::proto::SlotSigner::kOther:
+      return "other";
+  }
+  return "?";
+}
+
+std::string signer_id_hex(const fw::proto::PoolSlotOriginMsg& o) {
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "%02x%02x%02x", o.signer_id[0], o.signer_id[1], o.signer_id[2]);
+  return buf;
+}
+
+std::string origin_text(const fw::proto::PoolSlotOriginMsg& o) {
+  std::string t;
+  for (char c : o.origin) {
+    if (c == '\0') break;
+    t += (c >= 0x20 && c <= 0x7E) ? c : '?';
+  }
+  return t;
+}
 
 const char* role_name(fw::proto::SlotRole r) {
   switch (r) {
@@ -93,11 +125,15 @@ void run_pools(const PoolsArgs& a) {
     while (port.poll(f) == hal::CanStatus::kOk) {
       fw::proto::StrutStatusMsg st;
       fw::proto::PoolSlotMsg slot;
+      fw::proto::PoolSlotOriginMsg origin;
       if (fw::proto::decode(f, st) && st.strut >= 0 && st.strut < kBoards) {
         boards[st.strut].status = st;
       } else if (fw::proto::decode(f, slot) && slot.strut >= 0 && slot.strut < kBoards &&
                  slot.slot < 2) {
         boards[slot.strut].slots[slot.slot] = slot;
+      } else if (fw::proto::decode(f, origin) && origin.strut >= 0 && origin.strut < kBoards &&
+                 origin.slot < 2) {
+        boards[origin.strut].origins[origin.slot] = origin;
       }
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -145,12 +181,18 @@ void run_pools(const PoolsArgs& a) {
           slots.push_back(nullptr);
           continue;
         }
-        slots.push_back({{"slot", k},
-                         {"role", role_name(s->role)},
-                         {"state", fw::to_string(static_cast<fw::PoolError>(s->state))},
-                         {"valid", s->state == static_cast<std::uint8_t>(fw::PoolError::kOk)},
-                         {"version_low24", s->pool_version},
-                         {"crc32", s->pool_crc32}});
+        nlohmann::json js{{"slot", k},
+                          {"role", role_name(s->role)},
+                          {"state", fw::to_string(static_cast<fw::PoolError>(s->state))},
+                          {"valid", s->state == static_cast<std::uint8_t>(fw::PoolError::kOk)},
+                          {"version_low24", s->pool_version},
+                          {"crc32", s->pool_crc32}};
+        if (const auto& o = b.origins[k]) {
+          js["signer"] = signer_name(o->signer);
+          js["signer_id"] = signer_id_hex(*o);
+          js["origin"] = origin_text(*o);
+        }
+        slots.push_back(js);
       }
       jb["slots"] = slots;
       list.push_back(jb);
@@ -176,9 +218,14 @@ void run_pools(const PoolsArgs& a) {
         } else if (slot->state == static_cast<std::uint8_t>(fw::PoolError::kEmpty)) {
           std::printf("  slot %d: %s, empty\n", s, role_name(slot->role));
         } else {
-          std::printf("  slot %d: %s, version %u crc32 %s, %s\n", s, role_name(slot->role),
+          std::string origin;
+          if (const auto& o = b.origins[s]) {
+            origin = std::string(", signed by ") + signer_name(o->signer) + " " +
+                     signer_id_hex(*o) + ", origin \"" + origin_text(*o) + "\"";
+          }
+          std::printf("  slot %d: %s, version %u crc32 %s, %s%s\n", s, role_name(slot->role),
                       slot->pool_version, hex(slot->pool_crc32, 8).c_str(),
-                      fw::to_string(static_cast<fw::PoolError>(slot->state)));
+                      fw::to_string(static_cast<fw::PoolError>(slot->state)), origin.c_str());
         }
       }
     }

@@ -71,6 +71,7 @@ std::vector<std::string> receivers(const MessageDesc& m, int instance) {
     case MsgId::kUploadAck:
     case MsgId::kUploadAbort:
     case MsgId::kPoolSlot:
+    case MsgId::kPoolSlotOrigin:
     case MsgId::kCommandReply:
       return {"host"};
     case MsgId::kUploadBegin:
