@@ -97,7 +97,7 @@ std::vector<Marker> find_markers(const RunTable& run, const nlohmann::json& meta
   IntervalTracker recovery("recovery", out);
   std::vector<IntervalTracker> lost;
   for (std::size_t b = 0; b < boards.size(); ++b) lost.emplace_back("board", out);
-  bool any_alive_before = false;
+  std::vector<bool> talked(boards.size(), false);  // a board is lost only once it has talked
 
   int last_rest_face = -1;
   double t = 0.0;
@@ -119,19 +119,16 @@ std::vector<Marker> find_markers(const RunTable& run, const nlohmann::json& meta
     bool any_unknown = false;
     int kind = 0;
     bool gave_up = false;
-    bool any_alive = false;
     for (std::size_t b = 0; b < boards.size(); ++b) {
       const bool alive = run.at(r, boards[b].alive) != 0.0;
-      any_alive = any_alive || alive;
-      // A board counts as lost only once the boards have started talking.
-      lost[b].update(t, !alive && any_alive_before, "board " + std::to_string(b) + " silent");
+      talked[b] = talked[b] || alive;
+      lost[b].update(t, !alive && talked[b], "board " + std::to_string(b) + " silent");
       if (!alive) continue;
       any_unknown = any_unknown || run.at(r, boards[b].face) < 0;
       const int k = static_cast<int>(run.at(r, boards[b].recovery));
       if (k != 0 && kind == 0) kind = k;
       gave_up = gave_up || run.at(r, boards[b].gave_up) != 0.0;
     }
-    any_alive_before = any_alive_before || any_alive;
     unknown.update(t, any_unknown, "some board names no face");
     const std::string name(fw::recovery_name(
         static_cast<fw::RecoveryKind>(kind > 0 && kind < fw::kRecoveryKinds ? kind : 0)));
