@@ -15,5 +15,8 @@ extern const fw::Pool kBuiltinPool;
 extern const char kBuiltinPoolSource[];  // the pool file, relative to the source tree if inside it
 extern const char kBuiltinPoolDescription[];
 extern const char kBuiltinPoolOriginKind[];  // "hand-written", "evolved", ...
+// The key id (16 hex digits) of the signature the pool file carries, "" when it is unsigned. The
+// built-in pool is trusted as part of the image either way; this says where it came from.
+extern const char kBuiltinPoolSigner[];
 
 }  // namespace sb::policies

@@ -11,11 +11,14 @@ add_library(sb_strut_fw_app STATIC
   shutdown_signal.cpp
   strut_fw.cpp
   thread_worker.cpp
+  version_banner.cpp
   watchdog_choice.cpp
 )
 superball_embedded_defaults(sb_strut_fw_app)
+# The image's version, read from git at every build (cmake/FirmwareVersion.cmake).
+superball_firmware_version_library(sb_firmware_version)
 target_link_libraries(sb_strut_fw_app PUBLIC sb_firmware sb_can_drives sb_hal_linux sb_builtin_pool
-                                             sb_robot_key Threads::Threads)
+                                             sb_robot_key sb_firmware_version Threads::Threads)
 
 add_executable(strut-fw main.cpp)
 superball_embedded_defaults(strut-fw)

@@ -15,6 +15,7 @@ const char* const kUsage =
     "usage: strut-fw --bus IFACE --strut N [--store DIR] [--duration S] [--stats-json FILE]\n"
     "                [--watchdog MODE] [--rt-priority N] [--config FILE]\n"
     "       strut-fw [--config FILE] --print-config\n"
+    "       strut-fw --version\n"
     "  --bus IFACE        SocketCAN interface (can0 on a board, vcan0 in HIL)\n"
     "  --strut N          this board's strut id, 0..5\n"
     "  --store DIR        directory of the A/B policy-pool store (default: built-in pool only;\n"
@@ -26,7 +27,8 @@ const char* const kUsage =
     "  --rt-priority N    1..99: lock memory and run SCHED_FIFO at N where permitted;\n"
     "                     0 (default): normal scheduling\n"
     "  --config FILE      firmware settings, 'key = value' lines (default: the built-in ones)\n"
-    "  --print-config     print every setting in that form (after --config) and exit\n";
+    "  --print-config     print every setting in that form (after --config) and exit\n"
+    "  --version          print the firmware version, target and built-in pool, and exit\n";
 
 namespace {
 
@@ -72,6 +74,7 @@ ArgsOutcome parse_args(int argc, const char* const* argv, StrutFwArgs& out, char
   for (int i = 1; i < argc; ++i) {
     const char* arg = argv[i];
     if (std::strcmp(arg, "--help") == 0 || std::strcmp(arg, "-h") == 0) return ArgsOutcome::kHelp;
+    if (std::strcmp(arg, "--version") == 0) return ArgsOutcome::kVersion;
     if (std::strcmp(arg, "--print-config") == 0) {
       print_config = true;
       continue;

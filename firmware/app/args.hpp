@@ -18,7 +18,7 @@ struct StrutFwArgs {
 };
 
 // kPrintConfig: --print-config, which needs no --bus or --strut.
-enum class ArgsOutcome { kRun, kHelp, kPrintConfig, kError };
+enum class ArgsOutcome { kRun, kHelp, kVersion, kPrintConfig, kError };
 
 // On kError, error holds one line (no newline) saying what is wrong.
 ArgsOutcome parse_args(int argc, const char* const* argv, StrutFwArgs& out, char* error,

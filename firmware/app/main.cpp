@@ -8,6 +8,7 @@
 #include "firmware/app/args.hpp"
 #include "firmware/app/config_file.hpp"
 #include "firmware/app/strut_fw.hpp"
+#include "firmware/app/version_banner.hpp"
 
 int main(int argc, char** argv) {
   sb::fw::app::StrutFwArgs args;
@@ -17,6 +18,9 @@ int main(int argc, char** argv) {
   switch (outcome) {
     case sb::fw::app::ArgsOutcome::kHelp:
       std::fputs(sb::fw::app::kUsage, stdout);
+      return 0;
+    case sb::fw::app::ArgsOutcome::kVersion:
+      sb::fw::app::write_version(stdout);
       return 0;
     case sb::fw::app::ArgsOutcome::kError:
       std::fprintf(stderr, "strut-fw: %s\n", error);

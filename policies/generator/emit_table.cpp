@@ -73,7 +73,14 @@ std::string emit_builtin_pool_cpp(const PoolFile& file, std::string_view source_
   out += "};\n\n";
   out += "const char kBuiltinPoolSource[] = " + c_string(source_label) + ";\n";
   out += "const char kBuiltinPoolDescription[] = " + c_string(file.metadata.description) + ";\n";
-  out += "const char kBuiltinPoolOriginKind[] = " + c_string(origin.kind) + ";\n\n";
+  out += "const char kBuiltinPoolOriginKind[] = " + c_string(origin.kind) + ";\n";
+  std::string signer;
+  if (file.signature) {
+    for (const std::uint8_t b : file.signature->key_id) {
+      signer += printf_string("%02x", static_cast<unsigned>(b));
+    }
+  }
+  out += "const char kBuiltinPoolSigner[] = " + c_string(signer) + ";\n\n";
   out += "}  // namespace sb::policies\n";
   return out;
 }
