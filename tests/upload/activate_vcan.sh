@@ -89,6 +89,9 @@ jq -e '.ok and .activation.ok and ([.activation.boards[] | select(.text == "acti
 sleep 0.1
 [ "$(running_version)" = "4242,4242,4242,4242,4242,4242" ] || fail "status frames: $(running_version)"
 sb pools --bus vcan0 >"$work/pools.txt" || fail "pools after activation: $(cat "$work/pools.txt")"
+sb pools --bus vcan0 --json >"$work/pools.json" || fail "pools --json after activation"
+jq -e '[.boards[].slots[0] | .signer == "robot_key" and .origin == "evol" and .role == "active"] | all' \
+  "$work/pools.json" >/dev/null || fail "pools: signer/origin/role of slot 0: $(cat "$work/pools.json")"
 for s in 0 1 2 3 4 5; do
   [ "$(cat "$work/hil/strut$s/active")" = "0" ] || fail "strut $s marker: $(cat "$work/hil/strut$s/active")"
 done
