@@ -273,6 +273,53 @@ TEST_F(CommandServerTest, UnknownCommandIsRefused) {
   EXPECT_FALSE(server->busy());
 }
 
+// A host frame of class 9 as its fields say (decoded and encoded again).
+hal::CanFrame normalised(const hal::CanFrame& f) {
+  hal::CanFrame out;
+  proto::CommandBeginMsg b;
+  proto::CommandArgsMsg a;
+  proto::CommandSignatureMsg g;
+  if (proto::decode(f, b)) proto::encode(b, out);
+  if (proto::decode(f, a)) proto::encode(a, out);
+  if (proto::decode(f, g)) proto::encode(g, out);
+  return out;
+}
+
+// Random class-9 frames, and genuine commands with one byte changed, interleaved with steps: no
+// frame sequence without the key changes the store or asks the node for anything.
+TEST_F(CommandServerTest, RandomAndAlteredFramesNeverAct) {
+  const Pool p = put_pool(0, 10);
+  std::uint32_t rng = 12345;
+  const auto next = [&rng] {
+    rng = rng * 1664525u + 1013904223u;
+    return rng >> 24;
+  };
+  int effects = 0;
+  for (int round = 0; round < 20'000; ++round) {
+    if (next() % 4 == 0) {
+      auto frames = fake_signed_command(cmd(Command::kActivate, 1 + next(), p), kRobot);
+      hal::CanFrame& victim = frames[next() % frames.size()];
+      const hal::CanFrame original = victim;
+      const std::uint32_t at = next() % (victim.dlc > 0 ? victim.dlc : 1u);
+      victim.data[at] = static_cast<std::uint8_t>(victim.data[at] ^ (1u + next() % 255));
+      // A flip in a frame's unused bits (begin's byte 1 above the 6 target bits) alters nothing.
+      if (normalised(victim) == normalised(original)) continue;
+      for (const hal::CanFrame& f : frames) server->on_frame(f, now);
+    } else {
+      hal::CanFrame f;
+      f.id = static_cast<std::uint16_t>(0x480 + next() % 0x80);
+      f.dlc = static_cast<std::uint8_t>(next() % 9);
+      for (std::uint8_t& b : f.data) b = static_cast<std::uint8_t>(next());
+      server->on_frame(f, now);
+    }
+    if (tick(next() % 2 == 0, 1'000 * (next() % 600)) != CommandEffect::kNone) ++effects;
+  }
+  EXPECT_EQ(effects, 0);
+  EXPECT_EQ(store.active, -1);
+  EXPECT_EQ(store.counter, 0u);
+  EXPECT_GT(verifier.calls, 200) << "altered commands reached the signature check";
+}
+
 // Through StrutNode: an activated pool runs from the next cycle and the status frame says so; a
 // rolling robot keeps its pool.
 class NodeActivation : public testing::Test {
