@@ -273,7 +273,7 @@ TEST_F(CommandServerTest, UnknownCommandIsRefused) {
   EXPECT_FALSE(server->busy());
 }
 
-// A host frame of class 9 as its fields say (decoded and encoded again).
+// A host frame of class 9 as its fields say (decoded and encoded again, padding cleared).
 hal::CanFrame normalised(const hal::CanFrame& f) {
   hal::CanFrame out;
   proto::CommandBeginMsg b;
@@ -281,7 +281,12 @@ hal::CanFrame normalised(const hal::CanFrame& f) {
   proto::CommandSignatureMsg g;
   if (proto::decode(f, b)) proto::encode(b, out);
   if (proto::decode(f, a)) proto::encode(a, out);
-  if (proto::decode(f, g)) proto::encode(g, out);
+  if (proto::decode(f, g)) {
+    // The last part carries 64 - 9 * 7 = 1 byte; the rest of it is padding.
+    const std::size_t used = hal::kSignatureBytes - static_cast<std::size_t>(g.part) * 7u;
+    for (std::size_t i = used; i < g.data.size(); ++i) g.data[i] = 0;
+    proto::encode(g, out);
+  }
   return out;
 }
 
@@ -297,12 +302,16 @@ TEST_F(CommandServerTest, RandomAndAlteredFramesNeverAct) {
   int effects = 0;
   for (int round = 0; round < 20'000; ++round) {
     if (next() % 4 == 0) {
-      auto frames = fake_signed_command(cmd(Command::kActivate, 1 + next(), p), kRobot);
+      // A counter of its own: no two genuine commands are alike, so parts of one never complete
+      // another.
+      auto frames = fake_signed_command(
+          cmd(Command::kActivate, static_cast<std::uint32_t>(round + 1), p), kRobot);
       hal::CanFrame& victim = frames[next() % frames.size()];
       const hal::CanFrame original = victim;
       const std::uint32_t at = next() % (victim.dlc > 0 ? victim.dlc : 1u);
       victim.data[at] = static_cast<std::uint8_t>(victim.data[at] ^ (1u + next() % 255));
-      // A flip in a frame's unused bits (begin's byte 1 above the 6 target bits) alters nothing.
+      // A flip in unused bits (begin's above the 6 target bits, the last signature part's padding)
+      // alters nothing.
       if (normalised(victim) == normalised(original)) continue;
       for (const hal::CanFrame& f : frames) server->on_frame(f, now);
     } else {
