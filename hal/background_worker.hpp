@@ -17,12 +17,16 @@ class BackgroundJob {
 
 class BackgroundWorker {
  public:
-  virtual ~BackgroundWorker() = default;
   // Starts job.run(); false (nothing started) while the last job has not returned.
   virtual bool start(BackgroundJob& job) = 0;
   // True once the job started last has returned, and before any was started. From then on its
   // results are visible to the caller.
   virtual bool idle() const = 0;
+
+ protected:
+  // Never deleted through this interface; a trivial destructor lets inline_worker() below be
+  // constant-initialised, with no guard and no exit-time destructor (none exists without an OS).
+  ~BackgroundWorker() = default;
 };
 
 // Runs the job inside start().
@@ -37,7 +41,7 @@ class InlineWorker final : public BackgroundWorker {
 
 // One stateless InlineWorker for every user that was given no worker.
 inline BackgroundWorker& inline_worker() {
-  static InlineWorker worker;
+  static constinit InlineWorker worker;
   return worker;
 }
 

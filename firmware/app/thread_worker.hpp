@@ -15,7 +15,7 @@ namespace sb::fw::app {
 class ThreadWorker final : public hal::BackgroundWorker {
  public:
   ThreadWorker();
-  ~ThreadWorker() override;  // waits for a running job, then ends the thread
+  ~ThreadWorker();  // waits for a running job, then ends the thread
   ThreadWorker(const ThreadWorker&) = delete;
   ThreadWorker& operator=(const ThreadWorker&) = delete;
 
