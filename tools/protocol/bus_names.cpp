@@ -104,7 +104,8 @@ std::string node_comment(const std::string& node) {
     return "Muscle drives and endcap sensors: the Bullet virtual robot in HIL, the real drives "
            "and sensor boards on the robot";
   }
-  if (node == "host") return "Operator tools: signed commands (activate, clear faults), logging, pool upload";
+  if (node == "host")
+    return "Operator tools: signed commands (activate, clear faults), logging, pool upload";
   return "";
 }
 
