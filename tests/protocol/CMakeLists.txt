@@ -113,6 +113,15 @@ if(NOT SUPERBALL_ROBOT_PUBLIC_KEY)
                        TIMEOUT ${_strut_fw_smoke_timeout})
 endif()
 
+# strut-fw's board options on vcan0: systemd's watchdog on a notify socket the script binds,
+# SCHED_FIFO and locked memory as root, a --config cycle period, a missing watchdog device, and
+# send failures (vcan0 down 0.3 s) counted and raising the bus-error fault.
+add_test(NAME vcan.strut_fw_board
+         COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan-sandbox --timeout ${SUPERBALL_VCAN_TIMEOUT_S}
+                 -- ${CMAKE_CURRENT_SOURCE_DIR}/strut_fw_board_vcan.sh $<TARGET_FILE:strut-fw>)
+set_tests_properties(vcan.strut_fw_board PROPERTIES LABELS vcan RUN_SERIAL TRUE
+                     TIMEOUT ${_strut_fw_smoke_timeout})
+
 # The decode verb of superball-protocol-gen on a small capture.
 add_test(NAME protocol.decode_cli
          COMMAND superball-protocol-gen decode --dbc ${PROJECT_SOURCE_DIR}/docs/superball.dbc
