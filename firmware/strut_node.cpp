@@ -6,6 +6,9 @@
 namespace sb::fw {
 namespace {
 
+constexpr std::uint64_t kHeartbeatPeriod_us =
+    std::uint64_t{proto::message(proto::MsgId::kHeartbeat).period_ms} * 1000u;
+
 constexpr hal::CanFilter whole_class(proto::MsgClass c) {
   return {proto::make_can_id(c, 0), proto::kClassMask};
 }
@@ -74,6 +77,8 @@ bool StrutNode::init() {
   const bool filtered = hw_.can.set_filters(std::span(filters.data(), used));
   load_pool();
   last_counters_ = hw_.can.error_counters();
+  init_us_ = hw_.clock.now_us();
+  next_heartbeat_us_ = init_us_ + kHeartbeatPeriod_us;
   initialised_ = true;
   return filtered;
 }
@@ -296,6 +301,27 @@ void StrutNode::send_status() {
   telemetry_.status_sequence = static_cast<std::uint8_t>(telemetry_.status_sequence + 1u);
 }
 
+void StrutNode::send_heartbeat(std::uint64_t now_us) {
+  proto::HeartbeatMsg msg;
+  msg.node = strut_;
+  if (telemetry_.estop_latched) {
+    msg.state = proto::NodeState::kEstopped;
+  } else if (telemetry_.fault_word != 0 || telemetry_.recovery_gave_up) {
+    msg.state = proto::NodeState::kHolding;
+  } else {
+    msg.state = proto::NodeState::kRunning;
+  }
+  msg.sequence = heartbeat_sequence_;
+  msg.uptime_s = static_cast<std::uint32_t>((now_us - init_us_) / 1'000'000u);
+  msg.firmware_version = firmware_version_;
+  hal::CanFrame frame;
+  if (!proto::encode(msg, frame) || hw_.can.send(frame, 0) != hal::CanStatus::kOk) {
+    ++telemetry_.tx_failures;
+    bus_error_ = true;
+  }
+  heartbeat_sequence_ = static_cast<std::uint8_t>(heartbeat_sequence_ + 1u);
+}
+
 void StrutNode::note_bus_counters() {
   const hal::CanErrorCounters c = hw_.can.error_counters();
   if (c.tx_dropped != last_counters_.tx_dropped || c.rx_overruns != last_counters_.rx_overruns ||
@@ -400,6 +426,12 @@ void StrutNode::step() {
   telemetry_.drives_settled = settled_;
 
   send_status();
+  if (announce_version_ && now_us >= next_heartbeat_us_) {
+    send_heartbeat(now_us);
+    // On a fixed 1 s grid; after a stall, the next one a period from now, never a burst.
+    next_heartbeat_us_ += kHeartbeatPeriod_us;
+    if (next_heartbeat_us_ <= now_us) next_heartbeat_us_ = now_us + kHeartbeatPeriod_us;
+  }
   // After the status frame, so a pool write (storage, signature) never delays it; only while no
   // muscle is driven.
   upload_.step(now_us, !may_move);

@@ -103,6 +103,13 @@ class StrutNode {
   // The keys in use (robot key, and the store's second key once init() accepted it): what an
   // upload checks a record against (store_pool_record).
   const PoolTrust& pool_trust() const { return trust_; }
+  // The image's version (strut-fw: app::kFirmwareVersionId). A board given one sends a heartbeat
+  // with it every second from 1 s after init(), so a host reads it off the bus; without one (the
+  // in-process simulation) it sends none, and the simulated bus carries what it always did.
+  void set_firmware_version(std::uint16_t version) {
+    firmware_version_ = version;
+    announce_version_ = true;
+  }
   // The policy-pool upload over CAN: what it received and stored.
   const UploadServer& upload() const { return upload_; }
   // The signed commands (activate, roll back, built-in pool, clear faults).
@@ -122,6 +129,7 @@ class StrutNode {
                      std::array<hal::MuscleFeedback, topo::kMusclesPerStrut>& feedback);
   FaceEstimate follow_leader(FaceEstimate mine, std::uint64_t now_us);
   void send_status();
+  void send_heartbeat(std::uint64_t now_us);
   // Whether no muscle moved more than settled_tolerance_m over the settle window.
   bool note_settled(const std::array<hal::MuscleFeedback, topo::kMusclesPerStrut>& feedback,
                     bool feedback_ok);
@@ -144,6 +152,11 @@ class StrutNode {
   bool pool_fault_ = false;
   PoolError key_error_ = PoolError::kEmpty;  // of the store's key record, at init()
   bool initialised_ = false;
+  bool announce_version_ = false;
+  std::uint16_t firmware_version_ = 0;
+  std::uint64_t init_us_ = 0;
+  std::uint64_t next_heartbeat_us_ = 0;
+  std::uint8_t heartbeat_sequence_ = 0;
 
   ContactAssembler contacts_;
   FaceEstimator faces_;

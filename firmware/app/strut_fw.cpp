@@ -13,6 +13,7 @@
 #include "firmware/app/run_stats.hpp"
 #include "firmware/app/shutdown_signal.hpp"
 #include "firmware/app/thread_worker.hpp"
+#include "firmware/app/version_info.hpp"
 #include "firmware/app/watchdog_kicker.hpp"
 #include "firmware/drives/can_endcap_sensor_pair.hpp"
 #include "firmware/drives/can_muscle_drive_bank.hpp"
@@ -86,6 +87,7 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
   const StrutHardware hw{port, cycle_clock, drives.drive_pointers(), endcaps.sensor_pointers(),
                          board_store.store()};
   StrutNode node(args.strut, hw, policies::kBuiltinPool, config);
+  node.set_firmware_version(kFirmwareVersionId);  // in its heartbeat, as --version says
   const hal::SodiumSignatureVerifier verifier;
   trust_robot_key(node, verifier);
   // After the node: destroyed first, it waits for a write in flight before the node goes.

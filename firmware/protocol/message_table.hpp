@@ -268,14 +268,16 @@ inline constexpr std::array<MessageDesc, kMessageCount> kMessages{{
      .comment = "Cable tensions of strut r's four muscles (lower rate), drives to the board"},
 
     {.key = MsgId::kHeartbeat, .name = "heartbeat", .msg_class = MsgClass::kHeartbeat,
-     .node_count = 16, .sender = Sender::kAnyNode, .period_ms = 1000, .dlc = 6,
+     .node_count = 16, .sender = Sender::kAnyNode, .period_ms = 1000, .dlc = 8,
      .signals = {{
          uint_sig("state", 0, 8, "0 booting, 1 running, 2 holding, 3 e-stopped, 4 fault"),
          uint_sig("sequence", 8, 8, "incremented per frame"),
          scaled("uptime", 16, 32, false, 1.0, "s", "time since the node started"),
+         uint_sig("firmware_version", 48, 16, "strut boards: the first 4 hex digits of the "
+                                              "image's git commit (strut-fw --version); else 0"),
      }},
-     .comment = "Liveness of the non-board nodes (navigator 8, virtual robot 9, host 10); "
-                "strut boards' status frame doubles as theirs"},
+     .comment = "Liveness of every node (navigator 8, virtual robot 9, host 10); a strut board "
+                "sends it with its firmware version (its status frame says the rest)"},
 
     {.key = MsgId::kUploadBegin, .name = "upload_begin", .msg_class = MsgClass::kUploadRequest,
      .node_count = kUploadSessions, .sender = Sender::kHost, .period_ms = 0, .dlc = 8,

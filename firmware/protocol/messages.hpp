@@ -80,6 +80,7 @@ struct HeartbeatMsg {
   NodeState state = NodeState::kBooting;
   std::uint8_t sequence = 0;
   std::uint32_t uptime_s = 0;
+  std::uint16_t firmware_version = 0;  // strut boards: app::kFirmwareVersionId
   constexpr bool operator==(const HeartbeatMsg&) const = default;
 };
 

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <set>
+#include <vector>
 
 #include "firmware/control/agents.hpp"
 #include "firmware/protocol/signal_codec.hpp"
@@ -427,6 +428,41 @@ TEST(StrutNode, DoesNothingBeforeInit) {
   b.cycle(3);
   EXPECT_EQ(b.can.sent_total, 0u);
   EXPECT_EQ(b.drives[0].commands, 0);
+}
+
+// The firmware version on the bus: a board given one sends a heartbeat with it once a second,
+// from 1 s after init, with its uptime and state; a board without one (the simulation) sends none.
+TEST(StrutNode, HeartbeatCarriesTheFirmwareVersionOncePerSecond) {
+  const std::uint16_t hb_id = proto::message(proto::MsgId::kHeartbeat).can_id(4);
+  const auto heartbeats = [&](StrutBench& b, int cycles) {
+    std::vector<proto::HeartbeatMsg> seen;
+    for (int c = 0; c < cycles; ++c) {
+      const std::size_t before = b.can.sent_total;
+      b.cycle();
+      for (std::size_t i = b.can.sent.size() - (b.can.sent_total - before); i < b.can.sent.size();
+           ++i) {
+        proto::HeartbeatMsg m;
+        if (b.can.sent[i].id == hb_id && proto::decode(b.can.sent[i], m)) seen.push_back(m);
+      }
+    }
+    return seen;
+  };
+  StrutBench silent(4);
+  ASSERT_TRUE(silent.node.init());
+  EXPECT_TRUE(heartbeats(silent, 350).empty());
+
+  StrutBench b(4);
+  b.node.set_firmware_version(0xBEEF);
+  ASSERT_TRUE(b.node.init());
+  const std::vector<proto::HeartbeatMsg> seen = heartbeats(b, 350);
+  ASSERT_EQ(seen.size(), 3u) << "at 1, 2 and 3 s";
+  for (std::size_t k = 0; k < seen.size(); ++k) {
+    EXPECT_EQ(seen[k].node, 4);
+    EXPECT_EQ(seen[k].firmware_version, 0xBEEF);
+    EXPECT_EQ(seen[k].sequence, k);
+    EXPECT_EQ(seen[k].uptime_s, k + 1);
+    EXPECT_EQ(seen[k].state, proto::NodeState::kHolding) << "no contacts, no goal: holding";
+  }
 }
 
 }  // namespace

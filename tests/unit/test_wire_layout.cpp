@@ -80,6 +80,19 @@ TEST(WireLayout, GoalDirectionIsSignedLittleEndian) {
   EXPECT_NEAR(back.direction_body.y, -1.0f, 1e-6f);
 }
 
+TEST(WireLayout, HeartbeatCarriesTheFirmwareVersionInItsLastTwoBytes) {
+  hal::CanFrame f;
+  ASSERT_TRUE(proto::encode(proto::HeartbeatMsg{.node = 2,
+                                                .state = proto::NodeState::kRunning,
+                                                .sequence = 9,
+                                                .uptime_s = 0x01020304u,
+                                                .firmware_version = 0x17AE},
+                            f));
+  EXPECT_EQ(f.id, 0x302);
+  const std::vector<std::uint8_t> want{1, 9, 0x04, 0x03, 0x02, 0x01, 0xAE, 0x17};
+  EXPECT_EQ(payload(f), want);
+}
+
 TEST(WireLayout, PoolRecordIsLittleEndianAtItsDocumentedOffsets) {
   PoolTargets t{};
   for (auto& kind : t) kind.fill(0.85f);
