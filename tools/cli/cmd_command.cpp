@@ -63,8 +63,9 @@ void print_results(const CommandArgs& a, const char* what,
 void run_simple(const CommandArgs& a, fw::command::Command c) {
   const policies::KeyPair key = policies::read_key_pair(a.sign_key);
   hal::SocketCanOpenResult opened = open_command_port(a.bus);
+  SocketHostBus bus(*opened.port, a.bus);
   print_results(a, fw::command::to_string(c),
-                run_command(*opened.port, a.bus, c, 0, 0, a.struts, key, a.session));
+                upload::run_command(bus, c, 0, 0, a.struts, signer_of(key), a.session));
 }
 
 }  // namespace
@@ -95,8 +96,9 @@ void register_signed_commands(CLI::App& app) {
     const policies::PoolFile file = policies::read_pool_file(act->pool);
     const policies::KeyPair key = policies::read_key_pair(act->sign_key);
     hal::SocketCanOpenResult opened = open_command_port(act->bus);
-    const ActivationReport r = activate_all_or_none(
-        *opened.port, act->bus, file.pool.version, file.pool.crc32, act->struts, key, act->session);
+    SocketHostBus bus(*opened.port, act->bus);
+    const ActivationReport r = upload::activate_all_or_none(
+        bus, file.pool.version, file.pool.crc32, act->struts, signer_of(key), act->session);
     print_activation(r, act->json);
     if (!r.ok) set_exit_code(1);
   });

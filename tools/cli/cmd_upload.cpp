@@ -145,8 +145,9 @@ void run_upload(const UploadArgs& a) {
   double activate_s = 0.0;
   if (a.activate && ok) {
     const auto t1 = std::chrono::steady_clock::now();
-    activation = activate_all_or_none(port, a.bus, file.pool.version, file.pool.crc32, a.struts,
-                                      *sign_key, a.session);
+    SocketHostBus bus(port, a.bus);
+    activation = upload::activate_all_or_none(bus, file.pool.version, file.pool.crc32, a.struts,
+                                              signer_of(*sign_key), a.session);
     activate_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     ok = activation->ok;
   }
