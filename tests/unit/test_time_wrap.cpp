@@ -144,7 +144,7 @@ TEST(TimeWrap, CyclePacerKeepsItsGridAcrossTheWrap) {
       now = pacer.next_deadline_us();
       EXPECT_TRUE(pacer.on_cycle_start(now + 100)) << "start " << start << ", cycle " << i;
     }
-    EXPECT_EQ(pacer.next_deadline_us(), start + 7 * 10'000);
+    EXPECT_EQ(pacer.next_deadline_us(), start + std::uint64_t{7} * 10'000);
     // A 35 ms stall past the wrap: one missed deadline, three cycles skipped, grid kept.
     EXPECT_FALSE(pacer.on_cycle_start(pacer.next_deadline_us() + 35'000));
     EXPECT_EQ(pacer.missed_deadlines(), 1u);
