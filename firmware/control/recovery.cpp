@@ -143,24 +143,17 @@ void RecoverySupervisor::note_fallback(const RecoveryInputs& in) {
 }
 
 RecoveryDecision RecoverySupervisor::step_stall(const RecoveryInputs& in) {
-  const int rank = attempt_ < stall_edges_ ? attempt_ : 0;
   if (in.face == kNoFace) {
-    // Off the face: a flop under way, or one that failed; where the robot lands decides (a
-    // return onto stall_face_ is update()'s). Unknown for the faceless bound ends the attempt,
-    // neither succeeded nor given up, and the rest recoveries take over.
-    if (!unknown_tracked_) {
-      unknown_tracked_ = true;
-      unknown_since_us_ = in.now_us;
-    }
-    if (reached(unknown_since_us_, in.now_us, config_.unknown_rest_timeout_us)) {
-      finish(false);
-      unknown_tracked_ = false;
-      return start(in);
-    }
-    if (releasing_) return kNeutral;
-    return {RecoveryAction::kRoll, rank, kNoFace};
+    // Off the face: a flop under way, or one that failed. The normal rules take over (a faceless
+    // rest may follow), and where the robot lands judges the attempt (judge_left_stall()).
+    stall_left_attempt_ = attempt_;
+    unknown_tracked_ = true;
+    unknown_since_us_ = in.now_us;
+    kind_ = RecoveryKind::kNone;
+    attempt_ = 0;
+    releasing_ = false;
+    return kRollBest;
   }
-  unknown_tracked_ = false;
   if (in.face != stall_face_) {
     finish(true);  // a flop: whatever the robot landed on is the normal rules' again
     return kRollBest;
@@ -203,10 +196,27 @@ bool RecoverySupervisor::note_face_change(const RecoveryInputs& in) {
   return returned;
 }
 
+void RecoverySupervisor::judge_left_stall(const RecoveryInputs& in, bool returned) {
+  if (stall_left_attempt_ == 0 || in.face == kNoFace) return;
+  if (in.face == stall_face_) {
+    // Back after a moment: the attempt ended, neither succeeded nor failed, and the normal rules
+    // roll on (a new stall restarts from the best edge). A return is a failed attempt: kept for
+    // retry_next_edge().
+    if (!returned) stall_left_attempt_ = 0;
+    return;
+  }
+  ++counters_.succeeded[index_of(RecoveryKind::kStalledFlop)];  // it left the face for another
+  stall_left_attempt_ = 0;
+}
+
 RecoveryDecision RecoverySupervisor::retry_next_edge(const RecoveryInputs& in) {
   if (kind_ == RecoveryKind::kFacelessRest) finish(true);  // it did put the robot on a face
   if (kind_ == RecoveryKind::kStalledFlop && stall_face_ == in.face) {
     ++attempt_;
+  } else if (stall_left_attempt_ > 0 && stall_face_ == in.face) {
+    // Back from an attempt that left the face: the same recovery, its next attempt.
+    kind_ = RecoveryKind::kStalledFlop;
+    attempt_ = stall_left_attempt_ + 1 > returns_ ? stall_left_attempt_ + 1 : returns_;
   } else {
     kind_ = RecoveryKind::kStalledFlop;
     ++counters_.started[index_of(kind_)];
@@ -214,6 +224,7 @@ RecoveryDecision RecoverySupervisor::retry_next_edge(const RecoveryInputs& in) {
     stall_edges_ = topo::kFaceList[in.face].flop_edge_count();
     attempt_ = returns_;
   }
+  stall_left_attempt_ = 0;
   if (attempt_ > stall_edges_) return give_up(in.face);
   releasing_ = false;
   phase_start_us_ = in.now_us;
@@ -224,6 +235,7 @@ RecoveryDecision RecoverySupervisor::retry_next_edge(const RecoveryInputs& in) {
 RecoveryDecision RecoverySupervisor::update(const RecoveryInputs& in) {
   const bool returned = note_face_change(in);
   if (returned) ++returns_;
+  judge_left_stall(in, returned);
   note_fallback(in);
   // Settled time runs from the first settled sample on this face.
   if (!in.drives_settled) {

@@ -96,6 +96,8 @@ class RecoverySupervisor {
   bool note_face_change(const RecoveryInputs& in);
   // A failed flop: the stalled-flop recovery's next edge at once (no release), or give up.
   RecoveryDecision retry_next_edge(const RecoveryInputs& in);
+  // A stalled-flop attempt that left its face succeeded when the robot lands on another one.
+  void judge_left_stall(const RecoveryInputs& in, bool returned);
   void finish(bool succeeded);
   RecoveryDecision give_up(int face);
 
@@ -125,7 +127,8 @@ class RecoverySupervisor {
   int fallbacks_ = 0;
   int left_face_ = kNoFace;  // the last face the estimate left
   std::uint64_t left_at_us_ = 0;
-  int returns_ = 0;  // failed flops from left_face_ in a row
+  int returns_ = 0;             // failed flops from left_face_ in a row
+  int stall_left_attempt_ = 0;  // the stalled-flop attempt that left stall_face_, until judged
   bool unknown_tracked_ = false;
   std::uint64_t unknown_since_us_ = 0;
   RecoveryCounters counters_{};

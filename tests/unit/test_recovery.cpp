@@ -279,7 +279,7 @@ TEST(Recovery, AGuessWhoseFlopIsUnderWayAtTheBoundIsWaitedForNotCutShort) {
 }
 
 TEST(Recovery, StalledFlopReleasesThenTriesTheNextEdgesAndTheBestLast) {
-  for (const int face : {0, 19}) {  // a closed face (3 edges) and an open one (2)
+  for (const int face : {2, 19}) {  // a closed face (3 edges) and an open one (2)
     const int edges = topo::kFaceList[face].flop_edge_count();
     Feed f;
     f.in.face = face;
@@ -439,7 +439,7 @@ TEST(Recovery, ABackOnTheFaceItLeftIsAFailedFlopFromTheBoundOnAndNotBefore) {
 }
 
 TEST(Recovery, FailedFlopsInARowTryEveryEdgeTheBestLastThenGiveUp) {
-  for (const int face : {0, 19}) {  // three edges and two
+  for (const int face : {2, 19}) {  // three edges and two
     const int edges = topo::kFaceList[face].flop_edge_count();
     Feed f;
     f.in.drives_settled = false;
@@ -469,30 +469,51 @@ TEST(Recovery, AFailedFlopPutBackByTheNeutralShapeCountsBothRecoveries) {
   EXPECT_EQ(f.sup.kind(), RecoveryKind::kStalledFlop);
 }
 
-TEST(Recovery, AnAttemptOffTheFaceEndsOnTheFaceItReachesOrHandsOverAtTheUnknownBound) {
+TEST(Recovery, AnAttemptOffTheFaceIsJudgedWhereItLands) {
   Feed f;
   f.in.drives_settled = false;
   f.in.goal_body = {1.0f, 0.0f, 0.0f};
   ASSERT_EQ(leave_and_return(f, 0, kConfig.flop_return_unknown_us).edge_rank, 1);
   f.unknown_with(kFaceless348);  // the flop over the second edge is under way
-  for (int i = 0; i < 20; ++i) EXPECT_EQ(f.step().edge_rank, 1);
-  EXPECT_EQ(f.sup.kind(), RecoveryKind::kStalledFlop) << "off the face is not the end";
+  for (int i = 0; i < 20; ++i) EXPECT_EQ(f.step(), RecoveryDecision{});
+  EXPECT_EQ(f.sup.counters().succeeded[4], 0u) << "off the face is not yet a success";
   f.in.face = 5;
   EXPECT_EQ(f.step(), RecoveryDecision{});
-  EXPECT_EQ(f.sup.counters().succeeded[4], 1u);
+  EXPECT_EQ(f.sup.counters().succeeded[4], 1u) << "another face is";
+  EXPECT_EQ(f.sup.kind(), RecoveryKind::kNone);
 
-  Feed g;
+  Feed g;  // off the face for the faceless bound, and put back on it: the next attempt
   g.in.drives_settled = false;
   g.in.goal_body = {1.0f, 0.0f, 0.0f};
   ASSERT_EQ(leave_and_return(g, 0, kConfig.flop_return_unknown_us).edge_rank, 1);
   g.unknown_with(kFaceless348);
   const std::uint64_t off = g.in.now_us + kCycle_us;
-  EXPECT_TRUE(g.steps_decide(off, kConfig.unknown_rest_timeout_us - kCycle_us,
-                             RecoveryDecision{kRoll, 1, kNoFace}));
+  EXPECT_TRUE(g.steps_decide(off, kConfig.unknown_rest_timeout_us - kCycle_us, RecoveryDecision{}));
   EXPECT_EQ(g.step().action, kNeutral) << "unknown for the bound: the faceless rest's";
   EXPECT_EQ(g.sup.kind(), RecoveryKind::kFacelessRest);
+  g.in.face = 0;
+  g.in.have_word = false;
+  const RecoveryDecision d = g.step();
+  const int edges = topo::kFaceList[0].flop_edge_count();
+  EXPECT_EQ(d.edge_rank, 2 < edges ? 2 : 0) << "the next edge, the best one last";
+  EXPECT_EQ(g.sup.attempt(), 2);
+  EXPECT_EQ(g.sup.counters().started[4], 1u) << "one recovery, its second attempt";
   EXPECT_EQ(g.sup.counters().succeeded[4], 0u);
-  EXPECT_EQ(g.sup.counters().gave_up[4], 0u);
+  EXPECT_EQ(g.sup.counters().succeeded[1], 1u);
+
+  Feed h;  // a moment off the face ends the attempt: the normal rules again, nothing counted
+  h.in.drives_settled = false;
+  h.in.goal_body = {1.0f, 0.0f, 0.0f};
+  ASSERT_EQ(leave_and_return(h, 0, kConfig.flop_return_unknown_us).edge_rank, 1);
+  h.unknown_with(kFaceless348);
+  for (int i = 0; i < 3; ++i) h.step();
+  h.in.face = 0;
+  h.in.have_word = false;
+  EXPECT_EQ(h.step(), RecoveryDecision{});
+  EXPECT_EQ(h.sup.kind(), RecoveryKind::kNone);
+  h.in.face = 5;
+  h.step();
+  EXPECT_EQ(h.sup.counters().succeeded[4], 0u) << "the ended attempt is not judged later";
 }
 
 TEST(Recovery, StaleDataStartsNothingAndEndsARecoveryWithoutCallingItASuccess) {
