@@ -23,10 +23,12 @@
 //                    on it for flop_hard_timeout_us, or fallen back onto it flop_fallbacks
 //                    times from one of its edges): release toward the neutral shape for
 //                    release_us, then try the next best edge under the same bounds, and so on
-//                    through the face's other edges, the best one last; ends with any new face;
-//                    gives up after the last edge. A flop that leaves the face (unknown for
-//                    flop_return_unknown_us) and comes back onto it failed outright: the next
-//                    edge is tried at once, as the recovery's next attempt.
+//                    through the face's other edges, the best one last; gives up after the
+//                    last edge. An attempt ends when the robot leaves the face: another face
+//                    is its success; back on it after flop_return_unknown_us unknown (no other
+//                    face between) it failed outright, and the next edge is tried at once, as
+//                    the next attempt; back after a moment, it ended, and the normal rules roll.
+//                    A flop that leaves a face and comes back like that starts the recovery.
 //
 // Giving up holds the muscles (the status frame says so) until the face estimate changes, or a
 // host clear_faults. A recovery is also ended, neither succeeded nor given up, when the data stops
