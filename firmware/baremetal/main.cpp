@@ -111,9 +111,9 @@ void write_number(const char* label, std::uint32_t v) {
     digits[n++] = static_cast<char>('0' + v % 10);
     v /= 10;
   } while (v != 0 && n < 11);
-  std::array<char, 64> line{};
+  std::array<char, 96> line{};
   std::size_t k = 0;
-  for (const char* p = label; *p != '\0' && k < 40; ++p) line[k++] = *p;
+  for (const char* p = label; *p != '\0' && k < 80; ++p) line[k++] = *p;
   while (n > 0) line[k++] = digits[--n];
   line[k++] = '\n';
   sb::baremetal::semihost_write(line.data());
@@ -216,6 +216,19 @@ extern "C" int strut_m4_main() {
     asm volatile("" : : "r"(&decoded) : "memory");  // keep every decode
   }
   const std::uint32_t decode_ticks = SysTick::elapsed(d0, SysTick::cvr());
+  // With the drives on CAN a board also encodes a setpoint and decodes a rest-length frame every
+  // cycle (and a tension frame every fifth): four scaled signals each.
+  const std::uint32_t s0 = SysTick::cvr();
+  for (int i = 0; i < kDecodes; ++i) {
+    hal::CanFrame f;
+    fw::proto::encode(
+        fw::proto::MuscleSetpointMsg{.strut = kStrut, .rest_length_m = {0.8f, 0.81f, 0.82f, 0.83f}},
+        f);
+    fw::proto::MuscleRestLengthMsg fb;
+    fw::proto::decode(f, fb);  // same layout as the setpoint; only the id differs
+    asm volatile("" : : "r"(&fb), "r"(&f) : "memory");
+  }
+  const std::uint32_t setpoint_ticks = SysTick::elapsed(s0, SysTick::cvr());
 
   const fw::StrutTelemetry& t = node.telemetry();
   write_number("strut-m4: face ", static_cast<std::uint32_t>(t.face.face));
@@ -228,6 +241,8 @@ extern "C" int strut_m4_main() {
   write_number("strut-m4: systick_per_step_max ", max_ticks);
   write_number("strut-m4: instructions_per_step_mean ", total_ticks * 40 / kMeasuredCycles);
   write_number("strut-m4: instructions_per_goal_decode ", decode_ticks * 40 / kDecodes);
+  write_number("strut-m4: instructions_per_setpoint_encode_and_decode ",
+               setpoint_ticks * 40 / kDecodes);
   // Rolling on the face it was given, with no fault: the run is valid only then.
   const bool ok = t.face.face == face && t.flop_state >= 0 && t.fault_word == 0 &&
                   t.recovery == fw::RecoveryKind::kNone;
