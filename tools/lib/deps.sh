@@ -14,6 +14,9 @@ superball_packages=(
   g++-aarch64-linux-gnu g++-arm-linux-gnueabihf libsodium-dev:arm64 libsodium-dev:armhf
   googletest qemu-user
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
+  # Board packages and flashing: lintian checks the .deb; the flash test runs a real OpenSSH
+  # server on loopback and flashes over the OpenSSH client.
+  lintian openssh-client openssh-server
 )
 
 # npm ci installs exactly the lock file's versions (and checks their integrity hashes); CMake then
