@@ -1,5 +1,6 @@
 #include "firmware/strut_node.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <span>
 
@@ -8,6 +9,13 @@ namespace {
 
 constexpr std::uint64_t kHeartbeatPeriod_us =
     std::uint64_t{proto::message(proto::MsgId::kHeartbeat).period_ms} * 1000u;
+
+// The heartbeat's uptime signal saturates rather than wraps.
+constexpr std::uint64_t kHeartbeatUptimeMax_s =
+    (std::uint64_t{1} << proto::message(proto::MsgId::kHeartbeat)
+                             .signals[proto::signal_index(proto::MsgId::kHeartbeat, "uptime")]
+                             .bit_length) -
+    1u;
 
 constexpr hal::CanFilter whole_class(proto::MsgClass c) {
   return {proto::make_can_id(c, 0), proto::kClassMask};
@@ -78,6 +86,7 @@ bool StrutNode::init() {
   load_pool();
   last_counters_ = hw_.can.error_counters();
   init_us_ = hw_.clock.now_us();
+  estop_.on_boot(init_us_);
   next_heartbeat_us_ = init_us_ + kHeartbeatPeriod_us;
   initialised_ = true;
   return filtered;
@@ -121,7 +130,7 @@ void StrutNode::handle_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
     case proto::MsgId::kEstop: {
       proto::EstopMsg msg;
       ok = proto::decode(frame, msg);
-      if (ok) estop_.on_estop(msg);
+      if (ok) estop_.on_estop(msg, now_us);
       break;
     }
     case proto::MsgId::kStrutStatus: {
@@ -133,6 +142,7 @@ void StrutNode::handle_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
           reported_face_[msg.strut] = msg.face == proto::kUnknown8 ? kNoFace : msg.face;
           reported_rx_us_[msg.strut] = now_us;
           reported_settled_[msg.strut] = msg.drives_settled;
+          reported_estop_[msg.strut] = (msg.fault_word & kFaultEstop) != 0;
         }
       }
       break;
@@ -268,6 +278,20 @@ bool StrutNode::note_settled(
   return true;
 }
 
+bool StrutNode::any_peer_fresh(std::uint64_t now_us) const {
+  for (int s = 0; s < topo::kRods; ++s) {
+    if (s != strut_ && peer_fresh(s, now_us)) return true;
+  }
+  return false;
+}
+
+bool StrutNode::peer_reports_estop(std::uint64_t now_us) const {
+  for (int s = 0; s < topo::kRods; ++s) {
+    if (s != strut_ && peer_fresh(s, now_us) && reported_estop_[s]) return true;
+  }
+  return false;
+}
+
 bool StrutNode::all_settled(std::uint64_t now_us) const {
   if (!settled_published_) return false;
   for (int s = 0; s < topo::kRods; ++s) {
@@ -304,7 +328,7 @@ void StrutNode::send_status() {
 void StrutNode::send_heartbeat(std::uint64_t now_us) {
   proto::HeartbeatMsg msg;
   msg.node = strut_;
-  if (telemetry_.estop_latched) {
+  if (telemetry_.estop_latched || telemetry_.estop_boot_held) {
     msg.state = proto::NodeState::kEstopped;
   } else if (telemetry_.fault_word != 0 || telemetry_.recovery_gave_up) {
     msg.state = proto::NodeState::kHolding;
@@ -312,7 +336,9 @@ void StrutNode::send_heartbeat(std::uint64_t now_us) {
     msg.state = proto::NodeState::kRunning;
   }
   msg.sequence = heartbeat_sequence_;
-  msg.uptime_s = static_cast<std::uint32_t>((now_us - init_us_) / 1'000'000u);
+  msg.uptime_s = static_cast<std::uint32_t>(
+      std::min<std::uint64_t>((now_us - init_us_) / 1'000'000u, kHeartbeatUptimeMax_s));
+  msg.estop_source = estop_.source();
   msg.firmware_version = firmware_version_;
   hal::CanFrame frame;
   if (!proto::encode(msg, frame) || hw_.can.send(frame, 0) != hal::CanStatus::kOk) {
@@ -336,6 +362,7 @@ void StrutNode::step() {
   const std::uint64_t now_us = hw_.clock.now_us();
 
   drain_bus(now_us);
+  estop_.update(now_us, any_peer_fresh(now_us), peer_reports_estop(now_us));
   // The own bits in the word are the ones this board published last cycle, not the fresh sample:
   // the other boards hold exactly those, so on a clean bus all six evaluate the same 12-bit word in
   // the same cycle and never disagree about the state, even while the robot lands on a new face.
@@ -365,7 +392,7 @@ void StrutNode::step() {
   rin.now_us = now_us;
   rin.face = face.face;
   rin.may_recover = std::popcount(static_cast<unsigned>(unknown)) <= 1 && sensors_ok &&
-                    goal_fresh && feedback_ok && !estop_.latched();
+                    goal_fresh && feedback_ok && !estop_.holds();
   rin.drives_settled = settled_everywhere;
   rin.have_word = faces_.has_accepted();
   rin.contacts = faces_.accepted_contacts();
@@ -399,7 +426,7 @@ void StrutNode::step() {
   // neutral shape is the one motion allowed without a face, and only on fresh data.
   const unsigned excused =
       decision.action == RecoveryAction::kNeutral ? unsigned{kFaultUnknownState} : 0u;
-  const bool may_move = decision.action != RecoveryAction::kHold &&
+  const bool may_move = decision.action != RecoveryAction::kHold && !estop_.boot_held() &&
                         may_roll(static_cast<std::uint8_t>(fault_word & ~excused));
 
   const MuscleCommands cmd = guard_.apply(may_move, policy, feedback);
@@ -419,6 +446,8 @@ void StrutNode::step() {
   telemetry_.fault_word = fault_word;
   telemetry_.fault_history = static_cast<std::uint8_t>(telemetry_.fault_history | fault_word);
   telemetry_.estop_latched = estop_.latched();
+  telemetry_.estop_boot_held = estop_.boot_held();
+  telemetry_.estop_source = estop_.source();
   telemetry_.recovery = recovery_.kind();
   telemetry_.recovery_gave_up = recovery_.gave_up();
   telemetry_.recovery_attempt = recovery_.attempt();
@@ -435,7 +464,7 @@ void StrutNode::step() {
   // After the status frame, so a pool write (storage, signature) never delays it; only while no
   // muscle is driven.
   upload_.step(now_us, !may_move);
-  switch (command_.step(now_us, !may_move)) {
+  switch (command_.step(now_us, !may_move, estop_.asserted(now_us))) {
     case CommandEffect::kPoolChanged:
       apply_boot_pool(command_.boot_pool());  // what a reboot would run now
       break;

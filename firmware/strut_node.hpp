@@ -62,7 +62,9 @@ struct StrutTelemetry {
   RecoveryCounters recoveries{};                // since boot
   bool drives_settled = false;                  // as in the status frame
   std::uint8_t fault_history = 0;               // every bit seen since the last clear faults
-  bool estop_latched = false;
+  bool estop_latched = false;                   // by an estop frame, until a signed clear faults
+  bool estop_boot_held = false;  // held since boot until the robot is seen clear (estop_latch.hpp)
+  std::uint8_t estop_source = kEstopSourceNone;  // who stopped it, as in the heartbeat
   PoolSource pool_source = PoolSource::kBuiltIn;
   PoolError pool_error = PoolError::kNoActiveSlot;  // why the store's pool is not in use, or kOk
   std::uint32_t pool_version = 0;
@@ -137,6 +139,9 @@ class StrutNode {
   bool peer_fresh(int strut, std::uint64_t now_us) const;
   // Own (as published last cycle) and every fresh peer's drives_settled.
   bool all_settled(std::uint64_t now_us) const;
+  bool any_peer_fresh(std::uint64_t now_us) const;
+  // Some fresh peer's last status frame carried the e-stop bit.
+  bool peer_reports_estop(std::uint64_t now_us) const;
   void load_pool();
   void apply_boot_pool(const BootPool& boot);
   void clear_faults();
@@ -178,6 +183,7 @@ class StrutNode {
   std::array<int, topo::kRods> reported_face_{kNoFace, kNoFace, kNoFace, kNoFace, kNoFace, kNoFace};
   std::array<std::uint64_t, topo::kRods> reported_rx_us_{};
   std::array<bool, topo::kRods> reported_settled_{};
+  std::array<bool, topo::kRods> reported_estop_{};
   // Rest lengths of the last kSettleRing cycles, per muscle, for the settled test.
   static constexpr int kSettleRing = 16;
   std::array<std::array<float, topo::kMusclesPerStrut>, kSettleRing> settle_ring_{};

@@ -32,6 +32,8 @@ superball_test(test_safety unit/test_safety.cpp)
 target_link_libraries(test_safety PRIVATE sb_firmware)
 superball_test(test_strut_node unit/test_strut_node.cpp)
 target_link_libraries(test_strut_node PRIVATE sb_firmware)
+superball_test(test_strut_node_estop unit/test_strut_node_estop.cpp)
+target_link_libraries(test_strut_node_estop PRIVATE sb_firmware)
 # Signed pools on the fake verifier: what a board writes and what it runs at boot.
 superball_test(test_pool_trust unit/test_pool_trust.cpp)
 target_link_libraries(test_pool_trust PRIVATE sb_firmware)

@@ -13,7 +13,9 @@ bool write_stats_json(std::FILE* out, const RunStats& s) {
       ", \"tx_failed_batches\": %" PRIu64 ", \"status_send_failures\": %" PRIu64
       ", \"setpoints_sent\": %" PRIu64 ", \"drive_feedback_frames\": %" PRIu64
       ", \"endcap_frames\": %" PRIu64
-      ", \"fault_word\": %u, \"fault_history\": %u, \"pool_version\": %" PRIu32
+      ", \"fault_word\": %u, \"fault_history\": %u, \"estop_latched\": %s"
+      ", \"estop_boot_held\": %s, \"estop_source\": %u, \"clears_done\": %" PRIu64
+      ", \"clears_refused_estop\": %" PRIu64 ", \"pool_version\": %" PRIu32
       ", \"pool_crc32\": %" PRIu32
       ", \"pool_source\": \"%s\", \"watchdog\": \"%s\""
       ", \"watchdog_kicks\": %" PRIu64 ", \"watchdog_kick_failures\": %" PRIu64
@@ -22,9 +24,10 @@ bool write_stats_json(std::FILE* out, const RunStats& s) {
       s.strut, s.cycles, s.missed_deadlines, s.skipped_cycles, s.max_late_us, s.rx_frames,
       s.rx_rejected, s.tx_frames, s.tx_failures, s.tx_failed_batches, s.status_send_failures,
       s.setpoints_sent, s.drive_feedback_frames, s.endcap_frames, s.fault_word, s.fault_history,
-      s.pool_version, s.pool_crc32, s.pool_source, s.watchdog, s.watchdog_kicks,
-      s.watchdog_kick_failures, s.watchdog_kicks_withheld, s.memory_locked ? "true" : "false",
-      s.sched_fifo ? "true" : "false", s.exit_signal);
+      s.estop_latched ? "true" : "false", s.estop_boot_held ? "true" : "false", s.estop_source,
+      s.clears_done, s.clears_refused_estop, s.pool_version, s.pool_crc32, s.pool_source,
+      s.watchdog, s.watchdog_kicks, s.watchdog_kick_failures, s.watchdog_kicks_withheld,
+      s.memory_locked ? "true" : "false", s.sched_fifo ? "true" : "false", s.exit_signal);
   return n > 0 && std::fflush(out) == 0;
 }
 

@@ -22,6 +22,11 @@ struct RunStats {
   std::uint64_t endcap_frames = 0;
   unsigned fault_word = 0;
   unsigned fault_history = 0;
+  bool estop_latched = false;              // at the end of the run
+  bool estop_boot_held = false;            // at the end of the run (estop_latch.hpp)
+  unsigned estop_source = 0xFF;            // who stopped it, as in the heartbeat
+  std::uint64_t clears_done = 0;           // clear faults carried out
+  std::uint64_t clears_refused_estop = 0;  // clear faults refused while a source asserted
   std::uint32_t pool_version = 0;
   std::uint32_t pool_crc32 = 0;
   const char* pool_source = "";

@@ -47,6 +47,35 @@ bool report(const StrutFwArgs& args, const RunStats& stats) {
   return std::fclose(f) == 0 && ok;
 }
 
+// One stderr line per answered clear faults (carried out or refused, and why): who released the
+// robot, or tried to, is in the board's log. Only on an answer, so it costs the loop nothing else.
+class ClearFaultsLog {
+ public:
+  void after_step(const StrutNode& node, std::FILE* log) {
+    const CommandStats& c = node.commands().stats();
+    const std::uint32_t answered = c.done + c.refused;
+    if (answered == answered_) return;
+    answered_ = answered;
+    if (c.last_command != command::Command::kClearFaults) return;
+    if (c.last_result == command::Result::kDone) {
+      ++done_;
+      std::fprintf(log, "strut-fw: strut %d: clear faults carried out (signed, counter kept)\n",
+                   node.strut_id());
+    } else {
+      std::fprintf(log, "strut-fw: strut %d: clear faults refused: %s%s\n", node.strut_id(),
+                   command::to_string(c.last_result),
+                   c.last_result == command::Result::kEstopAsserted
+                       ? " (a stop source still repeats its estop frame)"
+                       : "");
+    }
+  }
+  std::uint64_t done() const { return done_; }
+
+ private:
+  std::uint32_t answered_ = 0;
+  std::uint64_t done_ = 0;
+};
+
 }  // namespace
 
 void trust_robot_key(StrutNode& node, const hal::SignatureVerifier& verifier) {
@@ -117,6 +146,7 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
   CyclePacer pacer(config.cycle_period_us, start_us);
   RunStats stats;
   stats.strut = args.strut;
+  ClearFaultsLog clear_log;
   int status = kExitOk;
   while (!shutdown_requested()) {
     const std::uint64_t deadline_us = pacer.next_deadline_us();
@@ -132,6 +162,7 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
     cycle_clock.set(now_us);
     port.begin_cycle();
     node.step();  // drains the bus, hands feedback to the bank, commands it, sends the status
+    clear_log.after_step(node, stderr);
     drives.flush(port);
     port.end_cycle(kSendBudget_us);
     ++stats.cycles;
@@ -153,6 +184,11 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
   stats.endcap_frames = endcaps.stats().frames;
   stats.fault_word = t.fault_word;
   stats.fault_history = t.fault_history;
+  stats.estop_latched = t.estop_latched;
+  stats.estop_boot_held = t.estop_boot_held;
+  stats.estop_source = t.estop_source;
+  stats.clears_done = clear_log.done();
+  stats.clears_refused_estop = node.commands().stats().clears_refused_estop;
   stats.pool_version = t.pool_version;
   stats.pool_crc32 = t.pool_crc32;
   stats.pool_source = t.pool_source == PoolSource::kStore ? "store" : "builtin";

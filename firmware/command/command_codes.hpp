@@ -17,18 +17,19 @@ inline constexpr int kCommandCount = 6;
 
 enum class Result : std::uint8_t {
   kNone = 0,
-  kDone = 1,          // carried out; detail 1 when what the board runs changed
-  kCounter = 2,       // answer to kQueryCounter
-  kBusy = 3,          // another session's command is being received; detail = its session
-  kReplayed = 4,      // counter not above the highest accepted one (a replayed frame sequence)
-  kBadSignature = 5,  // not signed by a key the board trusts (robot key or rotated key)
-  kNotHeld = 6,       // activate: no valid slot holds that version and CRC; roll back: nothing to
-  kRolling = 7,       // the robot rolls; pools change only while it holds
-  kStoreFailed = 8,   // the store could not keep the counter or the activation; nothing changed
-  kTimeout = 9,       // the rest of the command did not arrive in time
-  kBadCommand = 10,   // an unknown command code
+  kDone = 1,            // carried out; detail 1 when what the board runs changed
+  kCounter = 2,         // answer to kQueryCounter
+  kBusy = 3,            // another session's command is being received; detail = its session
+  kReplayed = 4,        // counter not above the highest accepted one (a replayed frame sequence)
+  kBadSignature = 5,    // not signed by a key the board trusts (robot key or rotated key)
+  kNotHeld = 6,         // activate: no valid slot holds that version and CRC; roll back: nothing to
+  kRolling = 7,         // the robot rolls; pools change only while it holds
+  kStoreFailed = 8,     // the store could not keep the counter or the activation; nothing changed
+  kTimeout = 9,         // the rest of the command did not arrive in time
+  kBadCommand = 10,     // an unknown command code
+  kEstopAsserted = 11,  // clear faults: a stop source still repeats its estop frame
 };
-inline constexpr int kResultCount = 11;
+inline constexpr int kResultCount = 12;
 
 constexpr const char* to_string(Command c) {
   switch (c) {
@@ -72,6 +73,8 @@ constexpr const char* to_string(Result r) {
       return "timeout";
     case Result::kBadCommand:
       return "bad_command";
+    case Result::kEstopAsserted:
+      return "estop_asserted";
   }
   return "?";
 }

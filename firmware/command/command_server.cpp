@@ -101,13 +101,14 @@ bool CommandServer::complete() const {
   return state_ == State::kReceiving && have_args_ && parts_ == kAllParts;
 }
 
-CommandEffect CommandServer::step(std::uint64_t now_us, bool holding) {
+CommandEffect CommandServer::step(std::uint64_t now_us, bool holding, bool estop_asserted) {
   if (state_ == State::kExecuting) return worker_->idle() ? finish() : CommandEffect::kNone;
   if (complete()) {
     if (!worker_->idle()) return CommandEffect::kNone;  // the upload's write: next cycle
     job_cmd_ = cmd_;
     job_signature_ = signature_;
     job_holding_ = holding;
+    job_estop_asserted_ = estop_asserted;
     if (!worker_->start(job_)) return CommandEffect::kNone;
     state_ = State::kExecuting;
     return worker_->idle() ? finish() : CommandEffect::kNone;  // an inline worker
@@ -155,9 +156,13 @@ void CommandServer::execute() {
     job_result_ = Result::kStoreFailed;
     return;
   }
-  job_result_ = changes_pool(job_cmd_.command) && !job_holding_
-                    ? Result::kRolling
-                    : carry_out(job_effect_, job_detail_);
+  if (changes_pool(job_cmd_.command) && !job_holding_) {
+    job_result_ = Result::kRolling;
+  } else if (job_cmd_.command == Command::kClearFaults && job_estop_asserted_) {
+    job_result_ = Result::kEstopAsserted;
+  } else {
+    job_result_ = carry_out(job_effect_, job_detail_);
+  }
   if (job_effect_ == CommandEffect::kPoolChanged) {
     job_boot_ = select_boot_pool(store_, limits_, trust_, scratch_);
   }
@@ -227,6 +232,7 @@ void CommandServer::reply(int session, Command cmd, Result result, std::uint8_t 
                           std::uint32_t counter) {
   stats_.last_result = result;
   stats_.last_command = cmd;
+  if (result == Result::kEstopAsserted) ++stats_.clears_refused_estop;
   if (result == Result::kDone) {
     ++stats_.done;
   } else if (result != Result::kCounter && result != Result::kBusy) {

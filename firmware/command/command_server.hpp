@@ -52,6 +52,7 @@ struct CommandStats {
   std::uint32_t done = 0;
   std::uint32_t refused = 0;  // every reply other than done, counter and busy
   std::uint32_t busy = 0;
+  std::uint32_t clears_refused_estop = 0;  // clear faults refused while a stop source asserted
   std::uint32_t tx_failures = 0;
   command::Result last_result = command::Result::kNone;
   command::Command last_command = command::Command::kNone;
@@ -68,8 +69,9 @@ class CommandServer {
 
   // Once per control cycle: a complete command is handed to the worker and, once the worker is
   // done, answered; a stalled one is timed out. `holding`: no muscle is driven, so the pool may
-  // change (judged when the command is handed over).
-  CommandEffect step(std::uint64_t now_us, bool holding);
+  // change (judged when the command is handed over). `estop_asserted`: a stop source's frame was
+  // heard within its timeout, so a clear faults is refused (judged likewise).
+  CommandEffect step(std::uint64_t now_us, bool holding, bool estop_asserted);
 
   // After kPoolChanged: what the board runs now, chosen as a boot would choose it.
   const BootPool& boot_pool() const { return job_boot_; }
@@ -133,6 +135,7 @@ class CommandServer {
   command::SignedCommand job_cmd_{};
   hal::Signature job_signature_{};
   bool job_holding_ = false;
+  bool job_estop_asserted_ = false;
   command::Result job_result_ = command::Result::kNone;
   std::uint8_t job_detail_ = 0;
   std::uint32_t job_reply_counter_ = 0;

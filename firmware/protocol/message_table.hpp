@@ -184,13 +184,14 @@ inline constexpr double kUnitVectorScale = 1.0 / 32767.0;
 // clang-format off
 inline constexpr std::array<MessageDesc, kMessageCount> kMessages{{
     {.key = MsgId::kEstop, .name = "estop", .msg_class = MsgClass::kEstop,
-     .sender = Sender::kAnyNode, .period_ms = 0, .dlc = 3,
+     .sender = Sender::kAnyNode, .period_ms = 100, .dlc = 3,
      .signals = {{
          flag("stop", 0, "1: stop now; every board holds its lengths until cleared"),
          uint_sig("sequence", 8, 8, "incremented by the sender per frame"),
-         uint_sig("source_node", 16, 8, "node id of the sender, for the log"),
+         uint_sig("source_node", 16, 8, "node id of the sender; the boards latch and report it"),
      }},
-     .comment = "Emergency stop; latched by every board until a signed clear_faults command"},
+     .comment = "Emergency stop, repeated while the source asserts; latched by every board until "
+                "a signed clear_faults command, which is refused while a repeat is heard"},
 
     {.key = MsgId::kStrutStatus, .name = "strut_status", .msg_class = MsgClass::kStrutStatus,
      .node_count = 6, .sender = Sender::kStrutBoard, .period_ms = 10, .dlc = 8,
@@ -272,12 +273,15 @@ inline constexpr std::array<MessageDesc, kMessageCount> kMessages{{
      .signals = {{
          uint_sig("state", 0, 8, "0 booting, 1 running, 2 holding, 3 e-stopped, 4 fault"),
          uint_sig("sequence", 8, 8, "incremented per frame"),
-         scaled("uptime", 16, 32, false, 1.0, "s", "time since the node started"),
+         scaled("uptime", 16, 24, false, 1.0, "s", "time since the node started"),
+         uint_sig("estop_source", 40, 8, "strut boards: source_node of the e-stop that latched "
+                                         "it, 254 held at boot, 255 not held"),
          uint_sig("firmware_version", 48, 16, "strut boards: the first 4 hex digits of the "
                                               "image's git commit (strut-fw --version); else 0"),
      }},
      .comment = "Liveness of every node (navigator 8, virtual robot 9, host 10); a strut board "
-                "sends it with its firmware version (its status frame says the rest)"},
+                "sends it with its firmware version and who stopped it (its status frame says "
+                "the rest)"},
 
     {.key = MsgId::kUploadBegin, .name = "upload_begin", .msg_class = MsgClass::kUploadRequest,
      .node_count = kUploadSessions, .sender = Sender::kHost, .period_ms = 0, .dlc = 8,

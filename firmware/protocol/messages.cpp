@@ -72,6 +72,7 @@ constexpr MsgId kId = MsgId::kHeartbeat;
 constexpr int kState = signal_index(kId, "state");
 constexpr int kSequence = signal_index(kId, "sequence");
 constexpr int kUptime = signal_index(kId, "uptime");
+constexpr int kEstopSource = signal_index(kId, "estop_source");
 constexpr int kFirmwareVersion = signal_index(kId, "firmware_version");
 }  // namespace heartbeat
 
@@ -326,6 +327,7 @@ bool encode(const HeartbeatMsg& m, hal::CanFrame& out) {
   f.set(heartbeat::kState, static_cast<std::int64_t>(m.state));
   f.set(heartbeat::kSequence, m.sequence);
   f.set(heartbeat::kUptime, m.uptime_s);
+  f.set(heartbeat::kEstopSource, m.estop_source);
   f.set(heartbeat::kFirmwareVersion, m.firmware_version);
   return f.pack(out);
 }
@@ -337,6 +339,7 @@ bool decode(const hal::CanFrame& frame, HeartbeatMsg& out) {
   out.state = static_cast<NodeState>(f.u8(heartbeat::kState));
   out.sequence = f.u8(heartbeat::kSequence);
   out.uptime_s = static_cast<std::uint32_t>(f.get(heartbeat::kUptime));
+  out.estop_source = f.u8(heartbeat::kEstopSource);
   out.firmware_version = f.u16(heartbeat::kFirmwareVersion);
   return true;
 }

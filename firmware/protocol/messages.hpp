@@ -79,7 +79,8 @@ struct HeartbeatMsg {
   int node = 0;
   NodeState state = NodeState::kBooting;
   std::uint8_t sequence = 0;
-  std::uint32_t uptime_s = 0;
+  std::uint32_t uptime_s = 0;          // 24 bits on the bus
+  std::uint8_t estop_source = 0xFF;    // strut boards: EstopLatch::source()
   std::uint16_t firmware_version = 0;  // strut boards: app::kFirmwareVersionId
   constexpr bool operator==(const HeartbeatMsg&) const = default;
 };

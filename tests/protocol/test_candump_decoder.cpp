@@ -149,9 +149,11 @@ TEST(CandumpDecoder, EventAndHousekeepingFrames) {
   const DecodedFrame h = through_dbc(proto::HeartbeatMsg{.node = proto::kVirtualRobotNode,
                                                          .state = proto::NodeState::kHolding,
                                                          .sequence = 1,
-                                                         .uptime_s = 4'000'000'000u});
+                                                         .uptime_s = 16'000'000u,
+                                                         .estop_source = 10});
   EXPECT_EQ(h.message->name, "HEARTBEAT_NODE9");
-  EXPECT_EQ(value(h, "uptime"), 4'000'000'000.0);
+  EXPECT_EQ(value(h, "uptime"), 16'000'000.0);
+  EXPECT_EQ(value(h, "estop_source"), 10.0);
   EXPECT_EQ(h.find("state")->value_name, "holding");
   const DecodedFrame cb = through_dbc(proto::CommandBeginMsg{
       .session = proto::kHostNode, .command = 5, .targets = 0x3F, .counter = 4'000'000'000u});

@@ -3,6 +3,7 @@
 #include <array>
 
 #include "firmware/protocol/messages.hpp"
+#include "firmware/safety/estop_latch.hpp"
 #include "firmware/strut_node.hpp"
 #include "tests/unit/firmware_fakes.hpp"
 
@@ -17,6 +18,10 @@ inline PoolTargets ramp_targets(float first_m, float step_m) {
   }
   return t;
 }
+
+// A board alone on the bus (every peer silenced) listens this many cycles for a repeating e-stop
+// before its boot hold ends (estop_latch.hpp); with its peers it is released in the first cycle.
+inline constexpr int kLoneBootHoldCycles = static_cast<int>(kEstopAssertTimeout_us / 10'000u);
 
 struct StrutBench {
   explicit StrutBench(int strut, const Pool& builtin = make_pool(7, ramp_targets(0.62f, 0.009f)),
@@ -61,6 +66,7 @@ struct StrutBench {
         s.contact_hi = ((contacts_ >> (2 * r + 1)) & 1u) != 0;
         s.contact_valid = true;
         s.drives_settled = peers_settled;
+        s.fault_word = peer_fault_word;
         push_msg(s);
       }
       if (have_goal_) {
@@ -78,8 +84,9 @@ struct StrutBench {
             drives[3].last_command_m};
   }
 
-  // The other boards' drives_settled in their status frames.
+  // The other boards' drives_settled and fault word in their status frames.
   bool peers_settled = true;
+  std::uint8_t peer_fault_word = 0;
 
   FakeClock clock;
   FakeCanPort can;

@@ -93,17 +93,89 @@ TEST(TargetGuard, ADriveNeverHeardFromIsNeverCommanded) {
 TEST(EstopLatch, LatchesUntilAKeyedClearForThisBoard) {
   EstopLatch e;
   EXPECT_FALSE(e.latched());
-  e.on_estop({.stop = false});
+  e.on_estop({.stop = false}, 1000);
   EXPECT_FALSE(e.latched());
-  e.on_estop({.stop = true});
+  EXPECT_FALSE(e.asserted(1000)) << "stop = 0 asserts nothing";
+  e.on_estop({.stop = true, .source_node = 10}, 2000);
   EXPECT_TRUE(e.latched());
-  e.on_estop({.stop = false});
+  EXPECT_EQ(e.source(), 10);
+  e.on_estop({.stop = true, .source_node = 11}, 3000);
+  EXPECT_EQ(e.source(), 10) << "the first source is the one that stopped the board";
+  e.on_estop({.stop = false}, 4000);
   EXPECT_TRUE(e.latched()) << "stop = 0 is not a release";
   // Who may clear it (a signed clear faults command) is the CommandServer's to check.
   e.clear();
   EXPECT_FALSE(e.latched());
+  EXPECT_EQ(e.source(), kEstopSourceNone);
   e.clear();
   EXPECT_FALSE(e.latched());
+}
+
+TEST(EstopLatch, AssertsForThreeRepeatPeriodsAfterTheLastFrame) {
+  static_assert(kEstopRepeatPeriod_us == 100'000u, "the message table's estop period");
+  static_assert(kEstopAssertTimeout_us == 300'000u);
+  EstopLatch e;
+  constexpr std::uint64_t t0 = 5'000'000;
+  e.on_estop({.stop = true, .source_node = 3}, t0);
+  EXPECT_TRUE(e.asserted(t0));
+  EXPECT_TRUE(e.asserted(t0 + kEstopAssertTimeout_us)) << "at the bound: still asserting";
+  EXPECT_FALSE(e.asserted(t0 + kEstopAssertTimeout_us + 1)) << "past it: ended";
+  e.on_estop({.stop = true, .source_node = 3}, t0 + 250'000);
+  EXPECT_TRUE(e.asserted(t0 + kEstopAssertTimeout_us + 1)) << "a repeat renews it";
+  e.clear();
+  EXPECT_TRUE(e.asserted(t0 + 300'000)) << "a clear does not end a source that repeats";
+}
+
+TEST(EstopLatch, BootHoldEndsInTheFirstCycleThatHearsTheRobotClear) {
+  constexpr std::uint64_t boot = 1'000'000;
+  EstopLatch e;
+  e.on_boot(boot);
+  EXPECT_TRUE(e.holds());
+  EXPECT_TRUE(e.boot_held());
+  EXPECT_FALSE(e.latched()) << "not the e-stop bit: six boards booting together must release";
+  EXPECT_EQ(e.source(), kEstopSourceBootHold);
+  e.update(boot + 10'000, false, false);
+  EXPECT_TRUE(e.boot_held()) << "no peer heard yet";
+  e.update(boot + 20'000, true, true);
+  EXPECT_TRUE(e.boot_held()) << "a fresh peer reports the e-stop bit";
+  e.update(boot + 30'000, true, false);
+  EXPECT_FALSE(e.holds()) << "first clear cycle";
+  EXPECT_EQ(e.source(), kEstopSourceNone);
+  e.update(boot + 40'000, true, true);
+  EXPECT_FALSE(e.holds()) << "released: a peer's (stale) e-stop bit never holds it again";
+}
+
+TEST(EstopLatch, ALoneBoardListensAWholeAssertTimeout) {
+  constexpr std::uint64_t boot = 1'000'000;
+  EstopLatch e;
+  e.on_boot(boot);
+  e.update(boot + kEstopAssertTimeout_us - 1, false, false);
+  EXPECT_TRUE(e.boot_held());
+  e.update(boot + kEstopAssertTimeout_us, false, false);
+  EXPECT_FALSE(e.boot_held());
+}
+
+TEST(EstopLatch, BootHoldLastsWhileARepeatedFrameIsHeard) {
+  constexpr std::uint64_t boot = 1'000'000;
+  EstopLatch e;
+  e.on_boot(boot);
+  e.on_estop({.stop = true, .source_node = 10}, boot + 50'000);
+  EXPECT_EQ(e.source(), 10) << "a frame latches and names its source";
+  const std::uint64_t quiet = boot + 50'000 + kEstopAssertTimeout_us;
+  e.update(quiet, true, false);
+  EXPECT_TRUE(e.boot_held()) << "the frame is still within its timeout";
+  e.update(quiet + 1, true, false);
+  EXPECT_FALSE(e.boot_held());
+  EXPECT_TRUE(e.latched()) << "the frame's latch stays until a signed clear";
+}
+
+TEST(EstopLatch, AClearAlsoEndsTheBootHold) {
+  EstopLatch e;
+  e.on_boot(0);
+  e.clear();
+  EXPECT_FALSE(e.holds());
+  e.update(10'000, true, true);
+  EXPECT_FALSE(e.holds()) << "a board that saw the robot cleared ignores the peers' old bits";
 }
 
 TEST(FaultWord, ReportBitsDoNotStopRolling) {

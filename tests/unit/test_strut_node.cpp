@@ -232,6 +232,12 @@ TEST_F(RollingNode, EstopHoldsLatchedUntilASignedClear) {
   push_clear(1u << 0, kRobotKey);
   expect_held(2, kFaultEstop);  // another board
   EXPECT_TRUE(b.node.telemetry().fault_history & kFaultEstop);
+  // The source sent one frame 250 ms ago: it still asserts (kEstopAssertTimeout_us) up to 300 ms.
+  push_clear(0x3F, kRobotKey);
+  expect_held(2, kFaultEstop);
+  EXPECT_EQ(b.node.commands().stats().last_result, command::Result::kEstopAsserted);
+  EXPECT_EQ(b.node.commands().stats().clears_refused_estop, 1u);
+  b.cycle(static_cast<int>(kEstopAssertTimeout_us / 10'000) - 26);  // the clear at 310 ms
   push_clear(0x3F, kRobotKey);
   b.cycle(2);  // taken at the end of the cycle that completes it
   EXPECT_FALSE(b.node.telemetry().estop_latched);

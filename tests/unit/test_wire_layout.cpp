@@ -85,11 +85,13 @@ TEST(WireLayout, HeartbeatCarriesTheFirmwareVersionInItsLastTwoBytes) {
   ASSERT_TRUE(proto::encode(proto::HeartbeatMsg{.node = 2,
                                                 .state = proto::NodeState::kRunning,
                                                 .sequence = 9,
-                                                .uptime_s = 0x01020304u,
+                                                .uptime_s = 0x00020304u,
+                                                .estop_source = 0x0A,
                                                 .firmware_version = 0x17AE},
                             f));
   EXPECT_EQ(f.id, 0x302);
-  const std::vector<std::uint8_t> want{1, 9, 0x04, 0x03, 0x02, 0x01, 0xAE, 0x17};
+  // Uptime 24 bits, then the e-stop source, then the version.
+  const std::vector<std::uint8_t> want{1, 9, 0x04, 0x03, 0x02, 0x0A, 0xAE, 0x17};
   EXPECT_EQ(payload(f), want);
 }
 

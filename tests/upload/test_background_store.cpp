@@ -52,7 +52,7 @@ class BackgroundStore : public testing::Test {
   void tick() {
     now += 10'000;
     upload.step(now, true);
-    effect = commands.step(now, true);
+    effect = commands.step(now, true, false);
   }
   void send_upload() {
     upload.on_frame(begin_frame(record, 0x3F), now);

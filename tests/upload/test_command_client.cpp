@@ -49,7 +49,7 @@ class CommandClientTest : public testing::Test {
     for (int round = 0; round < 200 && !client.done(); ++round) {
       now += 5'000;
       for (auto& b : boards) {
-        if (b->server.step(now, true) != fw::CommandEffect::kNone) ++b->effects;
+        if (b->server.step(now, true, false) != fw::CommandEffect::kNone) ++b->effects;
         for (std::size_t i = 0; i < b->can.sent.size(); ++i) {
           if (b->drop_replies > 0) {
             --b->drop_replies;

@@ -58,7 +58,7 @@ class CommandServerTest : public testing::Test {
   }
   CommandEffect tick(bool holding = true, std::uint64_t dt_us = 10'000) {
     now += dt_us;
-    return server->step(now, holding);
+    return server->step(now, holding, estop_asserted);
   }
   std::vector<proto::CommandReplyMsg> replies() const {
     return sent_of<proto::CommandReplyMsg>(can);
@@ -69,6 +69,7 @@ class CommandServerTest : public testing::Test {
   }
 
   std::uint64_t now = 1'000'000;
+  bool estop_asserted = false;  // what the node says of its stop sources
   FakeVerifier verifier;
   PoolTrust trust;
   FakeCanPort can;
@@ -188,6 +189,25 @@ TEST_F(CommandServerTest, NoPoolChangeWhileRollingAndTheCounterIsUsedUp) {
   EXPECT_EQ(last_result(), Result::kReplayed);
   EXPECT_EQ(send(cmd(Command::kClearFaults, 2), kRobot, false), CommandEffect::kClearFaults)
       << "clear faults does not wait for the robot to hold";
+}
+
+TEST_F(CommandServerTest, ClearFaultsIsRefusedWhileAStopSourceAssertsWithItsOwnReason) {
+  estop_asserted = true;
+  const SignedCommand c = cmd(Command::kClearFaults, 1);
+  EXPECT_EQ(send(c), CommandEffect::kNone);
+  EXPECT_EQ(last_result(), Result::kEstopAsserted);
+  EXPECT_EQ(server->stats().clears_refused_estop, 1u);
+  EXPECT_EQ(server->stats().refused, 1u);
+  EXPECT_EQ(store.counter, 1u) << "kept: the refused clear cannot be replayed once it would act";
+  // Other commands are not held back by an asserting source.
+  const Pool p = put_pool(0, 10);
+  EXPECT_EQ(send(cmd(Command::kActivate, 2, p)), CommandEffect::kPoolChanged);
+  estop_asserted = false;
+  server.emplace(kStrut, can, store, trust, RestLengthLimits{}, CommandConfig{});
+  EXPECT_EQ(send(c), CommandEffect::kNone) << "the refused clear, replayed after the source ended";
+  EXPECT_EQ(last_result(), Result::kReplayed);
+  EXPECT_EQ(send(cmd(Command::kClearFaults, 3)), CommandEffect::kClearFaults);
+  EXPECT_EQ(server->stats().clears_refused_estop, 0u);
 }
 
 TEST_F(CommandServerTest, RollBackAndBuiltin) {

@@ -22,6 +22,7 @@ std::string describe(const CommandBoardResult& r) {
   std::string s = std::string("refused: ") + fw::command::to_string(r.result);
   if (r.result == Result::kReplayed) s += " (holds counter " + std::to_string(r.counter) + ")";
   if (r.result == Result::kBusy) s += " (held by session " + std::to_string(r.detail) + ")";
+  if (r.result == Result::kEstopAsserted) s += " (a stop source still repeats its estop frame)";
   return s;
 }
 
