@@ -18,6 +18,7 @@ add_executable(superball_cli
   cli/cmd_pool.cpp
   cli/pool_acceptance.cpp
   cli/cmd_command.cpp
+  cli/cmd_estop.cpp
   cli/cmd_upload.cpp
   cli/command_bus.cpp
   cli/cmd_upload_pools.cpp

@@ -23,6 +23,7 @@ void register_all_commands(CLI::App& app) {
   register_pools_command(app);
   register_signed_commands(app);
   register_replay_command(app);
+  register_estop_command(app);
 }
 
 }  // namespace sb::cli

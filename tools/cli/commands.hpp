@@ -17,6 +17,7 @@ void register_upload_command(CLI::App& app);
 void register_pools_command(CLI::App& app);
 void register_signed_commands(CLI::App& app);  // activate, roll-back, clear-faults
 void register_replay_command(CLI::App& app);   // tools/replay
+void register_estop_command(CLI::App& app);    // a repeating stop source
 
 // A verb that finished but must report failure (e.g. a check that did not pass) sets this.
 void set_exit_code(int code);
