@@ -186,3 +186,6 @@ add_subdirectory(upload)
 
 # ---- superball replay (tools/replay): the page in headless Chromium ---------------------------
 add_subdirectory(replay)
+
+# ---- board packages flashed over SSH (tools/flash) ---------------------------------------------
+add_subdirectory(flash)

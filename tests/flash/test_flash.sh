@@ -1,0 +1,193 @@
+#!/usr/bin/env bash
+# test_flash.sh BUILD_DIR PROTOCOL_GEN: `superball flash` end to end, inside tools/vcan-sandbox
+# (vcan0). A real OpenSSH server on loopback (a throwaway key, a port of its own) stands for the
+# boards; each board is a directory, and its systemctl is tests/flash/fake-systemctl, which runs
+# the active release's strut-fw on vcan0. Cases: a normal flash verified over the bus, the wrong
+# architecture, a corrupt package, an interrupted copy, a version that never reports (rolled
+# back), re-flashing the installed version, and all six boards one after another.
+set -euo pipefail
+build="$1"
+export SUPERBALL_PROTOCOL_GEN="$2"
+src="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+flash="$src/tools/flash/superball-flash"
+t="$(mktemp -d /tmp/test_flash.XXXXXX)"
+sshd_pid=""
+cleanup() {
+  for p in "$t"/board*/run/*.pid; do [ -f "$p" ] && kill "$(cat "$p")" 2>/dev/null || true; done
+  [ -n "$sshd_pid" ] && kill "$sshd_pid" 2>/dev/null || true
+  rm -rf "$t"
+}
+trap cleanup EXIT
+fail() {
+  echo "test_flash: FAIL: $*" >&2
+  [ -f "$t/sshd.log" ] && tail -n 5 "$t/sshd.log" >&2
+  exit 1
+}
+pass() { echo "test_flash: ok: $*"; }
+ip link set lo up 2>/dev/null || true
+# With vcan0 (inside tools/vcan-sandbox) strut-fw runs and flashes are verified on the bus;
+# without, the same cases run with the stand-in systemctl's placeholder and without --bus.
+bus=1
+ip link show vcan0 >/dev/null 2>&1 || bus=0
+
+# --- packages: the build's, and variants made from it ------------------------------------------
+cpack --config "$build/CPackConfig.cmake" -B "$t/pkg" >"$t/cpack.log" 2>&1 || { cat "$t/cpack.log"; fail "cpack"; }
+good="$(ls "$t"/pkg/strut-fw_*.deb)"
+arch="$(dpkg-deb -f "$good" Architecture)"
+version="$(dpkg-deb -f "$good" Version)"
+# variant NAME VERSION ARCH [BINARY]: the good package with another version, architecture or
+# binary; its manifest made consistent again (a well-formed package, only different).
+variant() {
+  local d="$t/var-$1"
+  dpkg-deb -R "$good" "$d"
+  [ -z "${4:-}" ] || install -m 755 "$4" "$d/usr/bin/strut-fw"
+  local m="$d/usr/share/superball/strut-fw.manifest"
+  sed -i "s/^firmware_version: .*/firmware_version: $2/; s/^architecture: .*/architecture: $3/" "$m"
+  sed -i "s/^binary_sha256: .*/binary_sha256: $(sha256sum "$d/usr/bin/strut-fw" | cut -d' ' -f1)/" "$m"
+  sed -i "s/^Version: .*/Version: $2/; s/^Architecture: .*/Architecture: $3/" "$d/DEBIAN/control"
+  (cd "$d" && find usr etc lib -type f -exec md5sum {} + >DEBIAN/md5sums)
+  dpkg-deb -b --root-owner-group "$d" "$t/$1.deb" >/dev/null
+}
+# The release a board ran before: the same strut-fw under an older version name.
+variant old "0.0.9+old" "$arch"
+other_arch=arm64
+[ "$arch" = arm64 ] && other_arch=armhf
+variant wrongarch "$version" "$other_arch"
+# A release that starts but never sends a frame (without a bus: one that does not start).
+if [ "$bus" = 1 ]; then
+  printf '#!/bin/sh\nexec sleep 600\n' >"$t/silent-fw"
+  silent_step="step verify"
+else
+  printf '#!/bin/sh\nexit 1\n' >"$t/silent-fw"
+  silent_step="step switch"
+fi
+variant silent "0.2.0+silent" "$arch" "$t/silent-fw"
+cp "$good" "$t/corrupt.deb"
+size="$(stat -c %s "$good")"
+printf 'garbage!' | dd of="$t/corrupt.deb" bs=1 seek=$((size / 2)) conv=notrunc status=none
+
+# --- the boards' ssh server ----------------------------------------------------------------------
+mkdir -p "$t/fakebin" /run/sshd
+cp "$src/tests/flash/fake-systemctl" "$t/fakebin/systemctl"
+ssh-keygen -q -t ed25519 -N '' -f "$t/hostkey"
+ssh-keygen -q -t ed25519 -N '' -f "$t/key"
+echo "environment=\"PATH=$t/fakebin:/usr/sbin:/usr/bin:/sbin:/bin\",environment=\"FAKE_SYSTEMCTL_NO_CAN=$((1 - bus))\" $(cat "$t/key.pub")" >"$t/authorized_keys"
+port=$((20000 + RANDOM % 20000))
+cat >"$t/sshd_config" <<CONF
+Port $port
+ListenAddress 127.0.0.1
+HostKey $t/hostkey
+AuthorizedKeysFile $t/authorized_keys
+PermitUserEnvironment yes
+PermitRootLogin prohibit-password
+PasswordAuthentication no
+KbdInteractiveAuthentication no
+UsePAM no
+StrictModes no
+PidFile $t/sshd.pid
+CONF
+/usr/sbin/sshd -D -e -f "$t/sshd_config" 2>"$t/sshd.log" &
+sshd_pid=$!
+user="$(id -un)"
+opts=(--port "$port" --identity "$t/key" --ssh-option "UserKnownHostsFile=$t/known_hosts"
+  --ssh-option StrictHostKeyChecking=accept-new --timeout 5)
+[ "$bus" = 1 ] && opts+=(--bus vcan0)
+done_how="restarted"
+[ "$bus" = 1 ] && done_how="verified on vcan0"
+for _ in $(seq 50); do
+  ssh -p "$port" -i "$t/key" -o BatchMode=yes -o UserKnownHostsFile="$t/known_hosts" \
+    -o StrictHostKeyChecking=accept-new "$user@127.0.0.1" true 2>/dev/null && break
+  sleep 0.1
+done
+
+# new_board N: a board directory with its settings (vcan0) and the old release active.
+new_board() {
+  local b="$t/board$1"
+  mkdir -p "$b/etc/superball"
+  printf 'SUPERBALL_STRUT_ID=%s\nSUPERBALL_CAN_IFACE=vcan0\nSUPERBALL_STORE_DIR=/var/lib/superball\n' \
+    "$1" >"$b/etc/superball/strut.conf"
+  "$flash" --host "$user@127.0.0.1" --strut "$1" --board-root "$b" "${opts[@]}" "$t/old.deb" \
+    >"$t/setup$1.log" 2>&1 || { cat "$t/setup$1.log"; fail "installing the old release on board $1"; }
+}
+active() { basename "$(readlink "$t/board$1/var/lib/superball/current")"; }
+pid() { cat "$t/board$1/run/strut-fw@$1.pid"; }
+run_flash() { # run_flash N PACKAGE: flash board N, output in $t/out, status in $rc
+  rc=0
+  "$flash" --host "$user@127.0.0.1" --strut "$1" --board-root "$t/board$1" "${opts[@]}" "$2" \
+    >"$t/out" 2>&1 || rc=$?
+  cat "$t/out"
+}
+
+new_board 0
+[ "$(active 0)" = "0.0.9+old" ] || fail "the old release is not active on board 0"
+old_pid="$(pid 0)"
+
+# Wrong architecture and a corrupt package: refused before anything is copied.
+run_flash 0 "$t/wrongarch.deb"
+[ "$rc" -ne 0 ] && grep -q "step check failed: package is for $other_arch" "$t/out" || fail "wrong architecture not refused"
+run_flash 0 "$t/corrupt.deb"
+[ "$rc" -ne 0 ] && grep -q "step check failed" "$t/out" || fail "corrupt package not refused"
+[ -z "$(ls -A "$t/board0/var/lib/superball/incoming" 2>/dev/null)" ] || fail "a refused package was copied"
+[ "$(active 0)" = "0.0.9+old" ] && [ "$(pid 0)" = "$old_pid" ] || fail "a refused package touched the board"
+pass "wrong architecture and corrupt package refused before copying"
+
+# An interrupted copy: the connection breaks after 4 KiB of the package.
+cat >"$t/ssh-breaks" <<'SH'
+#!/usr/bin/env bash
+case "${*: -1}" in *"cat >"*) head -c 4096 | ssh "$@"; exit 255 ;; esac
+exec ssh "$@"
+SH
+chmod +x "$t/ssh-breaks"
+SUPERBALL_FLASH_SSH="$t/ssh-breaks" run_flash 0 "$good"
+[ "$rc" -ne 0 ] && grep -q "step" "$t/out" || fail "an interrupted copy was not reported"
+[ "$(active 0)" = "0.0.9+old" ] && [ "$(pid 0)" = "$old_pid" ] && kill -0 "$old_pid" ||
+  fail "after an interrupted copy the old release is not the one running"
+[ ! -d "$t/board0/var/lib/superball/releases/$version" ] || fail "a partial copy was installed"
+pass "interrupted copy: the old release stays active ($(grep -o 'step [a-z]* failed' "$t/out"))"
+
+# A release that never reports on the bus: rolled back.
+run_flash 0 "$t/silent.deb"
+[ "$rc" -ne 0 ] && grep -q "$silent_step" "$t/out" && grep -q "rolled back to 0.0.9+old" "$t/out" ||
+  fail "a silent release was not rolled back"
+[ "$(active 0)" = "0.0.9+old" ] && kill -0 "$(pid 0)" || fail "after the rollback the old release is not running"
+pass "a release that never reports ($silent_step) is rolled back"
+
+# The normal flash, verified over the bus.
+start="$(date +%s.%N)"
+run_flash 0 "$good"
+one_s="$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a }')"
+[ "$rc" -eq 0 ] && grep -q "$done_how" "$t/out" || fail "the normal flash failed"
+[ "$(active 0)" = "$version" ] || fail "the new release is not active"
+pass "normal flash ($done_how) in $one_s s"
+
+# Re-flashing the installed version does nothing.
+before="$(pid 0)"
+run_flash 0 "$good"
+[ "$rc" -eq 0 ] && grep -q "already installed" "$t/out" && [ "$(pid 0)" = "$before" ] ||
+  fail "re-flashing the same version was not a no-op"
+pass "re-flashing the installed version does nothing"
+
+# Six boards, one after another; the hosts file's third column is the test's board root.
+kill "$(pid 0)"; rm -rf "$t/board0"
+: >"$t/hosts"
+for n in 0 1 2 3 4 5; do
+  new_board "$n"
+  echo "$n $user@127.0.0.1 $t/board$n" >>"$t/hosts"
+done
+start="$(date +%s.%N)"
+rc=0
+"$flash" --all --hosts "$t/hosts" "${opts[@]}" "$good" >"$t/out" 2>&1 || rc=$?
+six_s="$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a }')"
+cat "$t/out"
+[ "$rc" -eq 0 ] && grep -q "all 6 boards flashed" "$t/out" || fail "flashing six boards failed"
+for n in 0 1 2 3 4 5; do [ "$(active "$n")" = "$version" ] || fail "board $n not on $version"; done
+pass "six boards flashed one after another ($done_how) in $six_s s"
+
+# --all stops at the first failure: board 2 refuses (silent release), 3..5 untouched.
+rc=0
+"$flash" --all --hosts "$t/hosts" "${opts[@]}" "$t/silent.deb" >"$t/out" 2>&1 || rc=$?
+cat "$t/out"
+[ "$rc" -ne 0 ] && grep -q "stopped at strut 0" "$t/out" || fail "--all did not stop at the first failure"
+[ "$(active 1)" = "$version" ] || fail "--all touched board 1 after board 0 failed"
+pass "--all stops at the first failure"
+echo "test_flash: package $(basename "$good") $(stat -c %s "$good") bytes; one board $one_s s, six $six_s s"
