@@ -128,3 +128,17 @@ add_test(NAME protocol.decode_cli
                  ${CMAKE_CURRENT_SOURCE_DIR}/sample_candump.log)
 set_tests_properties(protocol.decode_cli PROPERTIES PASS_REGULAR_EXPRESSION
   "081 STRUT_STATUS_STRUT1 contact_lo=0 contact_hi=1 contact_valid=1 recovery=0 \\(none\\) recovery_gave_up=0 drives_settled=0 sequence=5 face=255 \\(unknown\\)")
+
+# The e-stop semantics on vcan0 (estop_vcan.sh): e-stop while rolling, a board SIGKILLed and
+# restarted boots held, a clear refused while `superball estop` asserts, a rogue and a replayed
+# clear refused, then the signed clear and the robot rolls. Signed with the build's test key.
+if(NOT SUPERBALL_ROBOT_PUBLIC_KEY)
+  add_test(NAME vcan.estop
+           COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan-sandbox --timeout ${SUPERBALL_VCAN_TIMEOUT_S}
+                   -- ${CMAKE_CURRENT_SOURCE_DIR}/estop_vcan.sh $<TARGET_FILE:strut-fw>
+                   $<TARGET_FILE:superball_cli>
+                   $<TARGET_PROPERTY:sb_robot_key,SUPERBALL_TEST_KEY_DIR>)
+  math(EXPR _estop_vcan_timeout "${SUPERBALL_VCAN_TIMEOUT_S} + 30")
+  set_tests_properties(vcan.estop PROPERTIES LABELS vcan RUN_SERIAL TRUE
+                       TIMEOUT ${_estop_vcan_timeout})
+endif()

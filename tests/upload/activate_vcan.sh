@@ -161,6 +161,7 @@ echo "replayed $n recorded command frames: $replayed answers 'replayed', nothing
 cansend vcan0 "000#010000"
 sleep 0.1
 [ $(( $(fault_word 3) & 1 )) -eq 1 ] || fail "e-stop not latched"
+sleep 0.3  # the frame asserts for 300 ms (kEstopAssertTimeout_us); a clear before is refused
 candump -L vcan0,480:780 >"$work/clear.log" &
 rec=$!
 sleep 0.2
