@@ -119,6 +119,9 @@ echo "two tools: $(grep -c busy "$work/two10.txt" "$work/two11.txt" | tr '\n' ' 
 # --- a board killed mid-transfer: old pool kept, activation refused for all, retry succeeds ------
 (timeout 5 candump -n 1 vcan0,402:7FF >/dev/null && kill -9 "${pids[2]}") &
 killer=$!
+# candump must listen before the upload's first frame, or it misses strut 2's begin ack (seen
+# under load: "strut 2 was not killed mid-transfer").
+sleep 0.3
 rc=0
 sb upload --bus vcan0 "$work/p4444.json" --retries 0 --quiet >"$work/killed.txt" || rc=$?
 wait "$killer" || fail "strut 2 was not killed mid-transfer"
