@@ -1,9 +1,10 @@
 # `superball flash` end to end (tests/flash/test_flash.sh): a real OpenSSH server on loopback,
-# boards as directories with a stand-in systemctl. On the host (no CAN): every case but the bus
-# check, the release started as `strut-fw --version` plus a placeholder process. The board
-# package itself is checked by package_deb_<arch> (cmake/Packaging.cmake).
-# Not yet a ctest: the same script inside tools/vcan-sandbox (strut-fw on vcan0, --bus verified),
-# because OpenSSH's session child dies on a signal under the sandbox's user-mode-linux kernel.
+# boards as directories with a stand-in systemctl. The board package itself is checked by
+# package_deb_<arch> (cmake/Packaging.cmake).
+#   flash.loopback  on the host (no CAN): refusals, interrupted copy, a release that does not
+#                   start (rolled back), normal flash, re-flash, six boards, --all stopping
+#   vcan.flash      inside tools/vcan-sandbox: strut-fw on vcan0, flashes verified with --bus, a
+#                   release that never reports rolled back, re-flash
 if(CMAKE_CROSSCOMPILING OR NOT TARGET superball-protocol-gen)
   return()
 endif()
@@ -11,3 +12,9 @@ add_test(NAME flash.loopback
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_flash.sh ${PROJECT_BINARY_DIR}
                  $<TARGET_FILE:superball-protocol-gen>)
 set_tests_properties(flash.loopback PROPERTIES LABELS flash RUN_SERIAL TRUE TIMEOUT 300)
+add_test(NAME vcan.flash
+         COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan-sandbox --timeout ${SUPERBALL_VCAN_TIMEOUT_S}
+                 -- ${CMAKE_CURRENT_SOURCE_DIR}/test_flash.sh ${PROJECT_BINARY_DIR}
+                 $<TARGET_FILE:superball-protocol-gen>)
+math(EXPR _flash_timeout "${SUPERBALL_VCAN_TIMEOUT_S} + 30")
+set_tests_properties(vcan.flash PROPERTIES LABELS vcan RUN_SERIAL TRUE TIMEOUT ${_flash_timeout})

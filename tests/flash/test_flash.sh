@@ -71,7 +71,12 @@ mkdir -p "$t/fakebin" /run/sshd
 cp "$src/tests/flash/fake-systemctl" "$t/fakebin/systemctl"
 ssh-keygen -q -t ed25519 -N '' -f "$t/hostkey"
 ssh-keygen -q -t ed25519 -N '' -f "$t/key"
-echo "environment=\"PATH=$t/fakebin:/usr/sbin:/usr/bin:/sbin:/bin\",environment=\"FAKE_SYSTEMCTL_NO_CAN=$((1 - bus))\" $(cat "$t/key.pub")" >"$t/authorized_keys"
+env_opts="environment=\"PATH=$t/fakebin:/usr/sbin:/usr/bin:/sbin:/bin\",environment=\"FAKE_SYSTEMCTL_NO_CAN=$((1 - bus))\""
+# sshd gives a session a fresh environment: the sandbox's glibc settings (tools/vcan-sandbox,
+# GLIBC_TUNABLES where the host's XSAVE state is too large for user-mode-linux) must be passed on,
+# or every command the session runs dies on a signal.
+[ -z "${GLIBC_TUNABLES:-}" ] || env_opts+=",environment=\"GLIBC_TUNABLES=$GLIBC_TUNABLES\""
+echo "$env_opts $(cat "$t/key.pub")" >"$t/authorized_keys"
 port=$((20000 + RANDOM % 20000))
 cat >"$t/sshd_config" <<CONF
 Port $port
@@ -122,6 +127,9 @@ new_board 0
 [ "$(active 0)" = "0.0.9+old" ] || fail "the old release is not active on board 0"
 old_pid="$(pid 0)"
 
+# Refusals and the interrupted copy do not depend on the bus: the host run (flash.loopback) has
+# them, the sandbox run (vcan.flash, where each SSH session costs seconds) only the bus cases.
+if [ "$bus" = 0 ]; then
 # Wrong architecture and a corrupt package: refused before anything is copied.
 run_flash 0 "$t/wrongarch.deb"
 [ "$rc" -ne 0 ] && grep -q "step check failed: package is for $other_arch" "$t/out" || fail "wrong architecture not refused"
@@ -144,6 +152,7 @@ SUPERBALL_FLASH_SSH="$t/ssh-breaks" run_flash 0 "$good"
   fail "after an interrupted copy the old release is not the one running"
 [ ! -d "$t/board0/var/lib/superball/releases/$version" ] || fail "a partial copy was installed"
 pass "interrupted copy: the old release stays active ($(grep -o 'step [a-z]* failed' "$t/out"))"
+fi
 
 # A release that never reports on the bus: rolled back.
 run_flash 0 "$t/silent.deb"
@@ -167,6 +176,8 @@ run_flash 0 "$good"
   fail "re-flashing the same version was not a no-op"
 pass "re-flashing the installed version does nothing"
 
+six_s="not run"
+if [ "$bus" = 0 ]; then
 # Six boards, one after another; the hosts file's third column is the test's board root.
 kill "$(pid 0)"; rm -rf "$t/board0"
 : >"$t/hosts"
@@ -190,4 +201,5 @@ cat "$t/out"
 [ "$rc" -ne 0 ] && grep -q "stopped at strut 0" "$t/out" || fail "--all did not stop at the first failure"
 [ "$(active 1)" = "$version" ] || fail "--all touched board 1 after board 0 failed"
 pass "--all stops at the first failure"
+fi
 echo "test_flash: package $(basename "$good") $(stat -c %s "$good") bytes; one board $one_s s, six $six_s s"

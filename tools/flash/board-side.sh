@@ -8,6 +8,9 @@
 # Exit status: 0 done; 10 the copy is incomplete; 11 the extracted package is corrupt; 12 the unit
 # did not come up; 2 usage.
 set -euo pipefail
+# Parsed whole before it runs: bash -s reads its script from the same standard input the commands
+# below would otherwise eat from.
+main() {
 action="$1"
 root="${2%/}"
 base="$root/var/lib/superball"
@@ -101,3 +104,5 @@ case "$action" in
     exit 2
     ;;
 esac
+}
+main "$@" </dev/null
