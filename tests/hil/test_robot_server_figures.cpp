@@ -2,34 +2,19 @@
 // status frames, and the summary must count what the lockstep runner's meter would.
 #include <gtest/gtest.h>
 
-#include <deque>
-
 #include "firmware/protocol/messages.hpp"
 #include "sim_hal/hil/robot_server.hpp"
 #include "sim_hal/virtual_robot.hpp"
+#include "tests/hil/queue_port.hpp"
 
 namespace sb::sim::hil {
 namespace {
 
-class FakePort final : public hal::CanPort {
- public:
-  hal::CanStatus send(const hal::CanFrame& /*frame*/, std::uint32_t /*timeout_us*/) override {
-    return hal::CanStatus::kOk;
-  }
-  hal::CanStatus poll(hal::CanFrame& out) override {
-    if (rx.empty()) return hal::CanStatus::kWouldBlock;
-    out = rx.front();
-    rx.pop_front();
-    return hal::CanStatus::kOk;
-  }
-  bool set_filters(std::span<const hal::CanFilter> /*filters*/) override { return true; }
-  hal::CanErrorCounters error_counters() const override { return {}; }
-  std::deque<hal::CanFrame> rx;
-};
+using test::QueuePort;
 
 struct Boards {
   std::array<std::uint8_t, topo::kRods> sequence{};
-  void report(FakePort& port, int face, fw::RecoveryKind recovery, bool gave_up) {
+  void report(QueuePort& port, int face, fw::RecoveryKind recovery, bool gave_up) {
     for (int s = 0; s < topo::kRods; ++s) {
       fw::proto::StrutStatusMsg m;
       m.strut = s;
@@ -45,7 +30,7 @@ struct Boards {
 };
 
 TEST(RobotServerFigures, CountsUnknownTimeAndRecoveriesFromTheStatusFrames) {
-  FakePort port;
+  QueuePort port;
   ServerOptions o;
   o.settle_s = 0.5;
   o.targets = {{50.0, 0.0}, {50.0, 50.0}};

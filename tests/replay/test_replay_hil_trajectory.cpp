@@ -3,34 +3,20 @@
 // reads both (a board that stops talking becomes a timeline marker).
 #include <gtest/gtest.h>
 
-#include <deque>
 #include <filesystem>
 
 #include "firmware/protocol/messages.hpp"
 #include "sim_hal/episode/trajectory_meta.hpp"
 #include "sim_hal/hil/robot_server.hpp"
 #include "sim_hal/virtual_robot.hpp"
+#include "tests/hil/queue_port.hpp"
 #include "tools/replay/replay_data.hpp"
 #include "tools/replay/run_table.hpp"
 
 namespace sb::replay {
 namespace {
 
-class QueuePort final : public hal::CanPort {
- public:
-  hal::CanStatus send(const hal::CanFrame& /*frame*/, std::uint32_t /*timeout_us*/) override {
-    return hal::CanStatus::kOk;
-  }
-  hal::CanStatus poll(hal::CanFrame& out) override {
-    if (rx.empty()) return hal::CanStatus::kWouldBlock;
-    out = rx.front();
-    rx.pop_front();
-    return hal::CanStatus::kOk;
-  }
-  bool set_filters(std::span<const hal::CanFilter> /*filters*/) override { return true; }
-  hal::CanErrorCounters error_counters() const override { return {}; }
-  std::deque<hal::CanFrame> rx;
-};
+using test::QueuePort;
 
 TEST(ReplayHilTrajectory, BoardColumnsComeFromTheStatusFrames) {
   const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "hil-replay";
