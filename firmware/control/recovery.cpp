@@ -117,6 +117,11 @@ RecoveryDecision RecoverySupervisor::step_guess(const RecoveryInputs& in) {
   return kRollBest;
 }
 
+RecoveryDecision RecoverySupervisor::roll_attempt() const {
+  // Attempts 1.. take the next best edges, the last attempt the best one again.
+  return {RecoveryAction::kRoll, attempt_ < stall_edges_ ? attempt_ : 0, kNoFace};
+}
+
 bool RecoverySupervisor::stalled(std::uint64_t since_us, std::uint64_t now_us) const {
   const std::uint64_t settled_from = since_us > settled_since_us_ ? since_us : settled_since_us_;
   return (was_settled_ && reached(settled_from, now_us, config_.flop_timeout_us)) ||
@@ -170,8 +175,7 @@ RecoveryDecision RecoverySupervisor::step_stall(const RecoveryInputs& in) {
     phase_start_us_ = in.now_us;
     return kNeutral;
   }
-  // Attempts 1.. take the next best edges, the last attempt the best one again.
-  return {RecoveryAction::kRoll, attempt_ < stall_edges_ ? attempt_ : 0, kNoFace};
+  return roll_attempt();
 }
 
 bool RecoverySupervisor::note_face_change(const RecoveryInputs& in) {
@@ -229,7 +233,7 @@ RecoveryDecision RecoverySupervisor::retry_next_edge(const RecoveryInputs& in) {
   releasing_ = false;
   phase_start_us_ = in.now_us;
   fallbacks_ = 0;
-  return {RecoveryAction::kRoll, attempt_ < stall_edges_ ? attempt_ : 0, kNoFace};
+  return roll_attempt();
 }
 
 RecoveryDecision RecoverySupervisor::update(const RecoveryInputs& in) {

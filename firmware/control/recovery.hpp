@@ -89,6 +89,8 @@ class RecoverySupervisor {
   RecoveryDecision guess(int index);
   RecoveryDecision step_guess(const RecoveryInputs& in);
   RecoveryDecision step_stall(const RecoveryInputs& in);
+  // The stalled-flop recovery's roll for attempt_.
+  RecoveryDecision roll_attempt() const;
   // The stalled-flop bounds, counted from since_us at the latest.
   bool stalled(std::uint64_t since_us, std::uint64_t now_us) const;
   // Counts the robot falling back onto its named face from one of the face's edges.
