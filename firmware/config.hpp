@@ -3,6 +3,7 @@
 // Defaults follow docs/ARCHITECTURE.md and the paper (100 Hz control, 0.6-1.1 m rest lengths).
 #include <cstdint>
 
+#include "hal/drive_mechanics.hpp"
 #include "hal/muscle_drive.hpp"
 
 namespace sb::fw {
@@ -71,6 +72,38 @@ struct CommandConfig {
   std::uint32_t frame_timeout_us = 500'000;
 };
 
+// The CiA 402 drives on a strut's own drive bus (firmware/drives/cia402): the winch between the
+// drive's encoder counts and motor current and the cable's rest length and tension, and the
+// CANopen timing the board's master keeps. The winch numbers are floats like every config number
+// (the file reader's kinds); the conversions compute in double.
+struct DriveConfig {
+  float spool_radius_m = static_cast<float>(hal::kSpoolRadius_m);
+  float gear_ratio = static_cast<float>(hal::kGearRatio);  // motor turns per spool turn
+  float encoder_counts_per_motor_rev = static_cast<float>(hal::kEncoderCountsPerMotorRev);
+  float torque_constant_Nm_per_A = static_cast<float>(hal::kTorqueConstant_NmPerA);
+  // What 0x6078's per mille refer to; the drive's own 0x6075 must agree (checked at bring-up).
+  float motor_rated_current_A = static_cast<float>(hal::kMotorRatedCurrent_A);
+  // Profile velocity (0x6081): the training motor's speed.
+  float speed_limit_mps = 0.2f;
+  // One SDO request's answer must come within this; a timed-out request is tried again this many
+  // times (an abort is never retried: the drive said no).
+  std::uint32_t sdo_timeout_us = 50'000;
+  int sdo_retries = 2;
+  // The drives' heartbeat (0x1017), and the board's watch on it: lost after three periods, so one
+  // or two frames lost on a loaded bus are no fault.
+  std::uint32_t heartbeat_producer_ms = 100;
+  std::uint32_t heartbeat_consumer_timeout_ms = 300;
+  // A drive in fault gets this many fault resets, one per fault_reset_wait_us; the count starts
+  // again once the drive has been operation enabled for fault_count_reset_us.
+  int fault_reset_attempts = 3;
+  std::uint32_t fault_reset_wait_us = 100'000;
+  std::uint32_t fault_count_reset_us = 10'000'000;
+  // A drive whose bring-up timed out (not powered yet, say) starts it again after
+  // bringup_retry_us, at most bringup_attempts times in all; then the bank has failed.
+  int bringup_attempts = 3;
+  std::uint32_t bringup_retry_us = 1'000'000;
+};
+
 struct FirmwareConfig {
   RestLengthLimits rest_length{};
 
@@ -114,6 +147,8 @@ struct FirmwareConfig {
   UploadConfig upload{};
 
   CommandConfig command{};
+
+  DriveConfig drive{};
 };
 
 }  // namespace sb::fw

@@ -60,6 +60,25 @@ void firmware_config_fields(V& v, C& c) {
   v.group("command", c.command, [](auto& g, auto& k) {
     g.field("frame_timeout_us", k.frame_timeout_us, U{10'000}, U{60'000'000});
   });
+  // The winch ranges span any plausible servo and spool; a zero would divide.
+  v.group("drive", c.drive, [](auto& g, auto& d) {
+    g.field("spool_radius_m", d.spool_radius_m, 0.001f, 0.1f);
+    g.field("gear_ratio", d.gear_ratio, 1.0f, 1000.0f);
+    g.field("encoder_counts_per_motor_rev", d.encoder_counts_per_motor_rev, 1.0f, 1'048'576.0f);
+    g.field("torque_constant_Nm_per_A", d.torque_constant_Nm_per_A, 0.0001f, 10.0f);
+    g.field("motor_rated_current_A", d.motor_rated_current_A, 0.01f, 100.0f);
+    g.field("speed_limit_mps", d.speed_limit_mps, 0.001f, 2.0f);
+    g.field("sdo_timeout_us", d.sdo_timeout_us, U{1'000}, U{10'000'000});
+    g.field("sdo_retries", d.sdo_retries, 0, 10);
+    // 0x1017 is a u16 of ms; 0 would switch the heartbeat off, and with it the watch.
+    g.field("heartbeat_producer_ms", d.heartbeat_producer_ms, U{10}, U{65'535});
+    g.field("heartbeat_consumer_timeout_ms", d.heartbeat_consumer_timeout_ms, U{20}, U{600'000});
+    g.field("fault_reset_attempts", d.fault_reset_attempts, 0, 100);
+    g.field("fault_reset_wait_us", d.fault_reset_wait_us, U{10'000}, U{60'000'000});
+    g.field("fault_count_reset_us", d.fault_count_reset_us, U{0}, kConfigMaxTimeout_us);
+    g.field("bringup_attempts", d.bringup_attempts, 1, 100);
+    g.field("bringup_retry_us", d.bringup_retry_us, U{10'000}, kConfigMaxTimeout_us);
+  });
 }
 
 }  // namespace sb::fw::app

@@ -3,7 +3,10 @@
 add_library(sb_can_drives STATIC
   can_endcap_sensor_pair.cpp
   can_muscle_drive_bank.cpp
+  cia402/bringup_sequence.cpp
+  cia402/cia402_drive_bank.cpp
   cia402/cia402_profile.cpp
+  cia402/sdo_client.cpp
 )
 # RTTI stays on, as in hal/linux: these classes' vtables (and so their typeinfo) are emitted here,
 # and UBSan's vptr check in the tests needs that typeinfo.
