@@ -25,8 +25,8 @@ target_link_libraries(sb_sim
   PUBLIC sb_topology sb_hal
   PRIVATE PkgConfig::BULLET Eigen3::Eigen nlohmann_json::nlohmann_json)
 
-# Owned by the bus, lockstep and HIL work; picked up when present.
-foreach(part bus lockstep hil)
+# Owned by the bus, CANopen drive, lockstep and HIL work; picked up when present.
+foreach(part bus canopen lockstep hil)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()
