@@ -28,10 +28,6 @@ constexpr std::uint8_t to_u8_or_unknown(int v) {
   return (v >= 0 && v < proto::kUnknown8) ? static_cast<std::uint8_t>(v) : proto::kUnknown8;
 }
 
-bool older_than(std::uint64_t stamp_us, std::uint64_t now_us, std::uint32_t timeout_us) {
-  return now_us > stamp_us && now_us - stamp_us > timeout_us;
-}
-
 }  // namespace
 
 StrutNode::StrutNode(int strut_id, const StrutHardware& hardware, const Pool& builtin_pool,
@@ -140,7 +136,7 @@ void StrutNode::handle_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
         contacts_.on_status(msg.strut, msg.contact_lo, msg.contact_hi, msg.contact_valid, now_us);
         if (msg.strut >= 0 && msg.strut < topo::kRods) {
           reported_face_[msg.strut] = msg.face == proto::kUnknown8 ? kNoFace : msg.face;
-          reported_rx_us_[msg.strut] = now_us;
+          reported_rx_[msg.strut].note(now_us);
           reported_settled_[msg.strut] = msg.drives_settled;
           reported_estop_[msg.strut] = (msg.fault_word & kFaultEstop) != 0;
         }
@@ -149,10 +145,7 @@ void StrutNode::handle_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
     }
     case proto::MsgId::kGoal: {
       ok = proto::decode(frame, goal_);
-      if (ok) {
-        have_goal_ = true;
-        goal_rx_us_ = now_us;
-      }
+      if (ok) goal_rx_.note(now_us);
       break;
     }
     case proto::MsgId::kCommandBegin:
@@ -249,8 +242,7 @@ FaceEstimate StrutNode::follow_leader(FaceEstimate mine, std::uint64_t now_us) {
 }
 
 bool StrutNode::peer_fresh(int strut, std::uint64_t now_us) const {
-  return reported_rx_us_[strut] != 0 &&
-         !older_than(reported_rx_us_[strut], now_us, config_.status_timeout_us);
+  return reported_rx_[strut].fresh(now_us, config_.status_timeout_us);
 }
 
 bool StrutNode::note_settled(
@@ -378,8 +370,7 @@ void StrutNode::step() {
   // could be stale while looking right: the board claims no state (kFaultUnknownState holds).
   if (std::popcount(static_cast<unsigned>(unknown)) >= 2) face = FaceEstimate{};
 
-  const bool goal_fresh =
-      have_goal_ && goal_.valid && !older_than(goal_rx_us_, now_us, config_.goal_timeout_us);
+  const bool goal_fresh = goal_.valid && goal_rx_.fresh(now_us, config_.goal_timeout_us);
   std::array<hal::MuscleFeedback, topo::kMusclesPerStrut> feedback{};
   const bool feedback_ok = read_feedback(now_us, feedback);
   note_bus_counters();

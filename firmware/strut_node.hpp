@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "firmware/command/command_server.hpp"
+#include "firmware/common/freshness.hpp"
 #include "firmware/common/vec3.hpp"
 #include "firmware/config.hpp"
 #include "firmware/control/agents.hpp"
@@ -173,15 +174,14 @@ class StrutNode {
   CommandServer command_;
 
   proto::GoalMsg goal_{};
-  bool have_goal_ = false;
-  std::uint64_t goal_rx_us_ = 0;
+  RxStamp goal_rx_;
   bool own_lo_ = false;
   bool own_hi_ = false;
   bool own_valid_ = false;
   std::array<hal::ContactReading, kEndcapsPerStrut> last_valid_reading_{};
   // The face each strut last reported in its status frame, and when it arrived.
   std::array<int, topo::kRods> reported_face_{kNoFace, kNoFace, kNoFace, kNoFace, kNoFace, kNoFace};
-  std::array<std::uint64_t, topo::kRods> reported_rx_us_{};
+  std::array<RxStamp, topo::kRods> reported_rx_{};
   std::array<bool, topo::kRods> reported_settled_{};
   std::array<bool, topo::kRods> reported_estop_{};
   // Rest lengths of the last kSettleRing cycles, per muscle, for the settled test.

@@ -2,6 +2,8 @@
 
 #include <span>
 
+#include "firmware/common/freshness.hpp"
+
 namespace sb::fw {
 
 using command::Command;
@@ -113,8 +115,7 @@ CommandEffect CommandServer::step(std::uint64_t now_us, bool holding, bool estop
     state_ = State::kExecuting;
     return worker_->idle() ? finish() : CommandEffect::kNone;  // an inline worker
   }
-  if (state_ == State::kReceiving && now_us > last_rx_us_ &&
-      now_us - last_rx_us_ > config_.frame_timeout_us) {
+  if (state_ == State::kReceiving && older_than(last_rx_us_, now_us, config_.frame_timeout_us)) {
     reply(session_, cmd_.command, Result::kTimeout, 0, cmd_.counter);
     drop();
   }

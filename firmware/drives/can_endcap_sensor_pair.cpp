@@ -1,5 +1,6 @@
 #include "firmware/drives/can_endcap_sensor_pair.hpp"
 
+#include "firmware/common/freshness.hpp"
 #include "firmware/protocol/messages.hpp"
 
 namespace sb::fw {
@@ -18,9 +19,8 @@ std::array<hal::EndcapSensor*, kEndcapsPerPair> CanEndcapSensorPair::sensor_poin
 }
 
 hal::ContactReading CanEndcapSensorPair::Sensor::read() const {
-  const std::uint64_t now_us = pair->clock_.now_us();
-  const bool fresh = now_us <= stamp_us || now_us - stamp_us <= pair->stale_after_us_;
-  return {in_contact, heard && reported_valid && fresh, stamp_us};
+  const bool is_fresh = fresh(stamp_us, pair->clock_.now_us(), pair->stale_after_us_);
+  return {in_contact, heard && reported_valid && is_fresh, stamp_us};
 }
 
 void CanEndcapSensorPair::on_frame(const hal::CanFrame& frame) {

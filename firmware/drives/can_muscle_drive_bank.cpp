@@ -21,10 +21,6 @@ std::array<hal::MuscleDrive*, topo::kMusclesPerStrut> CanMuscleDriveBank::drive_
   return out;
 }
 
-bool CanMuscleDriveBank::fresh(std::uint64_t stamp_us, std::uint64_t now_us) const {
-  return now_us <= stamp_us || now_us - stamp_us <= stale_after_us_;
-}
-
 void CanMuscleDriveBank::Drive::command_rest_length(float target_m_in) {
   target_m = target_m_in;
   has_target = true;
@@ -36,7 +32,7 @@ hal::MuscleFeedback CanMuscleDriveBank::Drive::feedback() const {
   fb.tension_N = tension_N;
   // The bus carries neither the cable's geometric length nor a stall flag.
   fb.stamp_us = stamp_us;
-  fb.valid = heard && bank->fresh(stamp_us, bank->clock_.now_us());
+  fb.valid = heard && fresh(stamp_us, bank->clock_.now_us(), bank->stale_after_us_);
   return fb;
 }
 

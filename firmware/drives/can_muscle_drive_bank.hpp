@@ -12,6 +12,7 @@
 #include <array>
 #include <cstdint>
 
+#include "firmware/common/freshness.hpp"
 #include "firmware/protocol/frame_sink.hpp"
 #include "firmware/protocol/messages.hpp"
 #include "firmware/topology/ownership.hpp"
@@ -80,8 +81,6 @@ class CanMuscleDriveBank final : public FrameSink {
     float tension_N = 0.0f;
     std::uint64_t stamp_us = 0;
   };
-
-  bool fresh(std::uint64_t stamp_us, std::uint64_t now_us) const;
 
   int strut_;
   const hal::Clock& clock_;

@@ -18,6 +18,7 @@
 // next frame, within a repeat period; until then the face is still being debounced.
 #include <cstdint>
 
+#include "firmware/common/freshness.hpp"
 #include "firmware/protocol/message_table.hpp"
 #include "firmware/protocol/messages.hpp"
 
@@ -46,14 +47,11 @@ class EstopLatch {
     if (!m.stop) return;
     if (!latched_) source_ = m.source_node;  // the first source is the one that stopped it
     latched_ = true;
-    heard_ = true;
-    heard_us_ = now_us;
+    heard_.note(now_us);
   }
 
   // A stop source's frame was heard within kEstopAssertTimeout_us.
-  bool asserted(std::uint64_t now_us) const {
-    return heard_ && (now_us <= heard_us_ || now_us - heard_us_ <= kEstopAssertTimeout_us);
-  }
+  bool asserted(std::uint64_t now_us) const { return heard_.fresh(now_us, kEstopAssertTimeout_us); }
 
   // Once per cycle, after the bus was drained: ends the boot hold when the robot is clear.
   void update(std::uint64_t now_us, bool any_peer_fresh, bool fresh_peer_reports_estop) {
@@ -83,10 +81,9 @@ class EstopLatch {
  private:
   bool latched_ = false;
   bool boot_held_ = false;
-  bool heard_ = false;
+  RxStamp heard_;
   std::uint8_t source_ = kEstopSourceNone;
   std::uint64_t boot_us_ = 0;
-  std::uint64_t heard_us_ = 0;
 };
 
 }  // namespace sb::fw

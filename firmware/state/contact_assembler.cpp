@@ -7,19 +7,25 @@ ContactAssembler::ContactAssembler(int own_strut, std::uint32_t status_timeout_u
 
 void ContactAssembler::set_own(bool contact_lo, bool contact_hi, bool valid, std::uint64_t now_us) {
   if (own_strut_ < 0 || own_strut_ >= topo::kRods) return;
-  struts_[own_strut_] = {contact_lo, contact_hi, valid, true, now_us};
+  set(struts_[own_strut_], contact_lo, contact_hi, valid, now_us);
 }
 
 void ContactAssembler::on_status(int strut, bool contact_lo, bool contact_hi, bool valid,
                                  std::uint64_t rx_us) {
   if (strut < 0 || strut >= topo::kRods || strut == own_strut_) return;
-  struts_[strut] = {contact_lo, contact_hi, valid, true, rx_us};
+  set(struts_[strut], contact_lo, contact_hi, valid, rx_us);
+}
+
+void ContactAssembler::set(StrutBits& s, bool contact_lo, bool contact_hi, bool valid,
+                           std::uint64_t rx_us) {
+  s.contact_lo = contact_lo;
+  s.contact_hi = contact_hi;
+  s.valid = valid;
+  s.rx.note(rx_us);
 }
 
 bool ContactAssembler::fresh(const StrutBits& s, std::uint64_t now_us) const {
-  if (!s.received || !s.valid) return false;
-  // A stamp from the future (clock jitter between threads) counts as fresh.
-  return now_us <= s.rx_us || now_us - s.rx_us <= status_timeout_us_;
+  return s.valid && s.rx.fresh(now_us, status_timeout_us_);
 }
 
 ContactSnapshot ContactAssembler::snapshot(std::uint64_t now_us) const {

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 
+#include "firmware/common/freshness.hpp"
 #include "firmware/topology/geometry.hpp"
 
 namespace sb::fw {
@@ -40,9 +41,9 @@ class ContactAssembler {
     bool contact_lo = false;
     bool contact_hi = false;
     bool valid = false;
-    bool received = false;
-    std::uint64_t rx_us = 0;
+    RxStamp rx;
   };
+  static void set(StrutBits& s, bool contact_lo, bool contact_hi, bool valid, std::uint64_t rx_us);
   bool fresh(const StrutBits& s, std::uint64_t now_us) const;
 
   int own_strut_;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "firmware/common/freshness.hpp"
+
 namespace sb::fw {
 
 FaceEstimator::FaceEstimator(FaceEstimatorConfig config)
@@ -20,7 +22,7 @@ void FaceEstimator::note_landing(std::uint16_t word, std::uint16_t known, std::u
   if (known != kAllNodesMask) return;
   const int face = only_face_in_contact(word);
   if (face == kNoFace) return;
-  const bool again = face == landed_face_ && now_us - landed_us_ <= landing_window_us_;
+  const bool again = face == landed_face_ && fresh(landed_us_, now_us, landing_window_us_);
   landed_count_ = again ? std::min(landed_count_ + 1, debounce_samples_) : 1;
   landed_face_ = face;
   landed_us_ = now_us;
@@ -34,7 +36,7 @@ void FaceEstimator::take_landed_face(std::uint64_t now_us) {
 }
 
 FaceEstimate FaceEstimator::hold(std::uint64_t now_us) {
-  if (face_ != kNoFace && now_us > supported_us_ && now_us - supported_us_ > hold_timeout_us_) {
+  if (face_ != kNoFace && older_than(supported_us_, now_us, hold_timeout_us_)) {
     face_ = kNoFace;
   }
   status_ = face_ == kNoFace ? FaceStatus::kUnknown : FaceStatus::kHolding;

@@ -4,6 +4,7 @@
 #include <span>
 
 #include "firmware/common/crc32.hpp"
+#include "firmware/common/freshness.hpp"
 
 namespace sb::fw {
 
@@ -140,8 +141,7 @@ void UploadServer::step(std::uint64_t now_us, bool may_write) {
     store_record();
     return;
   }
-  if (state_ == State::kReceiving && now_us > last_rx_us_ &&
-      now_us - last_rx_us_ > config_.frame_timeout_us) {
+  if (state_ == State::kReceiving && older_than(last_rx_us_, now_us, config_.frame_timeout_us)) {
     abort(session_, AbortReason::kTimeout, 0);
   }
 }

@@ -1,5 +1,6 @@
 #include "sim_hal/hil/status_tracker.hpp"
 
+#include "firmware/common/freshness.hpp"
 #include "firmware/safety/fault_word.hpp"
 
 namespace sb::sim::hil {
@@ -49,8 +50,7 @@ void StatusTracker::update(std::uint64_t now_us, double run_time_s) {
   for (int i = 0; i < topo::kRods; ++i) {
     const auto s = static_cast<std::size_t>(i);
     StrutRecord& r = records_[s];
-    const bool now_alive =
-        r.heard && (now_us <= r.last_rx_us || now_us - r.last_rx_us <= alive_timeout_us_);
+    const bool now_alive = r.heard && fw::fresh(r.last_rx_us, now_us, alive_timeout_us_);
     if (armed_ && now_alive != reported_[s]) {
       events_.push_back({run_time_s, i, now_alive});
       if (now_alive) {
