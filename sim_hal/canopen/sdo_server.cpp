@@ -38,6 +38,16 @@ SdoPayload SdoServer::abort_payload(std::uint16_t index, std::uint8_t sub, SdoAb
   return p;
 }
 
+SdoPayload SdoServer::stray_segment() {
+  // A segment of no transfer (or of the other direction): the abort names the transfer in
+  // progress, or no object (0, 0) when there is none.
+  if (phase_ == Phase::kIdle) {
+    index_ = 0;
+    sub_ = 0;
+  }
+  return fail(SdoAbort::kCommandSpecifierInvalid);
+}
+
 SdoPayload SdoServer::fail(SdoAbort code) {
   phase_ = Phase::kIdle;
   return abort_payload(index_, sub_, code);
@@ -67,10 +77,10 @@ std::optional<SdoPayload> SdoServer::on_request(const SdoPayload& req, std::uint
                  : initiate_upload(index, sub);
     }
     case static_cast<std::uint8_t>(co::SdoClientCs::kDownloadSegment):
-      if (phase_ != Phase::kDownloading) return fail(SdoAbort::kCommandSpecifierInvalid);
+      if (phase_ != Phase::kDownloading) return stray_segment();
       return download_segment(req);
     case static_cast<std::uint8_t>(co::SdoClientCs::kUploadSegment):
-      if (phase_ != Phase::kUploading) return fail(SdoAbort::kCommandSpecifierInvalid);
+      if (phase_ != Phase::kUploading) return stray_segment();
       return upload_segment(req);
     default:  // block transfers (5, 6) and 7: not offered
       if (phase_ == Phase::kIdle) {

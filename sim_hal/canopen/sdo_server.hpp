@@ -44,6 +44,7 @@ class SdoServer {
   SdoPayload initiate_upload(std::uint16_t index, std::uint8_t sub);
   SdoPayload upload_segment(const SdoPayload& req);
   SdoPayload fail(fw::canopen::SdoAbort code);
+  SdoPayload stray_segment();
 
   ObjectDictionary& od_;
   std::uint32_t timeout_ms_;

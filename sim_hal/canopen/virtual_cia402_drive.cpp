@@ -219,7 +219,7 @@ void VirtualCia402Drive::build_dictionary() {
            .value = as_raw(std::numeric_limits<std::int32_t>::min()),
            .check = [this](std::uint32_t raw) -> SdoResult {
              if (as_i32(raw) > od_.get_signed(c402::kObjSoftwarePositionLimit, 2)) {
-               return SdoAbort::kValueTooHigh;
+               return SdoAbort::kMaxLessThanMin;
              }
              return std::nullopt;
            }});
@@ -230,7 +230,7 @@ void VirtualCia402Drive::build_dictionary() {
            .value = as_raw(std::numeric_limits<std::int32_t>::max()),
            .check = [this](std::uint32_t raw) -> SdoResult {
              if (as_i32(raw) < od_.get_signed(c402::kObjSoftwarePositionLimit, 1)) {
-               return SdoAbort::kValueTooLow;
+               return SdoAbort::kMaxLessThanMin;
              }
              return std::nullopt;
            }});

@@ -85,6 +85,7 @@ enum class SdoAbort : std::uint32_t {
   kInvalidValue = 0x0609'0030,
   kValueTooHigh = 0x0609'0031,
   kValueTooLow = 0x0609'0032,
+  kMaxLessThanMin = 0x0609'0036,
   kGeneralError = 0x0800'0000,
   kCannotStore = 0x0800'0020,
   kCannotStoreLocalControl = 0x0800'0021,
