@@ -8,6 +8,18 @@ target_link_libraries(test_can_drives PRIVATE sb_can_drives)
 superball_test(test_can_drives_alloc test_can_drives_alloc.cpp)
 target_link_libraries(test_can_drives_alloc PRIVATE sb_can_drives)
 
+# The CiA 402 master (firmware/drives/cia402) against the CiA 301/402 specs: the unit
+# conversions, the SDO client, the bring-up frame by frame and each fault reaction on scripted
+# drives, under a StrutNode; and (own binary, it counts heap use) the step's allocations.
+superball_test(test_cia402_units ../unit/test_cia402_units.cpp)
+target_link_libraries(test_cia402_units PRIVATE sb_can_drives)
+superball_test(test_cia402_sdo ../unit/test_cia402_sdo.cpp)
+target_link_libraries(test_cia402_sdo PRIVATE sb_can_drives)
+superball_test(test_cia402_bank ../unit/test_cia402_bank.cpp)
+target_link_libraries(test_cia402_bank PRIVATE sb_can_drives)
+superball_test(test_cia402_alloc ../unit/test_cia402_alloc.cpp)
+target_link_libraries(test_cia402_alloc PRIVATE sb_can_drives)
+
 # strut-fw: argument parsing, schedule, stats; and the process's own failure modes.
 superball_test(test_strut_fw_app test_strut_fw_app.cpp)
 target_link_libraries(test_strut_fw_app PRIVATE sb_strut_fw_app)

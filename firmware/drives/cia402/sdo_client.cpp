@@ -224,51 +224,59 @@ void SdoClient::step(std::uint64_t now_us, hal::CanPort& port) {
   }
 }
 
+namespace {
+struct AbortText {
+  std::uint32_t code;
+  const char* text;
+};
+// Table 22's texts; a table rather than a switch, so a code added to SdoAbort needs no edit here.
+constexpr AbortText kAbortTexts[] = {
+    {static_cast<std::uint32_t>(canopen::SdoAbort::kToggleNotAlternated),
+     "toggle bit not alternated"},
+    {static_cast<std::uint32_t>(canopen::SdoAbort::kTimeout), "SDO protocol timed out"},
+    {static_cast<std::uint32_t>(canopen::SdoAbort::kCommandSpecifierInvalid),
+     "command specifier not valid or unknown"},
+    {static_cast<std::uint32_t>(canopen::SdoAbort::kUnsupportedAccess),
+     "unsupported access to an object"},
+    {static_cast<std::uint32_t>(canopen::SdoAbort::kWriteOnly),
+     "attempt to read a write only object"},
+    {static_cast<std::uint32_t>(canopen::SdoAbort::kReadOnly),
+     "attempt to write a read only object"},
+    {static_cast<std::uint32_t>(canopen::SdoAbort::kObjectDoesNotExist),
+     "object does not exist in the object dictionary"},
+    {static_cast<std::uint32_t>(canopen::SdoAbort::kCannotMapToPdo),
+     "object cannot be mapped to the PDO"},
+    {static_cast<std::uint32_t>(canopen::SdoAbort::kPdoLengthExceeded),
+     "the number and length of the objects to be mapped would exceed PDO length"},
+    {static_cast<std::uint32_t>(canopen::SdoAbort::kGeneralIncompatibility),
+     "general internal incompatibility in the device"},
+    {static_cast<std::uint32_t>(canopen::SdoAbort::kLengthMismatch),
+     "data type does not match, length of service parameter does not match"},
+    {static_cast<std::uint32_t>(canopen::SdoAbort::kLengthTooHigh),
+     "data type does not match, length of service parameter too high"},
+    {static_cast<std::uint32_t>(canopen::SdoAbort::kLengthTooLow),
+     "data type does not match, length of service parameter too low"},
+    {static_cast<std::uint32_t>(canopen::SdoAbort::kSubIndexDoesNotExist),
+     "sub-index does not exist"},
+    {static_cast<std::uint32_t>(canopen::SdoAbort::kInvalidValue), "invalid value for parameter"},
+    {static_cast<std::uint32_t>(canopen::SdoAbort::kValueTooHigh),
+     "value of parameter written too high"},
+    {static_cast<std::uint32_t>(canopen::SdoAbort::kValueTooLow),
+     "value of parameter written too low"},
+    {static_cast<std::uint32_t>(canopen::SdoAbort::kGeneralError), "general error"},
+    {static_cast<std::uint32_t>(canopen::SdoAbort::kCannotStore),
+     "data cannot be transferred or stored to the application"},
+    {static_cast<std::uint32_t>(canopen::SdoAbort::kCannotStoreLocalControl),
+     "data cannot be transferred or stored because of local control"},
+    {static_cast<std::uint32_t>(canopen::SdoAbort::kCannotStoreDeviceState),
+     "data cannot be transferred or stored because of the present device state"},
+    {0x0609'0036, "maximum value is less than minimum value"},
+};
+}  // namespace
+
 const char* sdo_abort_text(std::uint32_t code) {
-  using canopen::SdoAbort;
-  switch (static_cast<SdoAbort>(code)) {
-    case SdoAbort::kToggleNotAlternated:
-      return "toggle bit not alternated";
-    case SdoAbort::kTimeout:
-      return "SDO protocol timed out";
-    case SdoAbort::kCommandSpecifierInvalid:
-      return "command specifier not valid or unknown";
-    case SdoAbort::kUnsupportedAccess:
-      return "unsupported access to an object";
-    case SdoAbort::kWriteOnly:
-      return "attempt to read a write only object";
-    case SdoAbort::kReadOnly:
-      return "attempt to write a read only object";
-    case SdoAbort::kObjectDoesNotExist:
-      return "object does not exist in the object dictionary";
-    case SdoAbort::kCannotMapToPdo:
-      return "object cannot be mapped to the PDO";
-    case SdoAbort::kPdoLengthExceeded:
-      return "the number and length of the objects to be mapped would exceed PDO length";
-    case SdoAbort::kGeneralIncompatibility:
-      return "general internal incompatibility in the device";
-    case SdoAbort::kLengthMismatch:
-      return "data type does not match, length of service parameter does not match";
-    case SdoAbort::kLengthTooHigh:
-      return "data type does not match, length of service parameter too high";
-    case SdoAbort::kLengthTooLow:
-      return "data type does not match, length of service parameter too low";
-    case SdoAbort::kSubIndexDoesNotExist:
-      return "sub-index does not exist";
-    case SdoAbort::kInvalidValue:
-      return "invalid value for parameter";
-    case SdoAbort::kValueTooHigh:
-      return "value of parameter written too high";
-    case SdoAbort::kValueTooLow:
-      return "value of parameter written too low";
-    case SdoAbort::kGeneralError:
-      return "general error";
-    case SdoAbort::kCannotStore:
-      return "data cannot be transferred or stored to the application";
-    case SdoAbort::kCannotStoreLocalControl:
-      return "data cannot be transferred or stored because of local control";
-    case SdoAbort::kCannotStoreDeviceState:
-      return "data cannot be transferred or stored because of the present device state";
+  for (const AbortText& a : kAbortTexts) {
+    if (a.code == code) return a.text;
   }
   return "unknown abort code";
 }
