@@ -101,12 +101,27 @@ TEST(Cia402Bringup, CyclicSyncPositionFrameByFrameThenTheWalk) {
     EXPECT_NEAR(fb.rest_length_m, 0.85f, 1e-5f);
   }
   EXPECT_TRUE(bus.bank.status().operational);
-  // Running: the commanded rest length goes out as counts, every cycle.
+  // Running: the commanded rest length goes out as counts, every cycle, moving at the speed
+  // limit (CSP has no profile of its own): 0.2 m/s * 10 ms = 2 mm = 4,563 counts per cycle.
+  const std::int32_t c09 = rest_length_to_counts(0.9f, drive_units(bus.config));
+  const std::int32_t per_cycle =
+      static_cast<std::int32_t>(expected(bus.config, bus.limits).profile_velocity / 100);
+  EXPECT_EQ(per_cycle, 4563);
   bus.bank.drive(2).command_rest_length(0.9f);
   bus.cycle();
   EXPECT_EQ(bus.controlword(2), kEnableOperation);
-  EXPECT_EQ(bus.target(2), rest_length_to_counts(0.9f, drive_units(bus.config)));
+  EXPECT_EQ(bus.target(2), kPos + 2 + per_cycle);
   EXPECT_EQ(bus.target(1), kPos + 1) << "an uncommanded drive holds";
+  int cycles_to_target = 1;
+  while (bus.target(2) != c09 && cycles_to_target < 100) {
+    bus.bank.drive(2).command_rest_length(0.9f);
+    bus.cycle();
+    ++cycles_to_target;
+    EXPECT_LE(bus.target(2), c09);
+  }
+  // 0.05 m at 2 mm per cycle: 114,080 counts in 26 cycles.
+  EXPECT_EQ(c09 - (kPos + 2), 114'080);
+  EXPECT_EQ(cycles_to_target, 26);
   bus.tpdo[2].current_permille = 140;  // 50 N
   bus.cycles_n(2);
   EXPECT_NEAR(bus.bank.drive(2).feedback().tension_N, 49.98f, 0.01f);

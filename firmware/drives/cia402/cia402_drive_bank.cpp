@@ -55,7 +55,9 @@ Cia402DriveBank::Cia402DriveBank(const hal::Clock& clock, const DriveConfig& con
       limits_(limits),
       units_(drive_units(config)),
       feedback_timeout_us_(feedback_timeout_us),
-      heartbeat_timeout_us_(config.heartbeat_consumer_timeout_ms * 1000u) {
+      heartbeat_timeout_us_(config.heartbeat_consumer_timeout_ms * 1000u),
+      speed_counts_per_s_(
+          speed_to_counts_per_s(static_cast<double>(config.speed_limit_mps), units_)) {
   for (int k = 0; k < kDrivesPerBus; ++k) {
     drives_[k].bank = this;
     drives_[k].k = k;
@@ -375,8 +377,14 @@ void Cia402DriveBank::send_rpdo(int k, std::uint64_t now_us, bool quick_stop, ha
             d.has_target ? rest_length_to_counts(static_cast<double>(d.target_m), units_)
                          : n.setpoint_counts;
         if (s.mode == Mode::kCyclicSyncPosition) {
+          // CSP has no profile generator: the drive follows the target as given, so the board
+          // moves it at the speed limit (what 0x6081 does in PP), never in a jump.
           cw = kCmdEnableOperation;
-          n.setpoint_counts = wanted;
+          const std::int64_t gap = static_cast<std::int64_t>(wanted) - n.setpoint_counts;
+          const std::int64_t step = gap > max_step_counts_
+                                        ? max_step_counts_
+                                        : (gap < -max_step_counts_ ? -max_step_counts_ : gap);
+          n.setpoint_counts = static_cast<std::int32_t>(n.setpoint_counts + step);
         } else {
           // Profile position, single set-point with change set immediately: raise bit 4 with a new
           // target while the drive shows no acknowledge; lower it once the drive acknowledges.
@@ -419,6 +427,14 @@ void Cia402DriveBank::step(std::uint64_t now_us, bool quick_stop, hal::CanPort& 
     for (int k = 0; k < kDrivesPerBus; ++k) start_bringup(k, now_us);
     started_ = true;
   }
+  // A cycle's worth of travel at the speed limit; a stall longer than the feedback timeout moves
+  // no further than that.
+  const std::uint64_t dt_us = elapsed(now_us, last_step_us_ == 0 ? now_us : last_step_us_);
+  const std::uint64_t capped_us = dt_us < feedback_timeout_us_ ? dt_us : feedback_timeout_us_;
+  max_step_counts_ = static_cast<std::int32_t>(static_cast<std::uint64_t>(speed_counts_per_s_) *
+                                               capped_us / 1'000'000u);
+  if (max_step_counts_ < 1) max_step_counts_ = 1;
+  last_step_us_ = now_us;
   bool any_running = false;
   for (int k = 0; k < kDrivesPerBus && !status_.failed; ++k) {
     Node& n = nodes_[k];

@@ -175,6 +175,9 @@ class Cia402DriveBank {
   Cia402BankStatus status_{};
   std::uint32_t own_send_failures_ = 0;
   bool started_ = false;
+  std::uint32_t speed_counts_per_s_ = 0;
+  std::int32_t max_step_counts_ = 1;  // CSP: the most the target moves in this step
+  std::uint64_t last_step_us_ = 0;
 };
 
 }  // namespace sb::fw::cia402
