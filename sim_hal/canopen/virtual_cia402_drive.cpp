@@ -141,7 +141,14 @@ void VirtualCia402Drive::build_dictionary() {
            .pdo = OdPdo::kRx,
            .value = 0,
            .on_write = [this](std::uint32_t cw) {
-             apply_controlword(static_cast<std::uint16_t>(cw));
+             // From an RPDO, the controlword acts once every object of the PDO is stored, so
+             // that a new set-point sees the target that came with it.
+             if (unpacking_rpdo_) {
+               rpdo_controlword_ = static_cast<std::uint16_t>(cw);
+               rpdo_has_controlword_ = true;
+             } else {
+               apply_controlword(static_cast<std::uint16_t>(cw));
+             }
            }});
   ro(c402::kObjStatusword, 0, 2, false, OdPdo::kTx, 0);
   od_.add({.index = c402::kObjQuickStopOption,
@@ -431,7 +438,7 @@ void VirtualCia402Drive::update_motion(std::uint64_t now_us) {
       const double max_step = speed_limit_counts_per_s() * dt_s;
       const double step = std::clamp(goal_counts_ - command_counts_, -max_step, max_step);
       command_counts_ += step;
-      velocity_counts_per_s_ = dt_s > 0.0 ? step / dt_s : 0.0;
+      if (dt_s > 0.0) velocity_counts_per_s_ = step / dt_s;  // a SYNC at the same instant keeps it
       if (m == c402::Mode::kProfilePosition && pp_buffered_ &&
           std::abs(goal_counts_ - command_counts_) < 0.5) {
         goal_counts_ = pp_buffered_goal_;
@@ -637,7 +644,12 @@ void VirtualCia402Drive::handle_sync(std::vector<hal::CanFrame>& out) {
   if (rpdo_pending_) {
     rpdo_pending_ = false;
     const std::span<const std::uint8_t> data(rpdo_frame_.data.data(), rpdo_frame_.dlc);
-    if (!unpack_rpdo(od_, rpdo_, data)) pending_.push_back(emcy_frame(kEmcyPdoLength));
+    unpacking_rpdo_ = true;
+    rpdo_has_controlword_ = false;
+    const bool complete = unpack_rpdo(od_, rpdo_, data);
+    unpacking_rpdo_ = false;
+    if (!complete) pending_.push_back(emcy_frame(kEmcyPdoLength));
+    if (rpdo_has_controlword_) apply_controlword(rpdo_controlword_);
   }
   if (sm_.state() == State::kOperationEnabled && mode() == c402::Mode::kCyclicSyncPosition) {
     bool clamped = false;

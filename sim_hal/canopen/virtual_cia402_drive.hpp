@@ -140,6 +140,9 @@ class VirtualCia402Drive {
   // RPDO data waiting for the next SYNC (CiA 301: synchronous RPDOs are actuated at SYNC).
   bool rpdo_pending_ = false;
   hal::CanFrame rpdo_frame_{};
+  bool unpacking_rpdo_ = false;
+  bool rpdo_has_controlword_ = false;
+  std::uint16_t rpdo_controlword_ = 0;
 
   // Motion, in encoder counts.
   double measured_counts_ = 0.0;

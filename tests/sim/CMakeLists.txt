@@ -43,8 +43,6 @@ target_link_libraries(test_sim_rod_contact PRIVATE sb_sim PkgConfig::BULLET)
 
 # The virtual CiA 402 drive (sim_hal/canopen) against the CiA 301 / 402 tables.
 foreach(part state_machine sdo drive)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_virtual_cia402_${part}.cpp)
-    superball_test(test_virtual_cia402_${part} test_virtual_cia402_${part}.cpp)
-    target_link_libraries(test_virtual_cia402_${part} PRIVATE sb_canopen_sim)
-  endif()
+  superball_test(test_virtual_cia402_${part} test_virtual_cia402_${part}.cpp)
+  target_link_libraries(test_virtual_cia402_${part} PRIVATE sb_canopen_sim)
 endforeach()
