@@ -293,8 +293,8 @@ TEST(Cia402Walk, EveryStateOfTable30GetsItsCommandOfTable33) {
 
 // ---- faults -----------------------------------------------------------------------------------
 
-struct Running : ::testing::Test {
-  explicit Running(DriveConfig c = {}) : bus(c) {}
+struct Cia402Running : ::testing::Test {
+  explicit Cia402Running(DriveConfig c = {}) : bus(c) {}
   void SetUp() override {
     bus.bring_up(true, kPos);
     bus.enable_all();
@@ -304,7 +304,7 @@ struct Running : ::testing::Test {
   DriveBus bus;
 };
 
-TEST_F(Running, FaultReadsTheErrorCodeResetsAndComesBack) {
+TEST_F(Cia402Running, FaultReadsTheErrorCodeResetsAndComesBack) {
   // 0x603F is u16: the drive answers with n = 2 (0x4B). 0x2310: continuous over-current.
   bus.script[1].push_back(
       {sdo_frame(0x600, 2, 0x40, 0x603F, 0, 0), {sdo_frame(0x580, 2, 0x4B, 0x603F, 0, 0x2310)}});
@@ -338,16 +338,16 @@ TEST_F(Running, FaultReadsTheErrorCodeResetsAndComesBack) {
   expect_no_surprises(bus);
 }
 
-struct RunningTwoResets : Running {
+struct Cia402RunningTwoResets : Cia402Running {
   static DriveConfig config() {
     DriveConfig c;
     c.fault_reset_attempts = 2;
     return c;
   }
-  RunningTwoResets() : Running(config()) {}
+  Cia402RunningTwoResets() : Cia402Running(config()) {}
 };
 
-TEST_F(RunningTwoResets, ResetsAreBoundedAndTheDriveStaysInvalid) {
+TEST_F(Cia402RunningTwoResets, ResetsAreBoundedAndTheDriveStaysInvalid) {
   bus.script[3].push_back(
       {sdo_frame(0x600, 4, 0x40, 0x603F, 0, 0), {sdo_frame(0x580, 4, 0x4B, 0x603F, 0, 0x7500)}});
   bus.tpdo[3].statusword = kSwFault;  // and it stays in fault
@@ -375,7 +375,7 @@ TEST_F(RunningTwoResets, ResetsAreBoundedAndTheDriveStaysInvalid) {
   expect_no_surprises(bus);
 }
 
-TEST_F(Running, EmcyIsCountedAndHoldsTheDriveUntilItsErrorReset) {
+TEST_F(Cia402Running, EmcyIsCountedAndHoldsTheDriveUntilItsErrorReset) {
   bus.pending.push_back(frame(0x083, {0x10, 0x42, 0x09, 0, 0, 0, 0, 0}));  // 0x4210 temperature
   bus.cycle();
   const Cia402DriveStatus& d = bus.bank.status().drives[2];
@@ -396,7 +396,7 @@ TEST_F(Running, EmcyIsCountedAndHoldsTheDriveUntilItsErrorReset) {
   EXPECT_EQ(bus.bank.status().emcy_frames, 2u);
 }
 
-TEST_F(Running, ALostHeartbeatInvalidatesThatDriveUntilItIsBack) {
+TEST_F(Cia402Running, ALostHeartbeatInvalidatesThatDriveUntilItIsBack) {
   bus.heartbeat_on[3] = false;
   bus.cycles_n(25);
   EXPECT_TRUE(bus.bank.drive(3).feedback().valid) << "within 300 ms";
@@ -411,7 +411,7 @@ TEST_F(Running, ALostHeartbeatInvalidatesThatDriveUntilItIsBack) {
   EXPECT_TRUE(bus.bank.drive(3).feedback().valid);
 }
 
-TEST_F(Running, AMissingTpdoInvalidatesThatDriveAfterTheFeedbackTimeout) {
+TEST_F(Cia402Running, AMissingTpdoInvalidatesThatDriveAfterTheFeedbackTimeout) {
   bus.tpdo[0].on = false;
   bus.cycles_n(10);
   EXPECT_TRUE(bus.bank.drive(0).feedback().valid) << "100 ms is not yet longer than 100 ms";
@@ -425,7 +425,7 @@ TEST_F(Running, AMissingTpdoInvalidatesThatDriveAfterTheFeedbackTimeout) {
   EXPECT_FALSE(bus.bank.status().drives[0].pdo_missing);
 }
 
-TEST_F(Running, QuickStopReachesAllFourDrivesInTheSameStepAndNothingReenables) {
+TEST_F(Cia402Running, QuickStopReachesAllFourDrivesInTheSameStepAndNothingReenables) {
   bus.quick_stop = true;
   bus.cycle();
   for (int k = 0; k < 4; ++k) EXPECT_EQ(bus.controlword(k), kQuickStop) << k;
@@ -449,7 +449,7 @@ TEST_F(Running, QuickStopReachesAllFourDrivesInTheSameStepAndNothingReenables) {
   EXPECT_TRUE(bus.bank.status().operational);
 }
 
-TEST_F(Running, ABootUpMessageBringsThatDriveUpAgain) {
+TEST_F(Cia402Running, ABootUpMessageBringsThatDriveUpAgain) {
   bus.pending.push_back(frame(0x701, {0x00}));
   const auto s = bringup_script(1, true, bus.config, bus.limits);
   bus.script[0].assign(s.begin(), s.end());

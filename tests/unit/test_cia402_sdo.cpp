@@ -22,7 +22,7 @@ hal::CanFrame frame(std::uint16_t id, std::initializer_list<int> bytes) {
   return f;
 }
 
-class SdoTest : public ::testing::Test {
+class Cia402SdoClient : public ::testing::Test {
  protected:
   void SetUp() override { sdo.configure(3, 50'000, 2); }
   // The one frame step() sent, or a failure.
@@ -37,7 +37,7 @@ class SdoTest : public ::testing::Test {
   std::uint64_t now_us = 1'000'000;
 };
 
-TEST_F(SdoTest, ExpeditedDownloadOfEachSize) {
+TEST_F(Cia402SdoClient, ExpeditedDownloadOfEachSize) {
   // ccs 1, n = 4 - size, e = 1, s = 1: 0x2F one byte, 0x2B two, 0x23 four.
   ASSERT_TRUE(sdo.download(0x6060, 0x00, 0x08, 1));
   EXPECT_EQ(step_one(), frame(0x603, {0x2F, 0x60, 0x60, 0x00, 0x08, 0, 0, 0}));
@@ -63,7 +63,7 @@ TEST_F(SdoTest, ExpeditedDownloadOfEachSize) {
   EXPECT_EQ(sdo.status(), SdoStatus::kDone);
 }
 
-TEST_F(SdoTest, ExpeditedUploadWithAndWithoutSize) {
+TEST_F(Cia402SdoClient, ExpeditedUploadWithAndWithoutSize) {
   ASSERT_TRUE(sdo.upload(0x1000, 0x00));
   EXPECT_EQ(step_one(), frame(0x603, {0x40, 0x00, 0x10, 0x00, 0, 0, 0, 0}));
   // scs 2, n = 0, e = 1, s = 1: four bytes, the device type of a CiA 402 servo.
@@ -94,7 +94,7 @@ TEST_F(SdoTest, ExpeditedUploadWithAndWithoutSize) {
   EXPECT_EQ(sdo.data_size(), 4u);
 }
 
-TEST_F(SdoTest, SegmentedUploadTogglesAndAssemblesTheData) {
+TEST_F(Cia402SdoClient, SegmentedUploadTogglesAndAssemblesTheData) {
   // 0x1008 manufacturer device name, 11 bytes: "SUPERball 4".
   ASSERT_TRUE(sdo.upload(0x1008, 0x00));
   EXPECT_EQ(step_one(), frame(0x603, {0x40, 0x08, 0x10, 0x00, 0, 0, 0, 0}));
@@ -114,7 +114,7 @@ TEST_F(SdoTest, SegmentedUploadTogglesAndAssemblesTheData) {
   EXPECT_EQ(sdo.value(), 0x4550'5553u) << "the first four bytes, little endian";
 }
 
-TEST_F(SdoTest, SegmentWithTheWrongToggleIsAbortedToTheDrive) {
+TEST_F(Cia402SdoClient, SegmentWithTheWrongToggleIsAbortedToTheDrive) {
   ASSERT_TRUE(sdo.upload(0x1008, 0x00));
   step_one();
   sdo.on_frame(frame(0x583, {0x40, 0x08, 0x10, 0x00, 0, 0, 0, 0}));  // segmented, no size
@@ -125,7 +125,7 @@ TEST_F(SdoTest, SegmentWithTheWrongToggleIsAbortedToTheDrive) {
   EXPECT_EQ(step_one(), frame(0x603, {0x80, 0x08, 0x10, 0x00, 0x00, 0x00, 0x03, 0x05}));
 }
 
-TEST_F(SdoTest, SegmentedSizeThatDoesNotMatchIsAborted) {
+TEST_F(Cia402SdoClient, SegmentedSizeThatDoesNotMatchIsAborted) {
   ASSERT_TRUE(sdo.upload(0x1008, 0x00));
   step_one();
   sdo.on_frame(frame(0x583, {0x41, 0x08, 0x10, 0x00, 9, 0, 0, 0}));
@@ -135,7 +135,7 @@ TEST_F(SdoTest, SegmentedSizeThatDoesNotMatchIsAborted) {
   EXPECT_EQ(sdo.abort_code(), 0x0607'0010u);
 }
 
-TEST_F(SdoTest, TheDrivesAbortEndsTheTransferWithItsCode) {
+TEST_F(Cia402SdoClient, TheDrivesAbortEndsTheTransferWithItsCode) {
   ASSERT_TRUE(sdo.download(0x607D, 0x02, 0x7FFF'FFFF, 4));
   step_one();
   // scs 4, the mux, abort code 0x06090031 value too high.
@@ -149,7 +149,7 @@ TEST_F(SdoTest, TheDrivesAbortEndsTheTransferWithItsCode) {
   EXPECT_EQ(sdo.counters().aborts, 1u);
 }
 
-TEST_F(SdoTest, TimeoutSendsAnAbortAndRetriesABoundedNumberOfTimes) {
+TEST_F(Cia402SdoClient, TimeoutSendsAnAbortAndRetriesABoundedNumberOfTimes) {
   ASSERT_TRUE(sdo.upload(0x6075, 0x00));
   const hal::CanFrame request = step_one();
   // Not yet: 49 ms.
@@ -177,7 +177,7 @@ TEST_F(SdoTest, TimeoutSendsAnAbortAndRetriesABoundedNumberOfTimes) {
   EXPECT_EQ(sdo.counters().timeouts, 3u);
 }
 
-TEST_F(SdoTest, ALateAnswerToATimedOutTryServesTheRetry) {
+TEST_F(Cia402SdoClient, ALateAnswerToATimedOutTryServesTheRetry) {
   ASSERT_TRUE(sdo.upload(0x6075, 0x00));
   step_one();
   now_us += 50'000;
@@ -187,7 +187,7 @@ TEST_F(SdoTest, ALateAnswerToATimedOutTryServesTheRetry) {
   EXPECT_EQ(sdo.value(), 4000u);
 }
 
-TEST_F(SdoTest, ARequestThePortRefusedIsSentNextStepAndTimedFromThen) {
+TEST_F(Cia402SdoClient, ARequestThePortRefusedIsSentNextStepAndTimedFromThen) {
   ASSERT_TRUE(sdo.upload(0x6075, 0x00));
   port.fail_sends = true;
   sdo.step(now_us, port);
