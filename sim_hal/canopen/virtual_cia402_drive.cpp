@@ -279,7 +279,6 @@ void VirtualCia402Drive::power_on() {
   pending_.push_back(boot_up);
   nmt_ = co::NmtState::kPreOperational;
   if (in_fault) {
-    power_up_fault_active_ = true;
     sm_.set_fault_persistent(config_.power_up_fault_persistent);
     ++stats_.faults;
     od_.set(c402::kObjErrorCode, 0, config_.power_up_error_code);
@@ -353,7 +352,6 @@ void VirtualCia402Drive::apply_controlword(std::uint16_t cw) {
   after_transition(before);
   if (before == State::kFault && after == State::kSwitchOnDisabled) {
     // Transition 15: the error is gone; CiA 301's error-reset EMCY says so.
-    power_up_fault_active_ = false;
     od_.set(c402::kObjErrorCode, 0, 0);
     od_.set(co::kObjErrorRegister, 0, 0);
     pending_.push_back(emcy_frame(kEmcyNoError));

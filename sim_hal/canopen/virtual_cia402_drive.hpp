@@ -135,7 +135,6 @@ class VirtualCia402Drive {
   std::uint64_t next_heartbeat_us_ = 0;
   bool heartbeat_lost_ = false;
   bool fault_fired_ = false, heartbeat_loss_fired_ = false, emcy_fired_ = false;
-  bool power_up_fault_active_ = false;
 
   // RPDO data waiting for the next SYNC (CiA 301: synchronous RPDOs are actuated at SYNC).
   bool rpdo_pending_ = false;
