@@ -458,6 +458,7 @@ TEST_F(Cia402Running, ABootUpMessageBringsThatDriveUpAgain) {
   bus.cycle();
   EXPECT_EQ(bus.bank.status().drives[0].phase, BringupPhase::kConfiguring);
   EXPECT_FALSE(bus.bank.drive(0).feedback().valid);
+  EXPECT_FALSE(bus.bank.status().drives[0].pdo_missing) << "judged again once running";
   for (int i = 0; i < 40 && !bus.script[0].empty(); ++i) bus.cycle();
   EXPECT_TRUE(bus.script[0].empty());
   EXPECT_EQ(bus.bank.status().drives[0].phase, BringupPhase::kRunning);

@@ -185,6 +185,9 @@ void Cia402DriveBank::start_bringup(int k, std::uint64_t now_us) {
   s.phase = BringupPhase::kConfiguring;
   s.bringup_step = 0;
   s.state = State::kUnknown;
+  // Judged again once running; until then the bring-up's own timeouts watch the drive.
+  s.heartbeat_lost = false;
+  s.pdo_missing = false;
   ++s.bringup_attempts;
 }
 
