@@ -470,6 +470,84 @@ TEST_F(Cia402Running, ABootUpMessageBringsThatDriveUpAgain) {
   expect_no_surprises(bus);
 }
 
+TEST_F(Cia402Running, NoFaultResetWhileQuickStopHoldsOneAfterTheClear) {
+  bus.script[0].push_back(
+      {sdo_frame(0x600, 1, 0x40, 0x603F, 0, 0), {sdo_frame(0x580, 1, 0x4B, 0x603F, 0, 0x5000)}});
+  bus.quick_stop = true;
+  bus.tpdo[0].statusword = kSwFault;
+  for (int i = 0; i < 50; ++i) {
+    bus.cycle();
+    EXPECT_EQ(bus.controlword(0), kQuickStop) << i;
+  }
+  EXPECT_EQ(bus.bank.status().drives[0].error_code, 0x5000) << "the code is read meanwhile";
+  EXPECT_EQ(bus.bank.status().drives[0].fault_resets, 0);
+  bus.quick_stop = false;
+  bus.cycle();
+  EXPECT_EQ(bus.controlword(0), kFaultReset);
+  expect_no_surprises(bus);
+}
+
+struct Cia402RunningQuickCountReset : Cia402Running {
+  static DriveConfig config() {
+    DriveConfig c;
+    c.fault_reset_attempts = 1;
+    c.fault_count_reset_us = 500'000;
+    return c;
+  }
+  Cia402RunningQuickCountReset() : Cia402Running(config()) {}
+  // One fault of drive 1, its reset, and the walk back to enabled.
+  void fault_and_recover(std::uint16_t code) {
+    bus.script[0].push_back(
+        {sdo_frame(0x600, 1, 0x40, 0x603F, 0, 0), {sdo_frame(0x580, 1, 0x4B, 0x603F, 0, code)}});
+    bus.tpdo[0].statusword = kSwFault;
+    int resets = 0;
+    for (int i = 0; i < 6; ++i) {
+      bus.cycle();
+      resets += bus.controlword(0) == kFaultReset ? 1 : 0;
+    }
+    EXPECT_EQ(resets, 1);
+    for (const std::uint16_t sw : {kSwSwitchOnDisabled, kSwReady, kSwSwitchedOn, kSwEnabled}) {
+      bus.tpdo[0].statusword = sw;
+      bus.cycles_n(2);
+    }
+  }
+};
+
+TEST_F(Cia402RunningQuickCountReset, TheResetCountStartsAgainAfterAWhileEnabled) {
+  fault_and_recover(0x2310);
+  EXPECT_TRUE(bus.bank.drive(0).feedback().valid);
+  EXPECT_EQ(bus.bank.status().drives[0].fault_resets, 1);
+  bus.cycles_n(51);  // enabled for more than 500 ms
+  EXPECT_EQ(bus.bank.status().drives[0].fault_resets, 0);
+  fault_and_recover(0x2311);
+  EXPECT_TRUE(bus.bank.drive(0).feedback().valid) << "a second fault is reset too";
+  EXPECT_EQ(bus.bank.status().drives[0].faults, 2u);
+  // A third fault right away: the one reset is spent.
+  bus.script[0].push_back(
+      {sdo_frame(0x600, 1, 0x40, 0x603F, 0, 0), {sdo_frame(0x580, 1, 0x4B, 0x603F, 0, 0x2312)}});
+  bus.tpdo[0].statusword = kSwFault;
+  for (int i = 0; i < 30; ++i) {
+    bus.cycle();
+    EXPECT_NE(bus.controlword(0), kFaultReset) << i;
+  }
+  EXPECT_TRUE(bus.bank.status().drives[0].fault_resets_exhausted);
+  expect_no_surprises(bus);
+}
+
+TEST(Cia402Bringup, FramesThePortRefusesAreCountedAndSentInALaterCycle) {
+  DriveBus bus;
+  bus.script_bringup(true);
+  bus.cycles_n(3);
+  bus.port.fail_sends = true;
+  bus.cycles_n(5);
+  EXPECT_GT(bus.bank.status().send_failures, 0u);
+  EXPECT_FALSE(bus.bank.status().failed) << "a full queue is no SDO timeout";
+  bus.port.fail_sends = false;
+  for (int i = 0; i < 100 && !bus.scripts_done(); ++i) bus.cycle();
+  EXPECT_TRUE(bus.scripts_done());
+  expect_no_surprises(bus);
+}
+
 // ---- under a StrutNode ----------------------------------------------------------------------
 
 TEST(Cia402Board, StrutNodeHoldsWithTheDriveFeedbackFaultOnADriveFaultAndRollsAfterTheReset) {
