@@ -14,8 +14,9 @@ using co::SdoAbort;
 
 namespace {
 
-constexpr std::uint16_t kEmcyNoError = 0x0000;    // error reset
-constexpr std::uint16_t kEmcyPdoLength = 0x8210;  // PDO not processed: length error
+constexpr std::uint16_t kEmcyNoError = 0x0000;        // error reset
+constexpr std::uint16_t kEmcyPdoLength = 0x8210;      // PDO not processed: length error
+constexpr std::uint16_t kEmcyHeartbeatLost = 0x8130;  // life guard / heartbeat error
 constexpr std::uint8_t kErrorRegisterGeneric = 0x01;
 constexpr std::uint32_t kVendorId = 0x0000'0000;  // none assigned: a simulated device
 constexpr std::uint32_t kProductCode = 0x0000'0402;
@@ -113,7 +114,15 @@ void VirtualCia402Drive::build_dictionary() {
            .access = OdAccess::kConst,
            .text = kDeviceName});
   constant(co::kObjConsumerHeartbeatTime, 0, 1, 1);
-  od_.add({.index = co::kObjConsumerHeartbeatTime, .sub = 1, .size_bytes = 4, .value = 0});
+  // Sub 1: producer node << 16 | time in ms; monitoring starts at that node's first heartbeat.
+  od_.add({.index = co::kObjConsumerHeartbeatTime,
+           .sub = 1,
+           .size_bytes = 4,
+           .value = 0,
+           .on_write = [this](std::uint32_t) {
+             consumer_seen_ = false;
+             consumer_event_ = false;
+           }});
   od_.add({.index = co::kObjProducerHeartbeatTime,
            .sub = 0,
            .size_bytes = 2,
@@ -558,6 +567,14 @@ void VirtualCia402Drive::tick(std::uint64_t now_us, std::vector<hal::CanFrame>& 
     out.push_back(f);
     ++stats_.sdo_aborts_sent;
   }
+  const std::uint32_t consumer_ms = od_.get(co::kObjConsumerHeartbeatTime, 1) & 0xFFFFu;
+  if (consumer_ms != 0 && consumer_seen_ && !consumer_event_ &&
+      now_us - consumer_last_us_ > static_cast<std::uint64_t>(consumer_ms) * 1000u) {
+    // A heartbeat event: reported, once per loss; the drive's reaction to it (0x6007) is not
+    // modelled.
+    consumer_event_ = true;
+    pending_.push_back(emcy_frame(kEmcyHeartbeatLost));
+  }
   update_motion(now_us);
   update_feedback();
   const std::uint32_t period_ms = od_.get(co::kObjProducerHeartbeatTime, 0);
@@ -595,6 +612,14 @@ void VirtualCia402Drive::on_frame(const hal::CanFrame& frame, std::uint64_t now_
     ++stats_.rpdos_received;
     rpdo_frame_ = frame;
     rpdo_pending_ = true;
+  } else if ((frame.id & co::kFunctionMask) == co::kCobHeartbeatBase && frame.dlc >= 1) {
+    const std::uint32_t consumer = od_.get(co::kObjConsumerHeartbeatTime, 1);
+    const auto producer = static_cast<std::uint16_t>((consumer >> 16) & co::kNodeIdMask);
+    if ((consumer & 0xFFFFu) != 0 && producer != 0 && (frame.id & co::kNodeIdMask) == producer) {
+      consumer_seen_ = true;
+      consumer_event_ = false;
+      consumer_last_us_ = now_us;
+    }
   }
   flush(out);
 }

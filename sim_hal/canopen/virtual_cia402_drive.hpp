@@ -135,6 +135,10 @@ class VirtualCia402Drive {
   std::uint64_t next_heartbeat_us_ = 0;
   bool heartbeat_lost_ = false;
   bool fault_fired_ = false, heartbeat_loss_fired_ = false, emcy_fired_ = false;
+  // Heartbeat consumer (0x1016 sub 1).
+  bool consumer_seen_ = false;
+  bool consumer_event_ = false;
+  std::uint64_t consumer_last_us_ = 0;
 
   // RPDO data waiting for the next SYNC (CiA 301: synchronous RPDOs are actuated at SYNC).
   bool rpdo_pending_ = false;

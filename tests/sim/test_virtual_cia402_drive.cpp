@@ -535,6 +535,28 @@ TEST(VirtualCia402Drive, HeartbeatLostOnCommandAndBySchedule) {
   EXPECT_EQ(with_id(commanded.run_ms(500), 0x701).size(), 5u);
 }
 
+TEST(VirtualCia402Drive, HeartbeatConsumerReportsALostProducerOnce) {
+  DriveBench bench;
+  EXPECT_EQ(bench.write32(0x1016, 1, 0x0040'00C8), DriveBench::ok(0x1016, 1));  // node 64, 200 ms
+  EXPECT_TRUE(bench.run_ms(1000, 10).empty());  // not monitored before its first heartbeat
+  for (int k = 0; k < 10; ++k) {
+    bench.send(frame(0x740, {0x05}));
+    EXPECT_TRUE(bench.run_ms(150, 10).empty());
+  }
+  // Node 64 falls silent; node 65's heartbeats are not the ones consumed.
+  std::vector<hal::CanFrame> out;
+  for (int k = 0; k < 10; ++k) {
+    bench.send(frame(0x741, {0x05}));
+    for (const hal::CanFrame& f : bench.run_ms(100, 10)) out.push_back(f);
+  }
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].id, 0x081);
+  EXPECT_EQ(bytes_of(out[0]), (Bytes{0x30, 0x81, 0x00, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(bench.drive.state(), State::kSwitchOnDisabled);
+  bench.send(frame(0x740, {0x05}));  // back: monitored again
+  EXPECT_EQ(with_id(bench.run_ms(300, 10), 0x081).size(), 1u);
+}
+
 TEST(VirtualDriveBus, FourNodesOnOneBus) {
   VirtualDriveBus bus;
   std::vector<hal::CanFrame> out;
