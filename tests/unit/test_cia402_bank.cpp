@@ -375,12 +375,14 @@ TEST_F(Cia402RunningTwoResets, ResetsAreBoundedAndTheDriveStaysInvalid) {
   expect_no_surprises(bus);
 }
 
-TEST_F(Cia402Running, EmcyIsCountedAndHoldsTheDriveUntilItsErrorReset) {
-  bus.pending.push_back(frame(0x083, {0x10, 0x42, 0x09, 0, 0, 0, 0, 0}));  // 0x4210 temperature
+TEST_F(Cia402Running, EmcyIsCountedAndHoldsTheDriveWhileItsErrorRegisterSaysAnError) {
+  // 0x4210 excess temperature, error register 0x09 (generic + temperature): an error present.
+  bus.pending.push_back(frame(0x083, {0x10, 0x42, 0x09, 0, 0, 0, 0, 0}));
   bus.cycle();
   const Cia402DriveStatus& d = bus.bank.status().drives[2];
   EXPECT_EQ(d.emcy_count, 1u);
   EXPECT_EQ(d.last_emcy_code, 0x4210);
+  EXPECT_EQ(d.last_emcy_error_register, 0x09);
   EXPECT_TRUE(d.emcy_active);
   EXPECT_FALSE(bus.bank.drive(2).feedback().valid);
   EXPECT_EQ(describe(bus.bank), "drive bus: node 3: EMCY 0x4210 active (1 EMCY frames)");
@@ -389,11 +391,18 @@ TEST_F(Cia402Running, EmcyIsCountedAndHoldsTheDriveUntilItsErrorReset) {
   EXPECT_EQ(d.emcy_count, 2u);
   EXPECT_FALSE(d.emcy_active);
   EXPECT_TRUE(bus.bank.drive(2).feedback().valid);
-  EXPECT_EQ(bus.bank.status().emcy_frames, 2u);
+  // A warning: a code, but the register says no error is present. Counted, kept, no hold.
+  bus.pending.push_back(frame(0x083, {0x10, 0x42, 0x00, 0, 0, 0, 0, 0}));
+  bus.cycle();
+  EXPECT_EQ(d.emcy_count, 3u);
+  EXPECT_EQ(d.last_emcy_code, 0x4210);
+  EXPECT_FALSE(d.emcy_active);
+  EXPECT_TRUE(bus.bank.drive(2).feedback().valid);
+  EXPECT_EQ(bus.bank.status().emcy_frames, 3u);
   // A SYNC (0x080) is no EMCY of a node 0.
   bus.pending.push_back(frame(0x080, {}));
   bus.cycle();
-  EXPECT_EQ(bus.bank.status().emcy_frames, 2u);
+  EXPECT_EQ(bus.bank.status().emcy_frames, 3u);
 }
 
 TEST_F(Cia402Running, ALostHeartbeatInvalidatesThatDriveUntilItIsBack) {

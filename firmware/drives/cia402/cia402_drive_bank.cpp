@@ -13,7 +13,6 @@ constexpr std::uint8_t kRpdo1Bytes = pdo_bits(kRpdo1Map) / 8;
 constexpr std::uint8_t kTpdo1Bytes = pdo_bits(kTpdo1Map) / 8;
 // An EMCY: error code (u16), error register (u8), manufacturer bytes.
 constexpr std::uint8_t kEmcyMinBytes = 3;
-constexpr std::uint16_t kEmcyErrorReset = 0x0000;
 
 std::uint16_t le16(const std::uint8_t* b) {
   return static_cast<std::uint16_t>(b[0] | b[1] << 8);
@@ -131,8 +130,10 @@ void Cia402DriveBank::on_emcy(int k, const hal::CanFrame& f) {
   ++s.emcy_count;
   ++status_.emcy_frames;
   s.last_emcy_code = code;
-  // CiA 301: an error the drive signals stays until it sends the error-reset EMCY.
-  s.emcy_active = code != kEmcyErrorReset;
+  s.last_emcy_error_register = f.data[2];
+  // CiA 301: every EMCY carries the error register (0x1001), whose bit 0 is set while any error is
+  // present; an EMCY with register 0 (the error reset 0x0000, or a mere warning) says none is.
+  s.emcy_active = f.data[2] != 0;
 }
 
 void Cia402DriveBank::on_tpdo(int k, const hal::CanFrame& f) {

@@ -54,7 +54,8 @@ struct Cia402DriveStatus {
   std::uint32_t faults = 0;      // times the statusword entered fault
   std::uint32_t emcy_count = 0;
   std::uint16_t last_emcy_code = 0;
-  bool emcy_active = false;  // an EMCY with an error code and no error-reset EMCY (0x0000) since
+  std::uint8_t last_emcy_error_register = 0;
+  bool emcy_active = false;  // the last EMCY's error register was not 0: an error is present
   bool heartbeat_lost = false;
   bool pdo_missing = false;
   int fault_resets = 0;  // tried in this run of faults (restarts after fault_count_reset_us)
