@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 namespace sb::sim {
 
@@ -71,6 +73,10 @@ VirtualCia402Drive::VirtualCia402Drive(const VirtualDriveConfig& config)
     : config_(config),
       counts_per_m_(config.mechanics.counts_per_m()),
       sdo_(od_, config.sdo_timeout_ms) {
+  if (config.node_id < co::kMinNodeId || config.node_id > co::kMaxNodeId) {
+    throw std::invalid_argument("virtual CiA 402 drive: node id " + std::to_string(config.node_id) +
+                                " is not in 1..127");
+  }
   build_dictionary();
   sdo_.set_access_hook([this](std::uint16_t index, std::uint8_t) -> SdoResult {
     if (config_.sdo_abort_on != 0 && index == config_.sdo_abort_on &&

@@ -72,6 +72,7 @@ struct VirtualDriveStats {
 
 class VirtualCia402Drive {
  public:
+  // Throws std::invalid_argument for a node id outside 1..127.
   explicit VirtualCia402Drive(const VirtualDriveConfig& config);
   VirtualCia402Drive(const VirtualCia402Drive&) = delete;  // the dictionary's rules refer to it
   VirtualCia402Drive& operator=(const VirtualCia402Drive&) = delete;

@@ -101,6 +101,18 @@ TEST(VirtualCia402Drive, BootUpMessageThenPreOperational) {
   EXPECT_EQ(bench.drive.nmt_state(), NmtState::kPreOperational);
 }
 
+TEST(VirtualCia402Drive, NodeIdsOutsideTheSpecsRangeAreRefused) {
+  for (const int id : {0, 128, 255}) {
+    VirtualDriveConfig c;
+    c.node_id = static_cast<std::uint8_t>(id);
+    EXPECT_THROW(VirtualCia402Drive{c}, std::invalid_argument);
+  }
+  VirtualDriveConfig c;
+  c.node_id = 127;
+  DriveBench bench(c);
+  EXPECT_EQ(bench.boot[0].id, 0x77F);
+}
+
 TEST(VirtualCia402Drive, NmtCommandsAddressedAndBroadcast) {
   VirtualDriveConfig c;
   c.node_id = 5;
