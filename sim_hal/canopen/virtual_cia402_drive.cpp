@@ -293,11 +293,18 @@ void VirtualCia402Drive::power_on() {
   boot_up.data[0] = static_cast<std::uint8_t>(co::NmtState::kBootUp);
   pending_.push_back(boot_up);
   nmt_ = co::NmtState::kPreOperational;
+  fault_register_ = 0;
+  consumer_register_ = 0;
+  transient_register_ = 0;
+  consumer_seen_ = false;
+  consumer_event_ = false;
+  set_error_register();
   if (in_fault) {
     sm_.set_fault_persistent(config_.power_up_fault_persistent);
     ++stats_.faults;
     od_.set(c402::kObjErrorCode, 0, config_.power_up_error_code);
-    od_.set(co::kObjErrorRegister, 0, error_register_for(config_.power_up_error_code));
+    fault_register_ = error_register_for(config_.power_up_error_code);
+    set_error_register();
     pending_.push_back(emcy_frame(config_.power_up_error_code));
   }
   ramp_done_ = true;
@@ -324,8 +331,29 @@ void VirtualCia402Drive::flush(std::vector<hal::CanFrame>& out) {
   pending_.clear();
 }
 
-void VirtualCia402Drive::send_emcy(std::uint16_t code, std::vector<hal::CanFrame>& out) {
+void VirtualCia402Drive::set_error_register() {
+  od_.set(co::kObjErrorRegister, 0, fault_register_ | consumer_register_ | transient_register_);
+}
+
+void VirtualCia402Drive::raise_transient_error(std::uint16_t code, std::uint64_t clear_at_us) {
+  transient_clear_at_us_ =
+      transient_register_ == 0 ? clear_at_us : std::max(transient_clear_at_us_, clear_at_us);
+  transient_register_ |= error_register_for(code);
+  set_error_register();
   pending_.push_back(emcy_frame(code));
+}
+
+void VirtualCia402Drive::clear_error(std::uint8_t& source) {
+  if (source == 0) return;
+  source = 0;
+  set_error_register();
+  // CiA 301: an error gone is an EMCY with code 0x0000 and the register of what remains.
+  pending_.push_back(emcy_frame(kEmcyNoError));
+}
+
+void VirtualCia402Drive::send_emcy(std::uint16_t code, std::vector<hal::CanFrame>& out) {
+  raise_transient_error(
+      code, now_us_ + static_cast<std::uint64_t>(std::llround(config_.emcy_duration_s * 1e6)));
   flush(out);
 }
 
@@ -366,10 +394,9 @@ void VirtualCia402Drive::apply_controlword(std::uint16_t cw) {
   const State after = sm_.state();
   after_transition(before);
   if (before == State::kFault && after == State::kSwitchOnDisabled) {
-    // Transition 15: the error is gone; CiA 301's error-reset EMCY says so.
+    // Transition 15: the fault is gone.
     od_.set(c402::kObjErrorCode, 0, 0);
-    od_.set(co::kObjErrorRegister, 0, 0);
-    pending_.push_back(emcy_frame(kEmcyNoError));
+    clear_error(fault_register_);
   }
   const bool new_setpoint_edge =
       (cw & c402::kCwNewSetPoint) != 0 && (previous_cw_ & c402::kCwNewSetPoint) == 0;
@@ -427,7 +454,8 @@ void VirtualCia402Drive::start_fault(std::uint16_t code) {
   if (!sm_.fault()) return;
   ++stats_.faults;
   od_.set(c402::kObjErrorCode, 0, code);
-  od_.set(co::kObjErrorRegister, 0, error_register_for(code));
+  fault_register_ = error_register_for(code);
+  set_error_register();
   pending_.push_back(emcy_frame(code));
   after_transition(before);
   update_feedback();
@@ -564,6 +592,9 @@ void VirtualCia402Drive::tick(std::uint64_t now_us, std::vector<hal::CanFrame>& 
   }
   now_us_ = now_us;
   flush(out);
+  if (transient_register_ != 0 && now_us >= transient_clear_at_us_) {
+    clear_error(transient_register_);
+  }
   run_schedule(out);
   if (const std::optional<SdoPayload> abort = sdo_.on_tick(now_us)) {
     hal::CanFrame f;
@@ -576,9 +607,11 @@ void VirtualCia402Drive::tick(std::uint64_t now_us, std::vector<hal::CanFrame>& 
   const std::uint32_t consumer_ms = od_.get(co::kObjConsumerHeartbeatTime, 1) & 0xFFFFu;
   if (consumer_ms != 0 && consumer_seen_ && !consumer_event_ &&
       now_us - consumer_last_us_ > static_cast<std::uint64_t>(consumer_ms) * 1000u) {
-    // A heartbeat event: reported, once per loss; the drive's reaction to it (0x6007) is not
-    // modelled.
+    // A heartbeat event: reported, once per loss, present until the heartbeat returns; the
+    // drive's reaction to it (0x6007) is not modelled.
     consumer_event_ = true;
+    consumer_register_ = error_register_for(kEmcyHeartbeatLost);
+    set_error_register();
     pending_.push_back(emcy_frame(kEmcyHeartbeatLost));
   }
   update_motion(now_us);
@@ -625,6 +658,7 @@ void VirtualCia402Drive::on_frame(const hal::CanFrame& frame, std::uint64_t now_
       consumer_seen_ = true;
       consumer_event_ = false;
       consumer_last_us_ = now_us;
+      clear_error(consumer_register_);
     }
   }
   flush(out);
@@ -654,6 +688,11 @@ void VirtualCia402Drive::handle_nmt(const hal::CanFrame& frame, std::vector<hal:
       od_.reset_to_defaults(co::kObjDeviceType, 0x1FFF);
       sdo_.reset();
       rpdo_pending_ = false;
+      // 0x1016 is off again; the register keeps the errors still present.
+      consumer_seen_ = false;
+      consumer_event_ = false;
+      consumer_register_ = 0;
+      set_error_register();
       hal::CanFrame boot_up;
       boot_up.id = static_cast<std::uint16_t>(co::kCobHeartbeatBase + config_.node_id);
       boot_up.dlc = 1;
@@ -677,7 +716,7 @@ void VirtualCia402Drive::handle_sync(std::vector<hal::CanFrame>& out) {
     rpdo_has_controlword_ = false;
     const bool complete = unpack_rpdo(od_, rpdo_, data);
     unpacking_rpdo_ = false;
-    if (!complete) pending_.push_back(emcy_frame(kEmcyPdoLength));
+    if (!complete) raise_transient_error(kEmcyPdoLength, now_us_);
     if (rpdo_has_controlword_) apply_controlword(rpdo_controlword_);
   }
   if (sm_.state() == State::kOperationEnabled && mode() == c402::Mode::kCyclicSyncPosition) {

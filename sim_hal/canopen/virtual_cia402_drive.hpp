@@ -47,6 +47,9 @@ struct VirtualDriveConfig {
   double heartbeat_lost_at_s = -1.0;
   double emcy_at_s = -1.0;
   std::uint16_t emcy_code = 0x4210;  // excess temperature, device (no state change)
+  // An injected EMCY's error (scheduled or send_emcy) stays present, in 0x1001, this long; then
+  // the error-reset EMCY (0x0000). 0: cleared at the next tick.
+  double emcy_duration_s = 0.0;
   // Every SDO access to this index (0 = none) is answered with this abort while the node is
   // pre-operational, i.e. during bring-up.
   std::uint16_t sdo_abort_on = 0;
@@ -89,7 +92,7 @@ class VirtualCia402Drive {
   void set_measured(double rest_length_m, double tension_N, bool stalled);
 
   // Injection on command. A fault: fault reaction active, 0x603F = code, EMCY (sent on the next
-  // tick or frame), then fault.
+  // tick or frame), then fault. send_emcy: an error present for emcy_duration_s, no state change.
   void inject_fault(std::uint16_t error_code);
   void set_heartbeat_lost(bool lost);
   void send_emcy(std::uint16_t code, std::vector<hal::CanFrame>& out);
@@ -115,6 +118,9 @@ class VirtualCia402Drive {
   void run_schedule(std::vector<hal::CanFrame>& out);
   void flush(std::vector<hal::CanFrame>& out);
   hal::CanFrame emcy_frame(std::uint16_t code) const;
+  void set_error_register();
+  void raise_transient_error(std::uint16_t code, std::uint64_t clear_at_us);
+  void clear_error(std::uint8_t& source);
   fw::cia402::Mode mode() const;
   double speed_limit_counts_per_s() const;
   std::int32_t clamp_to_limits(std::int32_t target, bool& clamped) const;
@@ -136,6 +142,12 @@ class VirtualCia402Drive {
   std::uint64_t next_heartbeat_us_ = 0;
   bool heartbeat_lost_ = false;
   bool fault_fired_ = false, heartbeat_loss_fired_ = false, emcy_fired_ = false;
+  // 0x1001 is the union of the errors present: a fault (until its reset), a heartbeat event
+  // (until the heartbeat returns), a transient error (an injected EMCY, a PDO length error).
+  std::uint8_t fault_register_ = 0;
+  std::uint8_t consumer_register_ = 0;
+  std::uint8_t transient_register_ = 0;
+  std::uint64_t transient_clear_at_us_ = 0;
   // Heartbeat consumer (0x1016 sub 1).
   bool consumer_seen_ = false;
   bool consumer_event_ = false;

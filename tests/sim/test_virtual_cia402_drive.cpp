@@ -213,8 +213,12 @@ TEST(VirtualCia402Drive, RpdoThroughTheConfiguredMappingInAnyOrder) {
   out = bench.sync();
   const std::vector<hal::CanFrame> emcy = with_id(out, 0x081);
   ASSERT_EQ(emcy.size(), 1u);
-  EXPECT_EQ(bytes_of(emcy[0]), (Bytes{0x10, 0x82, 0x00, 0, 0, 0, 0, 0}));
+  // Register: generic | communication while present; cleared at the next tick.
+  EXPECT_EQ(bytes_of(emcy[0]), (Bytes{0x10, 0x82, 0x11, 0, 0, 0, 0, 0}));
   EXPECT_EQ(bench.drive.state(), State::kReadyToSwitchOn);
+  const std::vector<hal::CanFrame> reset = with_id(bench.run_ms(1), 0x081);
+  ASSERT_EQ(reset.size(), 1u);
+  EXPECT_EQ(bytes_of(reset[0]), (Bytes{0, 0, 0, 0, 0, 0, 0, 0}));
 }
 
 TEST(VirtualCia402Drive, MappingRefusedWhileThePdoIsValid) {
@@ -400,6 +404,24 @@ TEST(VirtualCia402Drive, QuickStopOption6StaysActiveAndHolds) {
   EXPECT_NEAR(e.bench.drive.commanded_rest_length_m(), 0.85, 1e-9);
 }
 
+TEST(VirtualCia402Drive, ErrorRegisterIsTheUnionOfTheErrorsPresent) {
+  VirtualDriveConfig c;
+  c.emcy_duration_s = 1.0;
+  DriveBench bench(c);
+  std::vector<hal::CanFrame> out;
+  bench.drive.send_emcy(0x4210, out);  // temperature: 0x09
+  bench.drive.inject_fault(0x2310);    // current: 0x03
+  out = with_id(bench.run_ms(1), 0x081);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(bytes_of(out[0]), (Bytes{0x10, 0x23, 0x0B, 0, 0, 0, 0, 0}));
+  bench.controlword(0x0080);  // the fault goes, the temperature error stays
+  ASSERT_EQ(bench.others.size(), 1u);
+  EXPECT_EQ(bytes_of(bench.others[0]), (Bytes{0, 0, 0x09, 0, 0, 0, 0, 0}));
+  out = with_id(bench.run_ms(1000), 0x081);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(bytes_of(out[0]), (Bytes{0, 0, 0, 0, 0, 0, 0, 0}));
+}
+
 TEST(VirtualCia402Drive, FaultOnCommandEmcyThenFaultThenReset) {
   Enabled e(8);
   e.bench.drive.inject_fault(0x2310);
@@ -458,15 +480,24 @@ TEST(VirtualCia402Drive, ScheduledFaultFiresOnceAtItsTime) {
   EXPECT_EQ(bench.drive.stats().faults, 1u);
 }
 
-TEST(VirtualCia402Drive, ScheduledEmcyChangesNoState) {
+TEST(VirtualCia402Drive, ScheduledEmcyIsAnErrorPresentForItsDurationNoStateChange) {
   VirtualDriveConfig c;
   c.emcy_at_s = 0.2;
   c.emcy_code = 0x4210;
+  c.emcy_duration_s = 0.05;
   DriveBench bench(c);
-  const std::vector<hal::CanFrame> emcy = with_id(bench.run_ms(300), 0x081);
+  std::vector<hal::CanFrame> emcy = with_id(bench.run_ms(220), 0x081);
   ASSERT_EQ(emcy.size(), 1u);
-  EXPECT_EQ(bytes_of(emcy[0]), (Bytes{0x10, 0x42, 0x00, 0, 0, 0, 0, 0}));
+  // Register: generic | temperature (0x09) while the error is present.
+  EXPECT_EQ(bytes_of(emcy[0]), (Bytes{0x10, 0x42, 0x09, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(bench.read_u32(0x1001, 0) & 0xFFu, 0x09u);
+  EXPECT_TRUE(with_id(bench.run_ms(29), 0x081).empty());
+  emcy = with_id(bench.run_ms(2), 0x081);
+  ASSERT_EQ(emcy.size(), 1u);
+  EXPECT_EQ(bytes_of(emcy[0]), (Bytes{0, 0, 0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(bench.read_u32(0x1001, 0) & 0xFFu, 0u);
   EXPECT_EQ(bench.drive.state(), State::kSwitchOnDisabled);
+  EXPECT_TRUE(with_id(bench.run_ms(1000), 0x081).empty());  // once
 }
 
 TEST(VirtualCia402Drive, EmcyLayoutOnCommandAndNoneWhileStopped) {
@@ -475,12 +506,16 @@ TEST(VirtualCia402Drive, EmcyLayoutOnCommandAndNoneWhileStopped) {
   bench.drive.send_emcy(0x8130, out);  // heartbeat / life guard error
   ASSERT_EQ(out.size(), 1u);
   EXPECT_EQ(out[0].id, 0x081);
-  EXPECT_EQ(bytes_of(out[0]), (Bytes{0x30, 0x81, 0x00, 0, 0, 0, 0, 0}));
+  // Code LE, error register (generic | communication), five bytes 0.
+  EXPECT_EQ(bytes_of(out[0]), (Bytes{0x30, 0x81, 0x11, 0, 0, 0, 0, 0}));
+  out = bench.run_ms(1);  // emcy_duration_s = 0: gone at the next tick
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(bytes_of(out[0]), (Bytes{0, 0, 0, 0, 0, 0, 0, 0}));
   bench.nmt(0x02, 1);
   out.clear();
   bench.drive.send_emcy(0x8130, out);
   EXPECT_TRUE(out.empty());
-  EXPECT_EQ(bench.drive.stats().emcy_sent, 1u);
+  EXPECT_EQ(bench.drive.stats().emcy_sent, 2u);
 }
 
 TEST(VirtualCia402Drive, PowerUpInFaultClearedByTheFirstReset) {
@@ -563,9 +598,12 @@ TEST(VirtualCia402Drive, HeartbeatConsumerReportsALostProducerOnce) {
   }
   ASSERT_EQ(out.size(), 1u);
   EXPECT_EQ(out[0].id, 0x081);
-  EXPECT_EQ(bytes_of(out[0]), (Bytes{0x30, 0x81, 0x00, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(bytes_of(out[0]), (Bytes{0x30, 0x81, 0x11, 0, 0, 0, 0, 0}));
   EXPECT_EQ(bench.drive.state(), State::kSwitchOnDisabled);
-  bench.send(frame(0x740, {0x05}));  // back: monitored again
+  // Back: the error is gone (EMCY 0x0000), and it is monitored again.
+  const std::vector<hal::CanFrame> back = bench.send(frame(0x740, {0x05}));
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_EQ(bytes_of(back[0]), (Bytes{0, 0, 0, 0, 0, 0, 0, 0}));
   EXPECT_EQ(with_id(bench.run_ms(300, 10), 0x081).size(), 1u);
 }
 
