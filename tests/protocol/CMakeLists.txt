@@ -134,6 +134,20 @@ add_test(NAME vcan.strut_fw_board
 set_tests_properties(vcan.strut_fw_board PROPERTIES LABELS vcan RUN_SERIAL TRUE
                      TIMEOUT ${_strut_fw_smoke_timeout})
 
+# A strut's drive bus decoded through the generated drive-bus DBC: a TPDO's statusword, position
+# and current, the SDO answer, a heartbeat's state name.
+add_test(NAME protocol.decode_drive_bus
+         COMMAND superball-protocol-gen decode --dbc ${PROJECT_SOURCE_DIR}/docs/drive_bus.dbc
+                 ${CMAKE_CURRENT_SOURCE_DIR}/sample_drive_candump.log)
+set_tests_properties(protocol.decode_drive_bus PROPERTIES PASS_REGULAR_EXPRESSION
+  "181 TPDO1_DRIVE1 statusword=5687 position_actual=2018208 current_actual=200.*701 HEARTBEAT_DRIVE1 nmt_state=5 \\(operational\\).*000 NMT command=1 \\(start\\) node_id=0")
+if(SUPERBALL_DEBIAN_PYTHON3)
+  add_test(NAME protocol.drive_dbc_canmatrix
+           COMMAND ${SUPERBALL_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_drive_dbc_canmatrix.py
+                   ${PROJECT_SOURCE_DIR}/docs/drive_bus.dbc)
+  set_tests_properties(protocol.drive_dbc_canmatrix PROPERTIES SKIP_RETURN_CODE 77)
+endif()
+
 # The decode verb of superball-protocol-gen on a small capture.
 add_test(NAME protocol.decode_cli
          COMMAND superball-protocol-gen decode --dbc ${PROJECT_SOURCE_DIR}/docs/superball.dbc

@@ -4,7 +4,10 @@ add_library(sb_protocol_tools STATIC
   bus_names.cpp
   candump_decoder.cpp
   dbc.cpp
+  dbc_text.cpp
   dbc_writer.cpp
+  drive_bus_dbc.cpp
+  drive_bus_doc.cpp
   protocol_doc.cpp
   value_tables.cpp
 )
@@ -21,6 +24,7 @@ target_link_libraries(superball-protocol-gen PRIVATE sb_protocol_tools CLI11::CL
 add_custom_target(protocol-docs
   COMMAND superball-protocol-gen generate --doc ${PROJECT_SOURCE_DIR}/docs/protocol.md
           --dbc ${PROJECT_SOURCE_DIR}/docs/superball.dbc
+          --drive-dbc ${PROJECT_SOURCE_DIR}/docs/drive_bus.dbc
   DEPENDS superball-protocol-gen
   COMMENT "Regenerating docs/protocol.md and docs/superball.dbc from the CAN table"
   VERBATIM)

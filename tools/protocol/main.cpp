@@ -2,6 +2,7 @@
 // table, and decodes candump -L captures through a DBC file.
 //
 //   superball-protocol-gen generate --doc docs/protocol.md --dbc docs/superball.dbc
+//                                   --drive-dbc docs/drive_bus.dbc
 //   superball-protocol-gen decode --dbc docs/superball.dbc bus.log     ("-": standard input)
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -12,6 +13,7 @@
 
 #include "tools/protocol/candump_decoder.hpp"
 #include "tools/protocol/dbc_writer.hpp"
+#include "tools/protocol/drive_bus_dbc.hpp"
 #include "tools/protocol/protocol_doc.hpp"
 
 namespace {
@@ -27,14 +29,18 @@ bool write_file(const std::string& path, const std::string& text) {
   return true;
 }
 
-int generate(const std::string& doc_path, const std::string& dbc_path) {
-  if (doc_path.empty() && dbc_path.empty()) {
-    std::fprintf(stderr, "superball-protocol-gen: generate needs --doc and/or --dbc\n");
+int generate(const std::string& doc_path, const std::string& dbc_path,
+             const std::string& drive_dbc_path) {
+  if (doc_path.empty() && dbc_path.empty() && drive_dbc_path.empty()) {
+    std::fprintf(stderr, "superball-protocol-gen: generate needs --doc, --dbc or --drive-dbc\n");
     return 2;
   }
   bool ok = true;
   if (!doc_path.empty()) ok = write_file(doc_path, sb::protocol::make_protocol_doc()) && ok;
   if (!dbc_path.empty()) ok = write_file(dbc_path, sb::protocol::make_dbc()) && ok;
+  if (!drive_dbc_path.empty()) {
+    ok = write_file(drive_dbc_path, sb::protocol::make_drive_bus_dbc()) && ok;
+  }
   return ok ? 0 : 1;
 }
 
@@ -80,9 +86,11 @@ int main(int argc, char** argv) {
 
   std::string doc_path;
   std::string dbc_out;
+  std::string drive_dbc_out;
   CLI::App* gen = app.add_subcommand("generate", "write docs/protocol.md and docs/superball.dbc");
   gen->add_option("--doc", doc_path, "where to write the protocol document (Markdown)");
   gen->add_option("--dbc", dbc_out, "where to write the DBC file");
+  gen->add_option("--drive-dbc", drive_dbc_out, "where to write the drive bus's DBC file");
 
   std::string dbc_in;
   std::string log_path;
@@ -98,7 +106,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   try {
-    if (*gen) return generate(doc_path, dbc_out);
+    if (*gen) return generate(doc_path, dbc_out, drive_dbc_out);
     return decode(dbc_in, log_path, only_known);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "superball-protocol-gen: error: %s\n", e.what());

@@ -6,6 +6,7 @@
 #include "firmware/protocol/bus_load.hpp"
 #include "firmware/protocol/signal_codec.hpp"
 #include "tools/protocol/bus_names.hpp"
+#include "tools/protocol/drive_bus_dbc.hpp"
 #include "tools/protocol/number_format.hpp"
 #include "tools/protocol/value_tables.hpp"
 
@@ -194,10 +195,13 @@ std::string make_protocol_doc() {
     if (m.key == fw::proto::MsgId::kStrutStatus) write_fault_word(o);
   }
   write_bus_load(o);
+  o << make_drive_bus_doc();
   o << "## Decoding a capture\n\n"
     << "```sh\n"
     << "candump -L vcan0 > bus.log\n"
     << "superball-protocol-gen decode --dbc docs/superball.dbc bus.log\n"
+    << "candump -L vcan1 > drive_bus.log     # a strut's drive bus\n"
+    << "superball-protocol-gen decode --dbc docs/drive_bus.dbc drive_bus.log\n"
     << "```\n\n"
     << "The DBC also loads in cantools, SavvyCAN, Wireshark (with a DBC plugin) and canmatrix.\n";
   return o.str();
