@@ -6,6 +6,7 @@ add_library(sb_strut_fw_app STATIC
   board_store.cpp
   board_watchdog.cpp
   config_file.cpp
+  drive_bus_log.cpp
   realtime.cpp
   run_stats.cpp
   shutdown_signal.cpp

@@ -14,6 +14,7 @@ namespace sb::fw::app {
 const char* const kUsage =
     "usage: strut-fw --bus IFACE --strut N [--store DIR] [--duration S] [--stats-json FILE]\n"
     "                [--watchdog MODE] [--rt-priority N] [--config FILE]\n"
+    "                [--drives virtual|cia402 [--drive-bus IFACE]]\n"
     "       strut-fw [--config FILE] --print-config\n"
     "       strut-fw --version\n"
     "  --bus IFACE        SocketCAN interface (can0 on a board, vcan0 in HIL)\n"
@@ -26,6 +27,10 @@ const char* const kUsage =
     "                     (WATCHDOG=1 on NOTIFY_SOCKET), dev or dev:PATH (a watchdog device)\n"
     "  --rt-priority N    1..99: lock memory and run SCHED_FIFO at N where permitted;\n"
     "                     0 (default): normal scheduling\n"
+    "  --drives KIND      virtual (default): the muscles' frames of the CAN map on --bus (the\n"
+    "                     virtual robot in HIL); cia402: four CiA 402 drives (nodes 1-4) on\n"
+    "                     --drive-bus\n"
+    "  --drive-bus IFACE  the strut's own drive bus (can1 on a board, vcan1..6 in HIL)\n"
     "  --config FILE      firmware settings, 'key = value' lines (default: the built-in ones)\n"
     "  --print-config     print every setting in that form (after --config) and exit\n"
     "  --version          print the firmware version, target and built-in pool, and exit\n";
@@ -33,9 +38,9 @@ const char* const kUsage =
 namespace {
 
 // The options that take a value (--help and --print-config take none).
-constexpr const char* kValueOptions[] = {"--bus",         "--strut",      "--store",
-                                         "--duration",    "--stats-json", "--watchdog",
-                                         "--rt-priority", "--config"};
+constexpr const char* kValueOptions[] = {
+    "--bus",      "--strut",       "--store",  "--duration", "--stats-json",
+    "--watchdog", "--rt-priority", "--config", "--drives",   "--drive-bus"};
 
 bool parse_int(const char* s, int& out) {
   if (s == nullptr || *s == '\0') return false;
@@ -129,6 +134,17 @@ ArgsOutcome parse_args(int argc, const char* const* argv, StrutFwArgs& out, char
         return ArgsOutcome::kError;
       }
       out.rt_priority = n;
+    } else if (std::strcmp(name, "--drives") == 0) {
+      if (std::strcmp(value, "virtual") == 0) {
+        out.drives = DriveBackend::kVirtual;
+      } else if (std::strcmp(value, "cia402") == 0) {
+        out.drives = DriveBackend::kCia402;
+      } else {
+        return fail("--drives must be virtual or cia402, got '%s'", value);
+      }
+    } else if (std::strcmp(name, "--drive-bus") == 0) {
+      if (*value == '\0') return fail("%s needs an interface name", name);
+      out.drive_bus = value;
     } else {
       out.stats_json = value;
     }
@@ -136,6 +152,15 @@ ArgsOutcome parse_args(int argc, const char* const* argv, StrutFwArgs& out, char
   if (print_config) return ArgsOutcome::kPrintConfig;
   if (out.bus == nullptr) return fail("%s", "missing --bus IFACE (see --help)");
   if (out.strut < 0) return fail("%s", "missing --strut N (see --help)");
+  if (out.drives == DriveBackend::kCia402 && out.drive_bus == nullptr) {
+    return fail("%s", "--drives cia402 needs --drive-bus IFACE (the strut's own drive bus)");
+  }
+  if (out.drives == DriveBackend::kVirtual && out.drive_bus != nullptr) {
+    return fail("%s", "--drive-bus is the CiA 402 drives' bus: give --drives cia402 with it");
+  }
+  if (out.drive_bus != nullptr && std::strcmp(out.drive_bus, out.bus) == 0) {
+    return fail("--drive-bus must be another interface than --bus (%s)", out.bus);
+  }
   return ArgsOutcome::kRun;
 }
 

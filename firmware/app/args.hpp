@@ -6,6 +6,10 @@
 
 namespace sb::fw::app {
 
+// Which muscle drives the board runs: the virtual robot's frames on the robot bus (HIL without a
+// drive bus), or four CiA 402 drives on the strut's own drive bus.
+enum class DriveBackend { kVirtual, kCia402 };
+
 struct StrutFwArgs {
   const char* bus = nullptr;          // --bus IFACE (required)
   int strut = -1;                     // --strut N, 0..5 (required)
@@ -15,6 +19,8 @@ struct StrutFwArgs {
   WatchdogChoice watchdog{};          // --watchdog MODE (default none)
   int rt_priority = 0;                // --rt-priority N: 1..99 SCHED_FIFO + mlockall; 0: neither
   const char* config_file = nullptr;  // --config FILE: FirmwareConfig overrides (config_file.hpp)
+  DriveBackend drives = DriveBackend::kVirtual;  // --drives virtual|cia402
+  const char* drive_bus = nullptr;               // --drive-bus IFACE (with --drives cia402)
 };
 
 // kPrintConfig: --print-config, which needs no --bus or --strut.

@@ -263,6 +263,13 @@ int check_config(const FirmwareConfig& c, const char* source, std::FILE* log) {
          " must not be below recovery.flop_timeout_us = %" PRIu32,
          c.recovery.flop_hard_timeout_us, c.recovery.flop_timeout_us);
   }
+  // The board's watch on a drive's heartbeat must outlast the drive's own period, or every drive
+  // is lost between two heartbeats.
+  if (c.drive.heartbeat_consumer_timeout_ms <= c.drive.heartbeat_producer_ms) {
+    fail("drive.heartbeat_consumer_timeout_ms = %" PRIu32
+         " must be longer than drive.heartbeat_producer_ms = %" PRIu32,
+         c.drive.heartbeat_consumer_timeout_ms, c.drive.heartbeat_producer_ms);
+  }
   return bad;
 }
 

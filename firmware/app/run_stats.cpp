@@ -1,6 +1,7 @@
 #include "firmware/app/run_stats.hpp"
 
 #include <cinttypes>
+#include <cstring>
 
 namespace sb::fw::app {
 
@@ -20,15 +21,17 @@ bool write_stats_json(std::FILE* out, const RunStats& s) {
       ", \"pool_source\": \"%s\", \"watchdog\": \"%s\""
       ", \"watchdog_kicks\": %" PRIu64 ", \"watchdog_kick_failures\": %" PRIu64
       ", \"watchdog_kicks_withheld\": %" PRIu64
-      ", \"memory_locked\": %s, \"sched_fifo\": %s, \"exit_signal\": %d}\n",
+      ", \"memory_locked\": %s, \"sched_fifo\": %s, \"exit_signal\": %d, \"drives\": \"%s\"",
       s.strut, s.cycles, s.missed_deadlines, s.skipped_cycles, s.max_late_us, s.rx_frames,
       s.rx_rejected, s.tx_frames, s.tx_failures, s.tx_failed_batches, s.status_send_failures,
       s.setpoints_sent, s.drive_feedback_frames, s.endcap_frames, s.fault_word, s.fault_history,
       s.estop_latched ? "true" : "false", s.estop_boot_held ? "true" : "false", s.estop_source,
       s.clears_done, s.clears_refused_estop, s.pool_version, s.pool_crc32, s.pool_source,
       s.watchdog, s.watchdog_kicks, s.watchdog_kick_failures, s.watchdog_kicks_withheld,
-      s.memory_locked ? "true" : "false", s.sched_fifo ? "true" : "false", s.exit_signal);
-  return n > 0 && std::fflush(out) == 0;
+      s.memory_locked ? "true" : "false", s.sched_fifo ? "true" : "false", s.exit_signal, s.drives);
+  if (n <= 0) return false;
+  if (std::strcmp(s.drives, "cia402") == 0 && !write_drive_bus_json(out, s.drive_bus)) return false;
+  return std::fprintf(out, "}\n") > 0 && std::fflush(out) == 0;
 }
 
 }  // namespace sb::fw::app

@@ -3,6 +3,8 @@
 #include <cstdint>
 #include <cstdio>
 
+#include "firmware/app/drive_bus_log.hpp"
+
 namespace sb::fw::app {
 
 struct RunStats {
@@ -37,6 +39,8 @@ struct RunStats {
   bool memory_locked = false;                 // --rt-priority: mlockall took
   bool sched_fifo = false;                    // --rt-priority: SCHED_FIFO took
   int exit_signal = 0;  // the signal that stopped the run, 0 when it ran out its duration
+  const char* drives = "virtual";  // --drives
+  DriveBusStats drive_bus{};       // with --drives cia402
 };
 
 // Returns false when writing failed.

@@ -3,12 +3,14 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 
 #include "firmware/app/batched_can_port.hpp"
 #include "firmware/app/board_store.hpp"
 #include "firmware/app/board_watchdog.hpp"
 #include "firmware/app/cycle_clock.hpp"
 #include "firmware/app/cycle_pacer.hpp"
+#include "firmware/app/drive_bus_log.hpp"
 #include "firmware/app/realtime.hpp"
 #include "firmware/app/run_stats.hpp"
 #include "firmware/app/shutdown_signal.hpp"
@@ -17,6 +19,7 @@
 #include "firmware/app/watchdog_kicker.hpp"
 #include "firmware/drives/can_endcap_sensor_pair.hpp"
 #include "firmware/drives/can_muscle_drive_bank.hpp"
+#include "firmware/drives/cia402/cia402_drive_bank.hpp"
 #include "firmware/drives/frame_fanout.hpp"
 #include "firmware/strut_node.hpp"
 #include "hal/linux/monotonic_clock.hpp"
@@ -99,6 +102,16 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
     std::fprintf(stderr, "strut-fw: %s\n", opened.error.message());
     return kExitSetup;
   }
+  // The strut's own drive bus, with --drives cia402: its four CiA 402 drives.
+  const bool use_cia402 = args.drives == DriveBackend::kCia402;
+  hal::SocketCanOpenResult drive_opened;
+  if (use_cia402) {
+    drive_opened = hal::SocketCanPort::open(args.drive_bus);
+    if (!drive_opened.port) {
+      std::fprintf(stderr, "strut-fw: drive bus: %s\n", drive_opened.error.message());
+      return kExitSetup;
+    }
+  }
   BoardStore board_store(args.store_dir, stderr);
   if (!install_shutdown_handlers()) {
     std::fprintf(stderr, "strut-fw: cannot install SIGTERM/SIGINT handlers: %s\n",
@@ -111,10 +124,15 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
   cycle_clock.set(clock.now_us());
   BatchedCanPort port(*opened.port);
   CanMuscleDriveBank drives(args.strut, cycle_clock, config.feedback_timeout_us);
+  std::optional<BatchedCanPort> drive_port;
+  if (use_cia402) drive_port.emplace(*drive_opened.port);
+  cia402::Cia402DriveBank cia402_drives(cycle_clock, config.drive, config.rest_length,
+                                        config.feedback_timeout_us);
   CanEndcapSensorPair endcaps(args.strut, cycle_clock, config.status_timeout_us);
   FrameFanout<2> sink({&drives, &endcaps});
-  const StrutHardware hw{port, cycle_clock, drives.drive_pointers(), endcaps.sensor_pointers(),
-                         board_store.store()};
+  const StrutHardware hw{port, cycle_clock,
+                         use_cia402 ? cia402_drives.drive_pointers() : drives.drive_pointers(),
+                         endcaps.sensor_pointers(), board_store.store()};
   StrutNode node(args.strut, hw, policies::kBuiltinPool, config);
   node.set_firmware_version(kFirmwareVersionId);  // in its heartbeat, as --version says
   const hal::SodiumSignatureVerifier verifier;
@@ -147,6 +165,7 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
   RunStats stats;
   stats.strut = args.strut;
   ClearFaultsLog clear_log;
+  DriveBusLog drive_log(args.strut, config.drive.fault_reset_attempts, start_us);
   int status = kExitOk;
   while (!shutdown_requested()) {
     const std::uint64_t deadline_us = pacer.next_deadline_us();
@@ -161,9 +180,21 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
     kicker.on_cycle_start(now_us, pacer.on_cycle_start(now_us));
     cycle_clock.set(now_us);
     port.begin_cycle();
+    if (drive_port) {
+      drive_port->begin_cycle();
+      hal::CanFrame frame;
+      while (drive_port->poll(frame) == hal::CanStatus::kOk) cia402_drives.on_frame(frame);
+    }
     node.step();  // drains the bus, hands feedback to the bank, commands it, sends the status
     clear_log.after_step(node, stderr);
-    drives.flush(port);
+    if (drive_port) {
+      // In the cycle the e-stop latches: quick stop goes out to all four drives with this step.
+      cia402_drives.step(now_us, node.telemetry().estop_latched, *drive_port);
+      drive_port->end_cycle(kSendBudget_us);
+      drive_log.after_step(cia402_drives, now_us, stderr);
+    } else {
+      drives.flush(port);
+    }
     port.end_cycle(kSendBudget_us);
     ++stats.cycles;
   }
@@ -199,6 +230,10 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
   stats.watchdog_kicks_withheld = kicker.withheld();
   stats.memory_locked = realtime.memory_locked;
   stats.sched_fifo = realtime.fifo;
+  if (use_cia402) {
+    stats.drives = "cia402";
+    stats.drive_bus = drive_log.stats();
+  }
   // Disarmed only on a clean stop: a loop that failed leaves it to the watchdog to restart the
   // board.
   if (status == kExitOk && watchdog.get() != nullptr) watchdog.get()->stop();

@@ -44,6 +44,19 @@ TEST(StrutFwArgs, ParsesEveryOptionInBothForms) {
   EXPECT_EQ(parse({"--help"}).outcome, ArgsOutcome::kHelp);
 }
 
+TEST(StrutFwArgs, DriveBackendAndItsBus) {
+  const Parsed virt = parse({"--bus", "vcan0", "--strut", "2"});
+  EXPECT_EQ(virt.args.drives, DriveBackend::kVirtual);
+  EXPECT_EQ(virt.args.drive_bus, nullptr);
+  const Parsed real =
+      parse({"--bus", "can0", "--strut", "2", "--drives", "cia402", "--drive-bus=can1"});
+  ASSERT_EQ(real.outcome, ArgsOutcome::kRun) << real.error;
+  EXPECT_EQ(real.args.drives, DriveBackend::kCia402);
+  EXPECT_STREQ(real.args.drive_bus, "can1");
+  EXPECT_EQ(parse({"--bus", "vcan0", "--strut", "2", "--drives", "virtual"}).args.drives,
+            DriveBackend::kVirtual);
+}
+
 TEST(StrutFwArgs, RejectsBadInputWithOneClearLine) {
   const std::vector<std::pair<std::vector<const char*>, const char*>> cases{
       {{"--bus", "vcan0", "--strut", "9"}, "--strut must be a strut id 0..5"},
@@ -55,6 +68,15 @@ TEST(StrutFwArgs, RejectsBadInputWithOneClearLine) {
       {{"--bus", "vcan0", "--strut", "1", "--duration", "-3"}, "--duration must be"},
       {{"--bus", "vcan0", "--strut", "1", "--duration", "nan"}, "--duration must be"},
       {{"--bus", "vcan0", "--strut", "1", "--frobnicate", "1"}, "unknown argument '--frobnicate'"},
+      {{"--bus", "vcan0", "--strut", "1", "--drives", "epos"},
+       "--drives must be virtual or cia402"},
+      {{"--bus", "vcan0", "--strut", "1", "--drives", "cia402"},
+       "--drives cia402 needs --drive-bus"},
+      {{"--bus", "vcan0", "--strut", "1", "--drive-bus", "vcan1"}, "give --drives cia402 with it"},
+      {{"--bus", "vcan0", "--strut", "1", "--drives", "cia402", "--drive-bus", "vcan0"},
+       "--drive-bus must be another interface than --bus"},
+      {{"--bus", "vcan0", "--strut", "1", "--drives", "cia402", "--drive-bus", ""},
+       "--drive-bus needs an interface name"},
   };
   for (const auto& [argv, want] : cases) {
     const Parsed p = parse(argv);

@@ -252,6 +252,15 @@ TEST(FirmwareConfigFile, ChecksBetweenFieldsAtBothSides) {
 
   EXPECT_EQ(read_text("recovery.flop_hard_timeout_us = 1500000\n").bad, 0) << "equal is fine";
   EXPECT_EQ(read_text("recovery.flop_hard_timeout_us = 1499999\n").bad, 1);
+
+  // The drives' heartbeat: the board's consumer timeout must outlast one producer period.
+  EXPECT_EQ(read_text("drive.heartbeat_consumer_timeout_ms = 101\n").bad, 0);
+  const ReadResult heartbeat = read_text("drive.heartbeat_consumer_timeout_ms = 100\n");
+  EXPECT_EQ(heartbeat.bad, 1);
+  EXPECT_NE(heartbeat.log.find("drive.heartbeat_consumer_timeout_ms = 100 must be longer than "
+                               "drive.heartbeat_producer_ms = 100"),
+            std::string::npos)
+      << heartbeat.log;
 }
 
 }  // namespace
