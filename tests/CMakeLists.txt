@@ -65,15 +65,26 @@ target_link_libraries(test_monotonic_clock PRIVATE sb_hal_linux)
 # every entry pays for a boot; RUN_SERIAL because the sandbox has one CPU. The binary's exit
 # status is the entry's, and its output streams into ctest's log (--output-on-failure shows it).
 set(SUPERBALL_VCAN_TIMEOUT_S 300 CACHE STRING "Wall-time limit of one vcan sandbox test")
-function(superball_vcan_test name target)
+function(_superball_sandbox_test name ifaces target)
   if(CMAKE_CROSSCOMPILING)
     return()  # the sandbox runs host binaries
   endif()
+  set(_iface_args "")
+  foreach(_iface IN LISTS ifaces)
+    list(APPEND _iface_args --iface ${_iface})
+  endforeach()
   add_test(NAME ${name}
            COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan-sandbox --timeout ${SUPERBALL_VCAN_TIMEOUT_S}
-                   -- $<TARGET_FILE:${target}> ${ARGN})
+                   ${_iface_args} -- $<TARGET_FILE:${target}> ${ARGN})
   math(EXPR _ctest_timeout "${SUPERBALL_VCAN_TIMEOUT_S} + 30")
   set_tests_properties(${name} PROPERTIES LABELS vcan RUN_SERIAL TRUE TIMEOUT ${_ctest_timeout})
+endfunction()
+function(superball_vcan_test name target)
+  _superball_sandbox_test(${name} vcan0 ${target} ${ARGN})
+endfunction()
+# The same with the six drive buses vcan1..vcan6 beside vcan0 (strut-fw --drives cia402).
+function(superball_drive_bus_vcan_test name target)
+  _superball_sandbox_test(${name} "vcan0;vcan1;vcan2;vcan3;vcan4;vcan5;vcan6" ${target} ${ARGN})
 endfunction()
 
 # test_socketcan is not gtest-discovered: its cases need vcan0, which only the sandbox has.
@@ -128,6 +139,8 @@ add_subdirectory(protocol)
 # runs (it must fail on a broken summary).
 superball_test(test_kill_spec cli/test_kill_spec.cpp)
 target_link_libraries(test_kill_spec PRIVATE sb_cli_parse)
+superball_test(test_drive_fault_spec cli/test_drive_fault_spec.cpp)
+target_link_libraries(test_drive_fault_spec PRIVATE sb_cli_parse)
 add_test(NAME tools.check_demo_summary
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_check_demo_summary.sh
                  ${PROJECT_SOURCE_DIR}/tools/lib/check-demo-summary)

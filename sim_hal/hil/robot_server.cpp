@@ -4,11 +4,13 @@
 #include <cmath>
 #include <span>
 
+#include "firmware/drives/cia402/cia402_profile.hpp"
 #include "firmware/protocol/messages.hpp"
 #include "firmware/topology/faces.hpp"
 #include "firmware/topology/ownership.hpp"
 #include "hal/linux/socketcan_port.hpp"
 #include "sim_hal/bus/frame_bits.hpp"
+#include "sim_hal/canopen/virtual_cia402_drive.hpp"
 #include "sim_hal/episode/trajectory_logger.hpp"
 #include "sim_hal/episode/trajectory_meta.hpp"
 #include "sim_hal/virtual_robot.hpp"
@@ -71,11 +73,17 @@ RobotServer::RobotServer(hal::CanPort& port, const ServerOptions& options)
 RobotServer::~RobotServer() = default;
 
 bool RobotServer::init() {
-  const std::array<hal::CanFilter, 2> filters{{
+  // With CiA 402 drives no setpoint frame is the server's, and the e-stop is watched to time the
+  // drives' quick stop.
+  const std::array<hal::CanFilter, 2> virtual_filters{{
       {fw::proto::make_can_id(MsgClass::kMuscleSetpoint, 0), fw::proto::kClassMask},
       {fw::proto::make_can_id(MsgClass::kStrutStatus, 0), fw::proto::kClassMask},
   }};
-  return port_.set_filters(filters);
+  const std::array<hal::CanFilter, 2> cia402_filters{{
+      {fw::proto::make_can_id(MsgClass::kEstop, 0), fw::proto::kClassMask},
+      {fw::proto::make_can_id(MsgClass::kStrutStatus, 0), fw::proto::kClassMask},
+  }};
+  return port_.set_filters(options_.cia402 ? cia402_filters : virtual_filters);
 }
 
 double RobotServer::run_time_s(std::uint64_t now_us) const {
@@ -91,6 +99,7 @@ void RobotServer::handle(const hal::CanFrame& frame, std::uint64_t now_us) {
   counters_.bits_received += static_cast<std::uint64_t>(can_frame_bits_on_wire(frame));
   switch (fw::proto::class_of(frame.id)) {
     case MsgClass::kMuscleSetpoint: {
+      if (options_.cia402) return;  // the drive buses move the motors
       fw::proto::MuscleSetpointMsg m;
       if (!fw::proto::decode(frame, m)) {
         ++counters_.malformed;
@@ -115,6 +124,12 @@ void RobotServer::handle(const hal::CanFrame& frame, std::uint64_t now_us) {
       }
       return;
     }
+    case MsgClass::kEstop:
+      if (estop_first_rx_us_ == 0 && drive_buses_ != nullptr) {
+        estop_first_rx_us_ = std::max<std::uint64_t>(frame.timestamp_us, 1);
+        drive_buses_->watch_quick_stop(estop_first_rx_us_);
+      }
+      return;
     default:
       return;  // the filters should not let it through; an unfiltered port might
   }
@@ -217,6 +232,7 @@ void RobotServer::send_frames(const fw::proto::GoalMsg& goal, std::uint64_t /*no
     c.valid_hi = hi.valid;
     c.sequence = contact_seq_[i]++;
     if (fw::proto::encode(c, f)) tx_.push_back(f);
+    if (options_.cia402) continue;  // the drives report on their own buses
 
     fw::proto::MuscleRestLengthMsg r;
     r.strut = s;
@@ -226,7 +242,7 @@ void RobotServer::send_frames(const fw::proto::GoalMsg& goal, std::uint64_t /*no
     }
     if (fw::proto::encode(r, f)) tx_.push_back(f);
   }
-  if (cycles_ % static_cast<std::uint64_t>(tension_every_) == 0) {
+  if (!options_.cia402 && cycles_ % static_cast<std::uint64_t>(tension_every_) == 0) {
     for (int s = 0; s < topo::kRods; ++s) {
       fw::proto::MuscleTensionMsg t;
       t.strut = s;
@@ -283,9 +299,17 @@ void RobotServer::cycle(std::uint64_t now_us, int catch_up_periods) {
   tracker_.update(now_us, run_time_s(now_us));
   maybe_arm(now_us);
   measure();
+  if (drive_buses_ != nullptr) {
+    drive_buses_->receive(now_us);
+    drive_buses_->command(*robot_);
+  }
   step_physics(1 + std::max(0, catch_up_periods));
   const fw::proto::GoalMsg goal = navigator_->update(robot_->com(), robot_->world_from_body());
   send_frames(goal, now_us);
+  if (drive_buses_ != nullptr) {
+    drive_buses_->measure(*robot_);
+    drive_buses_->send(now_us, armed_ ? run_time_s(now_us) : -1.0);
+  }
   ++cycles_;
   if (armed_) ++run_cycles_;
 }
@@ -346,6 +370,22 @@ ServerSummary RobotServer::summary() const {
   for (int i = 0; i < topo::kRods; ++i) s.struts[static_cast<std::size_t>(i)] = tracker_.record(i);
   s.alive_events = tracker_.events();
   s.figures = figures_.figures(s.targets_reached, static_cast<int>(options_.targets.size()));
+  s.cia402 = options_.cia402;
+  if (drive_buses_ != nullptr) {
+    s.estop_heard = estop_first_rx_us_ != 0;
+    for (int i = 0; i < topo::kRods; ++i) {
+      s.drive_buses[static_cast<std::size_t>(i)] = drive_buses_->counters(i);
+      for (int k = 0; k < 4; ++k) {
+        const auto d = static_cast<std::size_t>(i * 4 + k);
+        const std::uint64_t q = drive_buses_->quick_stop_rx_us(i, k);
+        s.quick_stop_latency_ms[d] =
+            q != 0 ? static_cast<double>(q - estop_first_rx_us_) * 1e-3 : -1.0;
+        s.drive_states[d] = fw::cia402::to_string(drive_buses_->drive(i, k).state());
+        s.syncs_before_quick_stop[d] = drive_buses_->syncs_before_quick_stop(i, k);
+      }
+    }
+  }
+  s.wall_time_s = static_cast<double>(last_us_ - first_us_) * 1e-6;
   return s;
 }
 

@@ -22,6 +22,7 @@
 #include "hal/can_port.hpp"
 #include "sim_hal/config/sim_config.hpp"
 #include "sim_hal/episode/trajectory_logger.hpp"
+#include "sim_hal/hil/drive_buses.hpp"
 #include "sim_hal/hil/status_tracker.hpp"
 #include "sim_hal/lockstep/agreement_meter.hpp"
 #include "sim_hal/lockstep/navigator.hpp"
@@ -54,6 +55,10 @@ struct ServerOptions {
   double trajectory_rate_hz = kTrajectoryRate_hz;
   double alive_timeout_s = 0.1;  // a board is missing when its last status is older
   double agreement_settle_s = kAgreementSettle_s;  // see agreement_meter.hpp
+  // The muscles are CiA 402 drives on six drive buses (set_drive_buses before the first cycle);
+  // the robot bus then carries no setpoint or feedback frames.
+  bool cia402 = false;
+  std::vector<DriveFaultSpec> drive_faults;
 };
 
 struct StrutView {
@@ -130,6 +135,17 @@ struct ServerSummary {
   // Every stop, the recoveries and how the run ended, since armed: the lockstep runner's meter,
   // fed from the boards' status frames.
   RunFigures figures;
+  // With CiA 402 drives: each drive bus's traffic, over the whole run.
+  bool cia402 = false;
+  std::array<DriveBusCounters, topo::kRods> drive_buses{};
+  // From the first e-stop frame on the robot bus to each drive's first quick stop on its drive
+  // bus, kernel receive times (ms; < 0: no quick stop seen). estop_heard: an e-stop was heard.
+  bool estop_heard = false;
+  std::array<double, topo::kRods * 4> quick_stop_latency_ms{};
+  std::array<int, topo::kRods * 4> syncs_before_quick_stop{};  // drive_buses.hpp
+  // Each drive's CiA 402 state at the end (fw::cia402::to_string).
+  std::array<const char*, topo::kRods * 4> drive_states{};
+  double wall_time_s = 0.0;  // from the first cycle to the last
 };
 
 class RobotServer {
@@ -143,6 +159,9 @@ class RobotServer {
 
   // Sets the kernel filters: only setpoint and status frames wake the server. False when refused.
   bool init();
+  // With options.cia402: the drive buses that move the motors (owned by the caller, outliving
+  // the server). Before the first cycle.
+  void set_drive_buses(DriveBuses* buses) { drive_buses_ = buses; }
 
   // One control cycle started at now_us (monotonic). catch_up_periods: control periods that the
   // real-time loop lost; their physics runs too, so simulated time keeps up with the wall.
@@ -166,6 +185,8 @@ class RobotServer {
 
   hal::CanPort& port_;
   hal::SocketCanPort* batch_port_ = nullptr;  // port_ when it can move batches
+  DriveBuses* drive_buses_ = nullptr;
+  std::uint64_t estop_first_rx_us_ = 0;
   ServerOptions options_;
   std::unique_ptr<VirtualRobot> robot_;
   std::unique_ptr<TrajectoryLogger> trajectory_;

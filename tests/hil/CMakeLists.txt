@@ -20,3 +20,19 @@ superball_vcan_test(vcan.hil.storm test_hil --gtest_filter=HilStorm.*)
 # The server's figures against a fake port: no bus, no sandbox.
 superball_test(test_robot_server_figures test_robot_server_figures.cpp)
 target_link_libraries(test_robot_server_figures PRIVATE sb_hil)
+
+# HIL with CiA 402 drives: six drive buses beside the robot bus in the sandbox.
+add_executable(test_hil_cia402 test_hil_cia402.cpp)
+superball_defaults(test_hil_cia402)
+target_link_libraries(test_hil_cia402 PRIVATE sb_firmware nlohmann_json::nlohmann_json
+                                              GTest::gtest_main)
+target_compile_definitions(test_hil_cia402 PRIVATE SB_SUPERBALL="$<TARGET_FILE:superball_cli>")
+add_dependencies(test_hil_cia402 superball_cli)
+if(TARGET sb_protocol_tools)
+  target_link_libraries(test_hil_cia402 PRIVATE sb_protocol_tools)
+  target_compile_definitions(test_hil_cia402 PRIVATE SB_HAVE_CANDUMP_DECODER=1)
+endif()
+superball_drive_bus_vcan_test(vcan.hil.cia402 test_hil_cia402 --gtest_filter=HilCia402.*)
+superball_drive_bus_vcan_test(vcan.hil.cia402_faults test_hil_cia402
+                              --gtest_filter=HilCia402Faults.*:HilCia402SdoAbort.*)
+superball_drive_bus_vcan_test(vcan.hil.cia402_estop test_hil_cia402 --gtest_filter=HilCia402Estop.*)

@@ -1,5 +1,8 @@
 #include "tools/cli/hil_json.hpp"
 
+#include <algorithm>
+
+#include "sim_hal/bus/frame_bits.hpp"
 #include "tools/cli/run_summary_json.hpp"
 
 namespace sb::cli {
@@ -80,6 +83,41 @@ nlohmann::json to_json(const sim::hil::ServerSummary& s) {
       {"alive_events", events},
       {"struts", struts},
   };
+  if (s.cia402) {
+    // Each drive bus's load over the whole run (bring-up included), at the robot bus's bitrate.
+    nlohmann::json buses = nlohmann::json::array();
+    for (const sim::hil::DriveBusCounters& d : s.drive_buses) {
+      buses.push_back({{"frames_received", d.frames_received},
+                       {"frames_sent", d.frames_sent},
+                       {"send_failures", d.send_failures},
+                       {"bits", d.bits},
+                       {"load", s.wall_time_s > 0 ? static_cast<double>(d.bits) /
+                                                        (sim::kCanBitrate_bps * s.wall_time_s)
+                                                  : 0.0}});
+    }
+    j["drives"] = "cia402";
+    j["drive_buses"] = buses;
+    nlohmann::json latency = nlohmann::json::array();
+    nlohmann::json states = nlohmann::json::array();
+    nlohmann::json syncs = nlohmann::json::array();
+    int max_syncs = 0;
+    double max_ms = -1.0;
+    bool all = true;
+    for (std::size_t d = 0; d < s.quick_stop_latency_ms.size(); ++d) {
+      latency.push_back(s.quick_stop_latency_ms[d]);
+      states.push_back(s.drive_states[d] != nullptr ? s.drive_states[d] : "");
+      all = all && s.quick_stop_latency_ms[d] >= 0;
+      max_ms = std::max(max_ms, s.quick_stop_latency_ms[d]);
+      syncs.push_back(s.syncs_before_quick_stop[d]);
+      max_syncs = std::max(max_syncs, s.syncs_before_quick_stop[d]);
+    }
+    j["quick_stop"] = {{"estop_heard", s.estop_heard}, {"all_drives", s.estop_heard && all},
+                       {"max_latency_ms", max_ms},     {"max_cycles_between", max_syncs},
+                       {"cycles_between", syncs},      {"latency_ms", latency}};
+    j["drive_states"] = states;
+  } else {
+    j["drives"] = "virtual";
+  }
   add_figures(s.figures, j);
   return j;
 }

@@ -1,8 +1,11 @@
 #include "tools/cli/hil_options.hpp"
 
+#include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include "firmware/topology/geometry.hpp"
+#include "tools/cli/drive_fault_spec.hpp"
 #include "tools/cli/run_options.hpp"
 
 namespace sb::cli {
@@ -30,6 +33,15 @@ void HilOptions::add_to(CLI::App& cmd, bool duration_required) {
       ->check(CLI::Range(0.0, 1.0));
   cmd.add_option("--wait-boards", wait_boards_s,
                  "start counting once all six boards report, or after this many seconds");
+  cmd.add_option("--drives", drives,
+                 "virtual: the muscles' frames on --bus; cia402: 24 CiA 402 drives, four per strut "
+                 "on its own drive bus")
+      ->check(CLI::IsMember({"virtual", "cia402"}));
+  cmd.add_option("--drive-buses", drive_buses,
+                 "with --drives cia402: the six drive buses, strut 0 first (comma-separated)");
+  cmd.add_option("--drive-fault", drive_faults,
+                 "with --drives cia402: STRUT:DRIVE:KIND, KIND fault[=CODE]@T, heartbeat@T[-T2], "
+                 "emcy[=CODE]@T[-T2], sdo-abort=OBJECT, boot-fault[=CODE] (repeatable)");
   cmd.add_flag("--json", json, "print the summary as one JSON line");
   cmd.add_flag("--quiet", quiet, "no live status line");
 }
@@ -46,7 +58,30 @@ sim::hil::ServerOptions HilOptions::resolve() const {
   o.duration_s = duration_s;
   o.wait_boards_s = wait_boards_s;
   o.drop_probability = drop_probability;
+  o.cia402 = cia402();
+  if (!o.cia402 && !drive_faults.empty()) {
+    throw std::runtime_error("--drive-fault needs --drives cia402");
+  }
+  for (const std::string& f : drive_faults) o.drive_faults.push_back(parse_drive_fault_spec(f));
   return o;
+}
+
+std::vector<std::string> HilOptions::drive_bus_names() const {
+  std::vector<std::string> names;
+  std::istringstream in(drive_buses);
+  for (std::string name; std::getline(in, name, ',');) {
+    if (name.empty() || name == bus) {
+      throw std::runtime_error("--drive-buses '" + drive_buses +
+                               "': six interface names, none empty and none the robot bus");
+    }
+    names.push_back(name);
+  }
+  if (names.size() != static_cast<std::size_t>(topo::kRods)) {
+    throw std::runtime_error("--drive-buses '" + drive_buses + "' names " +
+                             std::to_string(names.size()) + " interfaces, not " +
+                             std::to_string(topo::kRods));
+  }
+  return names;
 }
 
 }  // namespace sb::cli

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "sim_hal/hil/robot_server.hpp"
 #include "tools/cli/sim_options.hpp"
@@ -26,6 +27,14 @@ struct HilOptions {
   double wait_boards_s = sim::hil::ServerOptions{}.wait_boards_s;
   bool json = false;
   bool quiet = false;
+  // --drives cia402: the muscles are CiA 402 drives on each strut's own drive bus.
+  std::string drives = "virtual";
+  std::string drive_buses = "vcan1,vcan2,vcan3,vcan4,vcan5,vcan6";
+  std::vector<std::string> drive_faults;  // STRUT:DRIVE:KIND (drive_fault_spec.hpp)
+
+  bool cia402() const { return drives == "cia402"; }
+  // The six drive bus names, strut 0 first. Throws one line unless there are six.
+  std::vector<std::string> drive_bus_names() const;
 
   // duration_required: `hil run` needs one; `hil serve` runs until a signal without.
   void add_to(CLI::App& cmd, bool duration_required);

@@ -20,6 +20,7 @@
 #include "policies/pool_file.hpp"
 #include "sim_hal/hil/server_loop.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/hil_drive_buses.hpp"
 #include "tools/cli/hil_monitor.hpp"
 #include "tools/cli/hil_run_boards.hpp"
 #include "tools/cli/hil_run_summary.hpp"
@@ -103,6 +104,7 @@ class HilRun {
   json pool_json_ = json::object();
   std::optional<BusMonitor> monitor_;
   std::optional<FrameStorm> storm_;
+  std::optional<BusMonitor> drive_monitor_;  // strut 0's drive bus, with --drives cia402
   std::uint64_t bits_at_arm_ = 0;
   std::uint64_t arm_us_ = 0;
   std::uint64_t end_us_ = 0;
@@ -117,16 +119,26 @@ void HilRun::run() {
   check_requested_pool(a_.pool_path, pool_json_);
   dir_ = make_run_dir(a_.log_dir, temporary_dir_);
   if (!temporary_dir_) options.trajectory_csv = (dir_ / "trajectory.csv").string();
+  const std::vector<std::string> drive_buses =
+      options.cia402 ? a_.common.drive_bus_names() : std::vector<std::string>{};
   boards_.emplace(
       BoardSupervisor::Setup{strut_fw, a_.common.bus, dir_,
                              options.wait_boards_s + options.duration_s + kBoardSelfStopMargin_s,
-                             a_.grace_s, std::move(kills), a_.store_dir});
+                             a_.grace_s, std::move(kills), a_.store_dir, drive_buses});
   install_hil_stop_handlers();
 
   monitor_.emplace(a_.common.bus, temporary_dir_ ? "" : (dir_ / "bus.log").string());
   hal::SocketCanOpenResult opened = hal::SocketCanPort::open(a_.common.bus.c_str());
   if (!opened.port) throw std::runtime_error(opened.error.message());
+  // The drive buses before the server, so that they outlive it.
+  std::optional<HilDriveBuses> drives;
+  if (options.cia402) {
+    drives.emplace(drive_buses, options.drive_faults);
+    drive_monitor_.emplace(drive_buses[0],
+                           temporary_dir_ ? "" : (dir_ / "drive_bus0.log").string());
+  }
   sim::hil::RobotServer server(*opened.port, options);
+  if (drives) server.set_drive_buses(&drives->buses());
   if (!server.init()) errors_.push_back("the bus refused the server's CAN filters");
   if (a_.storm) storm_.emplace(a_.common.bus, a_.storm_rate_per_s, options.seed);
 
@@ -173,6 +185,7 @@ void HilRun::run() {
     clock.sleep_until_us(next_us);
     const std::uint64_t now_us = clock.now_us();
     monitor_->drain();
+    if (drive_monitor_) drive_monitor_->drain();
     bool finished = false;
     {
       const std::lock_guard<std::mutex> lock(view.mutex);
@@ -209,6 +222,10 @@ void HilRun::run() {
   boards_->stop_all(errors_);
   monitor_->drain();
   if (!monitor_->finish()) errors_.push_back("writing the candump log failed");
+  if (drive_monitor_) {
+    drive_monitor_->drain();
+    if (!drive_monitor_->finish()) errors_.push_back("writing the drive bus's candump log failed");
+  }
 
   HilRunRecord record;
   record.bus = a_.common.bus;

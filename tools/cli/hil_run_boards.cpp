@@ -42,6 +42,10 @@ void BoardSupervisor::spawn(int strut) {
   std::vector<std::string> argv{s_.strut_fw,           "--bus",      s_.bus,   "--strut",
                                 std::to_string(strut), "--duration", duration, "--stats-json",
                                 r.stats_path};
+  if (!s_.drive_buses.empty()) {
+    argv.insert(argv.end(), {"--drives", "cia402", "--drive-bus",
+                             s_.drive_buses[static_cast<std::size_t>(strut)]});
+  }
   if (!s_.store_dir.empty()) {
     const std::filesystem::path store = s_.store_dir / ("strut" + std::to_string(strut));
     std::filesystem::create_directories(store);

@@ -51,6 +51,8 @@ class BoardSupervisor {
     double grace_s = 3.0;
     std::vector<KillSpec> kills;
     std::filesystem::path store_dir;  // empty: no --store; else each board's is store_dir/strutN
+    std::vector<std::string> drive_buses;  // empty: virtual drives; else strut s: --drives cia402
+                                           // --drive-bus drive_buses[s]
   };
   explicit BoardSupervisor(Setup setup) : s_(std::move(setup)), guard_(s_.grace_s) {}
 

@@ -134,6 +134,7 @@ json hil_run_summary(const HilRunRecord& r, json& pool, std::vector<std::string>
         {"storm_sent", r.storm_sent},
         {"server", server["frames"]}}},
       {"bus_load", bus_load},
+      {"drives", server["drives"]},
       {"bus_bits", mc.bits - r.bits_at_arm},
       {"pool", pool},
       {"processes", processes},

@@ -1,10 +1,12 @@
 #include "tools/cli/hil_serve.hpp"
 
 #include <cstdio>
+#include <optional>
 #include <stdexcept>
 
 #include "hal/linux/socketcan_port.hpp"
 #include "sim_hal/hil/server_loop.hpp"
+#include "tools/cli/hil_drive_buses.hpp"
 #include "tools/cli/hil_json.hpp"
 #include "tools/cli/hil_status_line.hpp"
 #include "tools/cli/hil_stop_signal.hpp"
@@ -18,7 +20,10 @@ void run_hil_serve(const HilServeArgs& a) {
   install_hil_stop_handlers();
   hal::SocketCanOpenResult opened = hal::SocketCanPort::open(a.common.bus.c_str());
   if (!opened.port) throw std::runtime_error(opened.error.message());
+  std::optional<HilDriveBuses> drives;
+  if (options.cia402) drives.emplace(a.common.drive_bus_names(), options.drive_faults);
   sim::hil::RobotServer server(*opened.port, options);
+  if (drives) server.set_drive_buses(&drives->buses());
   if (!server.init()) {
     std::fprintf(stderr, "superball hil serve: warning: %s refused the CAN filters\n",
                  a.common.bus.c_str());
