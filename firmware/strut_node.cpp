@@ -38,7 +38,7 @@ StrutNode::StrutNode(int strut_id, const StrutHardware& hardware, const Pool& bu
       contacts_(strut_id, config.status_timeout_us),
       faces_(FaceEstimatorConfig{config.face_debounce_samples, config.face_hold_timeout_us,
                                  config.face_landing_window_us}),
-      guard_(config.rest_length, config.max_target_step_m),
+      guard_(config.rest_length, config.max_target_step_m, config.feedback_timeout_us),
       recovery_(config.recovery),
       upload_(strut_id, hardware.can, hardware.store, trust_, config.rest_length, config.upload),
       command_(strut_id, hardware.can, hardware.store, trust_, config.rest_length, config.command) {
@@ -409,7 +409,7 @@ void StrutNode::step() {
   if ((unknown & ~(1u << strut_)) != 0) faults |= kFaultStaleContacts;
   if (!face.known()) faults |= kFaultUnknownState;
   if (!goal_fresh || (face.known() && rolling && state == kNoFlopState)) faults |= kFaultNoGoal;
-  if (!feedback_ok) faults |= kFaultDriveFeedback;
+  if (!feedback_ok || !guard_.commands_all(now_us, feedback)) faults |= kFaultDriveFeedback;
   if (pool_fault_) faults |= kFaultPoolInvalid;
   if (bus_error_) faults |= kFaultBusError;
   const auto fault_word = static_cast<std::uint8_t>(faults);
@@ -420,7 +420,7 @@ void StrutNode::step() {
   const bool may_move = decision.action != RecoveryAction::kHold && !estop_.boot_held() &&
                         may_roll(static_cast<std::uint8_t>(fault_word & ~excused));
 
-  const MuscleCommands cmd = guard_.apply(may_move, policy, feedback);
+  const MuscleCommands cmd = guard_.apply(now_us, may_move, policy, feedback);
   for (int k = 0; k < topo::kMusclesPerStrut; ++k) {
     if (cmd.send[k] && hw_.drives[k] != nullptr)
       hw_.drives[k]->command_rest_length(cmd.rest_length_m[k]);

@@ -1,12 +1,17 @@
-// Proves the safety layer: slew and rest-length limits on every command, an immediate hold at the
-// muscles' current lengths, the e-stop latch and its deliberate release, which faults inhibit.
+// Proves the safety layer: slew and rest-length limits on every change of a command (entering
+// hold and a drive's first report included), the e-stop latch and its deliberate release, which
+// faults inhibit.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "firmware/control/flop_edge.hpp"
 #include "firmware/safety/estop_latch.hpp"
 #include "firmware/safety/fault_word.hpp"
 #include "firmware/safety/target_guard.hpp"
+#include "firmware/topology/faces.hpp"
+#include "tests/unit/strut_bench.hpp"
 
 namespace sb::fw {
 namespace {
@@ -14,23 +19,36 @@ namespace {
 using Feedback = std::array<hal::MuscleFeedback, topo::kMusclesPerStrut>;
 using Targets = std::array<float, topo::kMusclesPerStrut>;
 
-Feedback feedback_at(float rest_length_m, bool valid = true) {
+constexpr float kStep_m = 0.005f;
+constexpr std::uint32_t kTimeout_us = 100'000;
+constexpr std::uint64_t kNow_us = 5'000'000;
+constexpr float kTravelMin_m = static_cast<float>(hal::kMinRestLength_m);
+constexpr float kTravelMax_m = static_cast<float>(hal::kMaxRestLength_m);
+
+Feedback feedback_at(float rest_length_m, bool valid = true, std::uint64_t stamp_us = kNow_us) {
   Feedback fb{};
   for (auto& f : fb) {
     f.rest_length_m = rest_length_m;
     f.valid = valid;
+    f.stamp_us = stamp_us;
   }
   return fb;
 }
 
-constexpr float kStep_m = 0.005f;
+Targets all(float v) {
+  return Targets{v, v, v, v};
+}
+
+TargetGuard guard(RestLengthLimits limits = {}, float step_m = kStep_m) {
+  return TargetGuard(limits, step_m, kTimeout_us);
+}
 
 TEST(TargetGuard, SlewsTowardTheTargetAndNeverOvershoots) {
-  TargetGuard g(RestLengthLimits{}, kStep_m);
+  TargetGuard g = guard();
   float prev = 0.8f;
   MuscleCommands c;
   for (int cycle = 0; cycle < 100; ++cycle) {
-    c = g.apply(true, Targets{1.0f, 0.7f, 0.8f, 0.8025f}, feedback_at(0.8f));
+    c = g.apply(kNow_us, true, Targets{1.0f, 0.7f, 0.8f, 0.8025f}, feedback_at(0.8f));
     EXPECT_LE(std::fabs(c.rest_length_m[0] - prev), kStep_m + 1e-6f);
     EXPECT_LE(c.rest_length_m[0], 1.0f);
     EXPECT_GE(c.rest_length_m[1], 0.7f);
@@ -43,51 +61,263 @@ TEST(TargetGuard, SlewsTowardTheTargetAndNeverOvershoots) {
   for (bool s : c.send) EXPECT_TRUE(s);
 }
 
+TEST(TargetGuard, ATargetOneStepAwayIsReachedInOneCycleAndOneBeyondIsNot) {
+  // Powers of two: the sums are exact, so the bound is tested at the bound.
+  constexpr float kExactStep_m = 0.0078125f;
+  TargetGuard g = guard({}, kExactStep_m);
+  g.apply(kNow_us, false, all(0.75f), feedback_at(0.75f));  // starts at 0.75
+  const Targets t{0.75f + kExactStep_m, 0.75f - kExactStep_m, 0.75f + 2 * kExactStep_m,
+                  0.75f - 2 * kExactStep_m};
+  const auto c = g.apply(kNow_us, true, t, feedback_at(0.75f));
+  EXPECT_EQ(c.rest_length_m[0], 0.75f + kExactStep_m) << "exactly one step: taken whole";
+  EXPECT_EQ(c.rest_length_m[1], 0.75f - kExactStep_m);
+  EXPECT_EQ(c.rest_length_m[2], 0.75f + kExactStep_m) << "beyond one step: one step";
+  EXPECT_EQ(c.rest_length_m[3], 0.75f - kExactStep_m);
+}
+
 TEST(TargetGuard, NeverCommandsOutsideTheRestLengthLimits) {
   const RestLengthLimits limits{0.6f, 1.1f};
-  TargetGuard g(limits, 1.0f);
-  auto c = g.apply(true, Targets{2.0f, 0.1f, NAN, 1.1f}, feedback_at(1.3f));
-  EXPECT_FLOAT_EQ(c.rest_length_m[0], 1.1f);
-  EXPECT_FLOAT_EQ(c.rest_length_m[1], 0.6f);
-  EXPECT_FLOAT_EQ(c.rest_length_m[2], 0.6f);
-  c = g.apply(false, Targets{}, feedback_at(1.3f));
+  TargetGuard g = guard(limits, 1.0f);
+  g.apply(kNow_us, false, Targets{}, feedback_at(1.0f));
+  auto c = g.apply(kNow_us, true, Targets{2.0f, 0.1f, NAN, 1.1f}, feedback_at(1.3f));
+  EXPECT_FLOAT_EQ(c.rest_length_m[0], 1.1f) << "above the top: the top";
+  EXPECT_FLOAT_EQ(c.rest_length_m[1], 0.6f) << "below the bottom: the bottom";
+  EXPECT_FLOAT_EQ(c.rest_length_m[2], 0.6f) << "NaN: the short end";
+  EXPECT_FLOAT_EQ(c.rest_length_m[3], 1.1f) << "at the top: taken";
+  c = g.apply(kNow_us, true, Targets{1.1f, 0.6f, 0.6f, std::nextafter(1.1f, 2.0f)},
+              feedback_at(1.3f));
+  EXPECT_FLOAT_EQ(c.rest_length_m[1], 0.6f) << "at the bottom: taken";
+  EXPECT_FLOAT_EQ(c.rest_length_m[3], 1.1f) << "just above the top: the top";
+  c = g.apply(kNow_us, false, Targets{}, feedback_at(1.3f));
   for (float v : c.rest_length_m) {
     EXPECT_GE(v, limits.min_m);
     EXPECT_LE(v, limits.max_m);
   }
 }
 
-TEST(TargetGuard, HoldStopsAtTheMeasuredLengthAtOnceAndResumesFromThere) {
-  TargetGuard g(RestLengthLimits{}, kStep_m);
-  for (int i = 0; i < 10; ++i) g.apply(true, Targets{1.0f, 1.0f, 1.0f, 1.0f}, feedback_at(0.8f));
-  // Commanded 0.85 by now; the motor lags at 0.82.
-  auto c = g.apply(false, Targets{1.0f, 1.0f, 1.0f, 1.0f}, feedback_at(0.82f));
-  EXPECT_TRUE(g.holding());
-  EXPECT_FLOAT_EQ(c.rest_length_m[0], 0.82f) << "the stop is not slew limited";
-  c = g.apply(false, Targets{1.0f, 1.0f, 1.0f, 1.0f}, feedback_at(0.83f));
-  EXPECT_FLOAT_EQ(c.rest_length_m[0], 0.82f) << "the hold point is captured once";
-  c = g.apply(true, Targets{1.0f, 1.0f, 1.0f, 1.0f}, feedback_at(0.82f));
-  EXPECT_FLOAT_EQ(c.rest_length_m[0], 0.82f + kStep_m);
+float step_toward(float from, float to, float max_step) {
+  return from + std::clamp(to - from, -max_step, max_step);
+}
+
+constexpr float kWinchStep_m = 0.003f;  // 0.3 m/s: the fastest motor, slower than the slew limit
+
+TEST(TargetGuard, HoldStepsBackToALaggingMuscleThenStays) {
+  TargetGuard g = guard();
+  float winch = 0.8f;
+  MuscleCommands c;
+  for (int i = 0; i < 12; ++i) {
+    c = g.apply(kNow_us, true, all(1.0f), feedback_at(winch));
+    winch = step_toward(winch, c.rest_length_m[0], kWinchStep_m);
+  }
+  float command = c.rest_length_m[0];
+  EXPECT_NEAR(command, 0.855f, 1e-5f);
+  EXPECT_NEAR(winch, 0.833f, 1e-5f) << "22 mm behind";
+  const float stopped_at = winch;
+  bool met = false;
+  for (int cycle = 0; cycle < 20 && !met; ++cycle) {
+    c = g.apply(kNow_us, false, all(1.0f), feedback_at(winch));
+    EXPECT_TRUE(g.holding());
+    EXPECT_LE(std::fabs(c.rest_length_m[0] - command), kStep_m + 1e-6f) << "a step at most";
+    EXPECT_LE(c.rest_length_m[0], command) << "back toward the muscle, never on";
+    command = c.rest_length_m[0];
+    met = command == winch;
+    winch = step_toward(winch, command, kWinchStep_m);
+  }
+  ASSERT_TRUE(met) << "command and muscle meet";
+  EXPECT_NEAR(winch - stopped_at, 0.007f, 1e-5f) << "the muscle went on 7 mm, not 22";
+  for (float later : {winch + 0.003f, winch - 0.003f, 1.1f}) {
+    c = g.apply(kNow_us, false, all(1.0f), feedback_at(later));
+    EXPECT_EQ(c.rest_length_m[0], command) << later << ": stopped, no report moves it again";
+  }
+}
+
+TEST(TargetGuard, HoldFollowsOnlyAReportTheMuscleCanHaveGiven) {
+  // A stalled winch: the reports stay at 0.8 while the command runs on to 0.85.
+  const auto hold_after_stall = [] {
+    TargetGuard g = guard();
+    for (int i = 0; i < 11; ++i) g.apply(kNow_us, true, all(1.0f), feedback_at(0.8f));
+    return g;
+  };
+  TargetGuard probe = hold_after_stall();
+  const float command =
+      probe.apply(kNow_us, false, all(1.0f), feedback_at(0.8f, false)).rest_length_m[0];
+  EXPECT_NEAR(command, 0.85f, 1e-5f);
+  // The span between the previous report and the command, widened by a step.
+  const float lo = std::min(0.8f, command) - kStep_m;
+  const float hi = std::max(0.8f, command) + kStep_m;
+  for (float forged : {1.1f, 0.6f, std::nextafter(lo, 0.0f), std::nextafter(hi, 2.0f)}) {
+    TargetGuard g = hold_after_stall();
+    const auto c = g.apply(kNow_us, false, all(1.0f), feedback_at(forged));
+    for (float v : c.rest_length_m) EXPECT_EQ(v, command) << forged << ": not followed";
+  }
+  for (float plausible : {lo, 0.8f}) {
+    TargetGuard g = hold_after_stall();
+    const auto c = g.apply(kNow_us, false, all(1.0f), feedback_at(plausible));
+    for (float v : c.rest_length_m) EXPECT_NEAR(v, command - kStep_m, 1e-6f) << plausible;
+  }
+  TargetGuard g = hold_after_stall();
+  const auto c = g.apply(kNow_us, false, all(1.0f), feedback_at(hi));
+  for (float v : c.rest_length_m) EXPECT_NEAR(v, command, 1e-6f) << "past the command: stays";
+}
+
+TEST(TargetGuard, HoldNeverStepsFartherOutOfTheLimits) {
+  const RestLengthLimits limits{0.7f, 1.0f};
+  TargetGuard g = guard(limits);
+  g.apply(kNow_us, false, all(0.8f), feedback_at(0.65f));  // first report: 0.65, outside
+  for (int i = 0; i < 4; ++i) {
+    g.apply(kNow_us, true, all(0.8f), feedback_at(0.65f + 0.003f * static_cast<float>(i)));
+  }
+  // Commanded 0.67, still outside; the winch lags at 0.662.
+  const auto c = g.apply(kNow_us, false, all(0.8f), feedback_at(0.662f));
+  for (float v : c.rest_length_m) {
+    EXPECT_NEAR(v, 0.65f + 4 * kStep_m, 1e-6f) << "not back out toward the lagging muscle";
+  }
+}
+
+TEST(TargetGuard, LeavingHoldSlewsFromTheHeldCommand) {
+  TargetGuard g = guard();
+  // Started at 0.8, three steps to 0.815, then a hold with a report no muscle there can give.
+  for (int i = 0; i < 4; ++i) g.apply(kNow_us, true, all(1.0f), feedback_at(0.8f));
+  auto c = g.apply(kNow_us, false, all(1.0f), feedback_at(1.1f));
+  for (float v : c.rest_length_m) EXPECT_NEAR(v, 0.8f + 3 * kStep_m, 1e-6f) << "held";
+  c = g.apply(kNow_us, true, all(0.6f), feedback_at(1.1f));
+  EXPECT_FALSE(g.holding());
+  for (float v : c.rest_length_m) EXPECT_NEAR(v, 0.8f + 2 * kStep_m, 1e-6f) << "one step down";
+}
+
+TEST(TargetGuard, RollingNeverFollowsTheReportedLength) {
+  TargetGuard g = guard();
+  g.apply(kNow_us, true, all(0.8f), feedback_at(0.8f));
+  const auto c = g.apply(kNow_us, true, all(0.8f), feedback_at(0.6f));  // one forged frame
+  for (float v : c.rest_length_m) EXPECT_FLOAT_EQ(v, 0.8f);
 }
 
 TEST(TargetGuard, HoldWithoutFeedbackKeepsTheLastCommand) {
-  TargetGuard g(RestLengthLimits{}, kStep_m);
-  for (int i = 0; i < 4; ++i) g.apply(true, Targets{1.0f, 1.0f, 1.0f, 1.0f}, feedback_at(0.8f));
-  const auto c = g.apply(false, Targets{}, feedback_at(0.95f, false));
-  EXPECT_FLOAT_EQ(c.rest_length_m[0], 0.8f + 4 * kStep_m);
+  TargetGuard g = guard();
+  for (int i = 0; i < 4; ++i) g.apply(kNow_us, true, all(1.0f), feedback_at(0.8f));
+  const auto c = g.apply(kNow_us, false, Targets{}, feedback_at(0.8f, false));
+  EXPECT_FLOAT_EQ(c.rest_length_m[0], 0.8f + 3 * kStep_m)
+      << "an invalid report is followed by nothing";
+  for (bool s : c.send) EXPECT_TRUE(s) << "a held muscle is still commanded";
 }
 
 TEST(TargetGuard, ADriveNeverHeardFromIsNeverCommanded) {
-  TargetGuard g(RestLengthLimits{}, kStep_m);
+  TargetGuard g = guard();
   Feedback fb = feedback_at(0.9f);
   fb[2].valid = false;
-  auto c = g.apply(true, Targets{1.0f, 1.0f, 1.0f, 1.0f}, fb);
+  auto c = g.apply(kNow_us, true, all(1.0f), fb);
   EXPECT_TRUE(c.send[0]);
   EXPECT_FALSE(c.send[2]);
   fb[2].valid = true;
-  c = g.apply(true, Targets{1.0f, 1.0f, 1.0f, 1.0f}, fb);
+  c = g.apply(kNow_us, true, all(1.0f), fb);
   EXPECT_TRUE(c.send[2]);
-  EXPECT_FLOAT_EQ(c.rest_length_m[2], 0.9f + kStep_m) << "starts from where the drive is";
+  EXPECT_EQ(c.rest_length_m[2], 0.9f) << "starts where the drive is: a step of zero";
+  c = g.apply(kNow_us, true, all(1.0f), fb);
+  EXPECT_FLOAT_EQ(c.rest_length_m[2], 0.9f + kStep_m) << "then slews";
+}
+
+TEST(TargetGuard, TheFirstReportIsTheFirstCommandEvenWhileHolding) {
+  TargetGuard g = guard();
+  const auto c = g.apply(kNow_us, false, all(1.0f), feedback_at(0.95f));
+  for (int k = 0; k < topo::kMusclesPerStrut; ++k) {
+    EXPECT_TRUE(c.send[k]);
+    EXPECT_EQ(c.rest_length_m[k], 0.95f) << "a step of zero";
+  }
+}
+
+TEST(TargetGuard, OnlyAFreshReportStartsACommand) {
+  TargetGuard g = guard();
+  Feedback fb = feedback_at(0.9f);
+  fb[0].stamp_us = kNow_us - kTimeout_us;      // at the bound: fresh
+  fb[1].stamp_us = kNow_us - kTimeout_us - 1;  // past it: stale, though the drive says valid
+  fb[2].stamp_us = kNow_us + 2'000;            // stamped after the cycle's clock read: fresh
+  fb[3].valid = false;                         // the drive says invalid
+  auto c = g.apply(kNow_us, false, all(1.0f), fb);
+  EXPECT_TRUE(c.send[0]);
+  EXPECT_FALSE(c.send[1]);
+  EXPECT_TRUE(c.send[2]);
+  EXPECT_FALSE(c.send[3]);
+  fb[1].stamp_us = kNow_us;
+  fb[1].rest_length_m = 0.7f;
+  c = g.apply(kNow_us, false, all(1.0f), fb);
+  EXPECT_TRUE(c.send[1]);
+  EXPECT_EQ(c.rest_length_m[1], 0.7f) << "the fresh report, not the stale one";
+}
+
+TEST(TargetGuard, AReportOutsideTheDrivesTravelStartsNothing) {
+  TargetGuard g = guard();
+  Feedback fb = feedback_at(0.9f);
+  fb[0].rest_length_m = kTravelMin_m;                        // at the bottom: taken
+  fb[1].rest_length_m = std::nextafter(kTravelMin_m, 0.0f);  // just below: not
+  fb[2].rest_length_m = kTravelMax_m;                        // at the top: taken
+  fb[3].rest_length_m = std::nextafter(kTravelMax_m, 2.0f);  // just above: not
+  auto c = g.apply(kNow_us, true, all(0.9f), fb);
+  EXPECT_TRUE(c.send[0]);
+  EXPECT_FALSE(c.send[1]) << "a booting drive's 0.1 m is no step of 0.5 m";
+  EXPECT_TRUE(c.send[2]);
+  EXPECT_FALSE(c.send[3]);
+  EXPECT_EQ(c.rest_length_m[0], kTravelMin_m);
+  EXPECT_EQ(c.rest_length_m[2], kTravelMax_m);
+  fb[1].rest_length_m = NAN;
+  c = g.apply(kNow_us, true, all(0.9f), fb);
+  EXPECT_FALSE(c.send[1]) << "NaN";
+}
+
+TEST(TargetGuard, AMuscleOutsideNarrowerLimitsComesInInSlewSteps) {
+  const RestLengthLimits limits{0.7f, 1.0f};
+  TargetGuard g = guard(limits);
+  Feedback fb = feedback_at(0.65f);
+  fb[1].rest_length_m = 1.05f;
+  auto c = g.apply(kNow_us, false, all(0.8f), fb);
+  EXPECT_EQ(c.rest_length_m[0], 0.65f) << "held where it is, not yanked to the limit";
+  EXPECT_EQ(c.rest_length_m[1], 1.05f);
+  float prev0 = c.rest_length_m[0];
+  float prev1 = c.rest_length_m[1];
+  for (int cycle = 0; cycle < 30; ++cycle) {
+    c = g.apply(kNow_us, true, all(0.8f), fb);
+    EXPECT_LE(std::fabs(c.rest_length_m[0] - prev0), kStep_m + 1e-6f);
+    EXPECT_GT(c.rest_length_m[0], prev0) << "each step closer to the limits";
+    EXPECT_LE(std::fabs(c.rest_length_m[1] - prev1), kStep_m + 1e-6f);
+    EXPECT_LT(c.rest_length_m[1], prev1);
+    prev0 = c.rest_length_m[0];
+    prev1 = c.rest_length_m[1];
+  }
+  EXPECT_GE(c.rest_length_m[0], limits.min_m);
+  EXPECT_LE(c.rest_length_m[1], limits.max_m);
+}
+
+TEST(TargetGuard, ACommandedMuscleWhoseDriveFallsSilentKeepsItsCommand) {
+  TargetGuard g = guard();
+  g.apply(kNow_us, true, all(1.0f), feedback_at(0.8f));
+  g.apply(kNow_us, true, all(1.0f), feedback_at(0.8f));
+  const auto c =
+      g.apply(kNow_us + 10 * kTimeout_us, false, all(1.0f), feedback_at(0.8f, true, kNow_us));
+  for (int k = 0; k < topo::kMusclesPerStrut; ++k) {
+    EXPECT_TRUE(c.send[k]);
+    EXPECT_FLOAT_EQ(c.rest_length_m[k], 0.8f + kStep_m);
+  }
+}
+
+// In the node: a drive that boots outside its travel is never commanded, and its board says so
+// (kFaultDriveFeedback, which holds it) until the drive reports a length it can have.
+TEST(TargetGuardInTheNode, ADriveBootingOutsideItsTravelHoldsTheBoardUntilItReportsInside) {
+  test::StrutBench b(0);
+  b.drives[1].command_rest_length(std::nextafter(kTravelMin_m, 0.0f));  // where it boots
+  const int set_up = b.drives[1].commands;
+  ASSERT_TRUE(b.node.init());
+  b.set_contacts(topo::face_node_mask(0));
+  b.set_goal(to_vec3f(topo::kFaceList[0].edge_outward_x6(0)));
+  b.cycle(20);
+  EXPECT_EQ(b.drives[1].commands, set_up) << "never commanded";
+  EXPECT_NE(b.node.telemetry().fault_word & kFaultDriveFeedback, 0);
+  EXPECT_GT(b.drives[0].commands, 0) << "the others are held where they are";
+  EXPECT_EQ(b.drives[0].last_command_m, 0.85f);
+  b.drives[1].command_rest_length(kTravelMin_m);  // at the bottom of its travel now
+  const int inside = b.drives[1].commands;
+  b.cycle(20);
+  EXPECT_EQ(b.node.telemetry().fault_word & kFaultDriveFeedback, 0);
+  EXPECT_GT(b.drives[1].commands, inside);
+  EXPECT_NE(b.drives[0].last_command_m, 0.85f) << "the board rolls";
 }
 
 TEST(EstopLatch, LatchesUntilAKeyedClearForThisBoard) {
