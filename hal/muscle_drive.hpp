@@ -11,6 +11,12 @@ namespace sb::hal {
 inline constexpr double kMinRestLength_m = 0.6;
 inline constexpr double kMaxRestLength_m = 1.1;
 
+// A rest length a drive can have (NaN is none): a report outside it is forged or garbled.
+constexpr bool within_travel(float rest_length_m) {
+  return rest_length_m >= static_cast<float>(kMinRestLength_m) &&
+         rest_length_m <= static_cast<float>(kMaxRestLength_m);
+}
+
 struct MuscleFeedback {
   float rest_length_m = 0.0f;
   float length_m = 0.0f;

@@ -70,7 +70,9 @@ bool CanMuscleDriveBank::setpoint_frame(hal::CanFrame& out) const {
     const Drive& d = drives_[k];
     if (d.has_target) {
       msg.rest_length_m[k] = d.target_m;
-    } else if (d.feedback().valid) {
+    } else if (d.feedback().valid && hal::within_travel(d.rest_length_m)) {
+      // Never commanded: stay where you are. Never a reported length outside the travel (a
+      // drive booting there, a forged frame), which would be a setpoint no drive can reach.
       msg.rest_length_m[k] = d.rest_length_m;
     } else {
       return false;

@@ -58,7 +58,8 @@ class CanMuscleDriveBank final : public FrameSink {
   void on_frame(const hal::CanFrame& frame) override;
 
   // Sends this cycle's setpoint frame. A muscle that was never commanded is sent its measured rest
-  // length (stay where you are); if one has neither, nothing is sent (kNotReady).
+  // length (stay where you are) if it lies within the drive's travel; if one has neither a
+  // target nor such a length, nothing is sent (kNotReady).
   FlushResult flush(hal::CanPort& port);
 
   // The frame flush() would send; false when not ready.

@@ -8,12 +8,6 @@
 namespace sb::fw {
 namespace {
 
-// A length a drive can have: within its travel (NaN is not).
-bool within_travel(float length_m) {
-  return length_m >= static_cast<float>(hal::kMinRestLength_m) &&
-         length_m <= static_cast<float>(hal::kMaxRestLength_m);
-}
-
 float step_toward(float from, float to, float max_step) {
   return from + std::clamp(to - from, -max_step, max_step);
 }
@@ -29,7 +23,7 @@ TargetGuard::TargetGuard(RestLengthLimits limits, float max_step_m,
 bool TargetGuard::takes_report(const hal::MuscleFeedback& f, std::uint64_t now_us) const {
   // The node's own freshness rule, not the drive's word for it.
   return f.valid && fresh(f.stamp_us, now_us, feedback_timeout_us_) &&
-         within_travel(f.rest_length_m);
+         hal::within_travel(f.rest_length_m);
 }
 
 bool TargetGuard::commands_all(

@@ -100,6 +100,36 @@ TEST(CanMuscleDriveBank, SendsNothingUntilEveryMuscleHasATargetOrAPosition) {
   EXPECT_EQ(bank.stats().not_ready, 2u);
 }
 
+// Found by fuzz_strut_node (tests/fuzz/corpus/fuzz_strut_node/regression-bank-echo-outside-travel):
+// a drive booting at 0.549 m had that length sent back to it as its setpoint.
+TEST(CanMuscleDriveBank, NeverSendsAnUncommandedMuscleALengthOutsideItsTravel) {
+  FakeClock clock;
+  FakeCanPort port;
+  CanMuscleDriveBank bank(1, clock);
+  const auto report = [&](std::array<float, 4> m) {
+    hal::CanFrame f = rest_lengths(1, m);
+    f.timestamp_us = clock.now_us();
+    bank.on_frame(f);
+  };
+  // One unit of the frame's 0.1 mm beyond each end.
+  const auto unit = static_cast<float>(proto::kRestLengthScale_m);
+  const float below = static_cast<float>(hal::kMinRestLength_m) - unit;
+  const float above = static_cast<float>(hal::kMaxRestLength_m) + unit;
+  for (const std::array<float, 4>& m : {std::array<float, 4>{0.8f, below, 0.8f, 0.8f},
+                                        std::array<float, 4>{0.8f, 0.8f, 0.8f, above}}) {
+    report(m);
+    EXPECT_EQ(bank.flush(port), FlushResult::kNotReady);
+  }
+  EXPECT_EQ(port.sent_total, 0u);
+  report({0.8f, static_cast<float>(hal::kMinRestLength_m), 0.8f,
+          static_cast<float>(hal::kMaxRestLength_m)});
+  ASSERT_EQ(bank.flush(port), FlushResult::kSent) << "at the ends of the travel: sent";
+  proto::MuscleSetpointMsg got;
+  ASSERT_TRUE(proto::decode(port.sent[0], got));
+  EXPECT_NEAR(got.rest_length_m[1], hal::kMinRestLength_m, 0.5e-4);
+  EXPECT_NEAR(got.rest_length_m[3], hal::kMaxRestLength_m, 0.5e-4);
+}
+
 TEST(CanMuscleDriveBank, ReportsAFailedSendWithoutWaiting) {
   FakeClock clock;
   FakeCanPort port;
