@@ -8,6 +8,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(SUPERBALL_WERROR "Treat warnings as errors (the ci preset turns it on)" OFF)
 set(SUPERBALL_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address;undefined")
+option(SUPERBALL_FUZZ "libFuzzer targets (tests/fuzz) and coverage in every target (clang; the fuzz preset)" OFF)
 set(SUPERBALL_POOL_FILE "${CMAKE_SOURCE_DIR}/policies/pools/default.json"
     CACHE FILEPATH "Policy pool compiled into strut-fw as generated tables")
 set(SUPERBALL_ROBOT_PUBLIC_KEY ""
@@ -83,4 +84,7 @@ add_subdirectory(policies)
 add_subdirectory(sim_hal)
 add_subdirectory(tools)
 add_subdirectory(tests)
+if(SUPERBALL_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 include(cmake/Packaging.cmake)

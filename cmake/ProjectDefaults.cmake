@@ -14,6 +14,10 @@ function(superball_defaults target)
                                             -fno-sanitize-recover=all)
     target_link_options(${target} PUBLIC -fsanitize=${_san})
   endif()
+  if(SUPERBALL_FUZZ)
+    # libFuzzer's coverage in every target, so the fuzzers (tests/fuzz) see the code they drive.
+    target_compile_options(${target} PUBLIC -fsanitize=fuzzer-no-link)
+  endif()
 endfunction()
 
 # Embedded code: no exceptions, no RTTI. Heap use is checked by a test, not by a flag.
