@@ -112,7 +112,9 @@ bool contains(const std::vector<int>& v, int x) {
   return std::find(v.begin(), v.end(), x) != v.end();
 }
 
+// kNoFace shares an edge with nothing (and is no index into kTripleMask).
 bool share_an_edge(int f, int g) {
+  if (f < 0 || g < 0) return false;
   return f != g && std::popcount(kTripleMask[f] & kTripleMask[g]) == 2;
 }
 
