@@ -27,6 +27,10 @@ inline hal::Signature fake_sign(std::span<const std::uint8_t> message, const hal
 
 class FakeVerifier final : public hal::SignatureVerifier {
  public:
+  // User-provided, so a test fixture may hold a `const FakeVerifier` member: clang 14 does not
+  // count a polymorphic class as const-default-constructible otherwise (the fuzz preset builds
+  // the unit tests with it).
+  FakeVerifier() {}  // NOLINT(modernize-use-equals-default)
   bool verify(std::span<const std::uint8_t> message, const hal::Signature& signature,
               const hal::PublicKey& public_key) const override {
     ++calls;
