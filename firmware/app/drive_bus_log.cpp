@@ -66,19 +66,11 @@ void DriveBusLog::after_step(const cia402::Cia402DriveBank& bank, std::uint64_t 
                  strut_, stats_.failure);
   }
   last_ = st;
-  stats_.operational = st.operational;
-  stats_.failed = st.failed;
-  stats_.sdo_aborts = st.sdo_aborts;
-  stats_.sdo_timeouts = st.sdo_timeouts;
-  stats_.emcy_frames = st.emcy_frames;
-  stats_.sync_sent = st.sync_sent;
-  stats_.rpdo_sent = st.rpdo_sent;
-  stats_.tpdo_received = st.tpdo_received;
-  stats_.send_failures = st.send_failures;
-  stats_.drives = st.drives;
+  stats_.bank = st;
 }
 
 bool write_drive_bus_json(std::FILE* out, const DriveBusStats& s) {
+  const cia402::Cia402BankStatus& b = s.bank;
   int n = std::fprintf(
       out,
       ", \"drive_bus\": {\"operational\": %s, \"failed\": %s, \"failure\": \"%s\""
@@ -86,11 +78,11 @@ bool write_drive_bus_json(std::FILE* out, const DriveBusStats& s) {
       ", \"emcy_frames\": %" PRIu32 ", \"sync_sent\": %" PRIu32 ", \"rpdo_sent\": %" PRIu32
       ", \"tpdo_received\": %" PRIu32 ", \"send_failures\": %" PRIu32
       ", \"heartbeat_losses\": %" PRIu32 ", \"pdo_losses\": %" PRIu32 ", \"drives\": [",
-      s.operational ? "true" : "false", s.failed ? "true" : "false", s.failure, s.enabled_after_ms,
-      s.sdo_aborts, s.sdo_timeouts, s.emcy_frames, s.sync_sent, s.rpdo_sent, s.tpdo_received,
-      s.send_failures, s.heartbeat_losses, s.pdo_losses);
+      b.operational ? "true" : "false", b.failed ? "true" : "false", s.failure, s.enabled_after_ms,
+      b.sdo_aborts, b.sdo_timeouts, b.emcy_frames, b.sync_sent, b.rpdo_sent, b.tpdo_received,
+      b.send_failures, s.heartbeat_losses, s.pdo_losses);
   for (int k = 0; k < cia402::kDrivesPerBus && n > 0; ++k) {
-    const Cia402DriveStatus& d = s.drives[static_cast<std::size_t>(k)];
+    const Cia402DriveStatus& d = b.drives[static_cast<std::size_t>(k)];
     n = std::fprintf(out,
                      "%s{\"node\": %d, \"state\": \"%s\", \"mode\": \"%s\", \"error_code\": %u"
                      ", \"faults\": %" PRIu32 ", \"fault_resets\": %d, \"emcy_count\": %" PRIu32

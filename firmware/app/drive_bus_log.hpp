@@ -12,20 +12,11 @@
 namespace sb::fw::app {
 
 struct DriveBusStats {
-  bool operational = false;  // at the end of the run
-  bool failed = false;
+  cia402::Cia402BankStatus bank{};     // at the end of the run
   char failure[160] = {};              // describe() of a failed bank
   std::uint32_t enabled_after_ms = 0;  // from the first cycle to all four enabled; 0: never
-  std::uint32_t sdo_aborts = 0;
-  std::uint32_t sdo_timeouts = 0;
-  std::uint32_t emcy_frames = 0;
-  std::uint32_t sync_sent = 0;
-  std::uint32_t rpdo_sent = 0;
-  std::uint32_t tpdo_received = 0;
-  std::uint32_t send_failures = 0;
   std::uint32_t heartbeat_losses = 0;  // times a drive's heartbeat was lost
   std::uint32_t pdo_losses = 0;        // times a drive's TPDO went missing
-  std::array<cia402::Cia402DriveStatus, cia402::kDrivesPerBus> drives{};
 };
 
 class DriveBusLog {

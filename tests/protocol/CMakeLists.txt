@@ -143,8 +143,8 @@ set_tests_properties(protocol.decode_drive_bus PROPERTIES PASS_REGULAR_EXPRESSIO
   "181 TPDO1_DRIVE1 statusword=5687 position_actual=2018208 current_actual=200.*701 HEARTBEAT_DRIVE1 nmt_state=5 \\(operational\\).*000 NMT command=1 \\(start\\) node_id=0")
 if(SUPERBALL_DEBIAN_PYTHON3)
   add_test(NAME protocol.drive_dbc_canmatrix
-           COMMAND ${SUPERBALL_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_drive_dbc_canmatrix.py
-                   ${PROJECT_SOURCE_DIR}/docs/drive_bus.dbc)
+           COMMAND ${SUPERBALL_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_dbc_canmatrix.py
+                   --drive-bus ${PROJECT_SOURCE_DIR}/docs/drive_bus.dbc)
   set_tests_properties(protocol.drive_dbc_canmatrix PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 

@@ -1,32 +1,12 @@
 #!/usr/bin/env python3
-"""A third opinion on docs/superball.dbc: load it with canmatrix (Debian's python3-canmatrix) and
-decode hand-built payloads. Exit 77 (ctest: skipped) when canmatrix is not installed."""
+"""A third opinion on docs/superball.dbc (or, with --drive-bus, docs/drive_bus.dbc): load it with
+canmatrix (Debian's python3-canmatrix) and decode hand-built payloads. Exit 77 (ctest: skipped)
+when canmatrix is not installed."""
 import sys
 
 
-def main(path):
-    try:
-        import canmatrix
-        import canmatrix.formats
-    except ImportError as e:
-        print(f"SKIP: canmatrix is not installed ({e}); apt-get install python3-canmatrix")
-        return 77
-
-    db = canmatrix.formats.loadp_flat(path)
-    failures = []
-
-    def check(cond, what):
-        if not cond:
-            failures.append(what)
-
-    def frame(can_id):
-        f = db.frame_by_id(canmatrix.ArbitrationId(can_id))
-        check(f is not None, f"no frame 0x{can_id:03X}")
-        return f
-
-    def phys(decoded, name):
-        return float(decoded[name].phys_value)
-
+def check_robot_bus(db, check, frame, phys):
+    """docs/superball.dbc: the robot bus."""
     # 48 rolling frames, 5 x 16 upload and 3 x 16 command frames of the host sessions,
     # 4 x 6 upload answers and 6 command replies.
     check(len(db.frames) == 206, f"expected 206 frames, got {len(db.frames)}")
@@ -73,6 +53,52 @@ def main(path):
     check(hb.cycle_time == 1000, f"heartbeat cycle time {hb.cycle_time}")
     check(len(frame(0x000).transmitters) == 9, "any node may send an e-stop")
 
+
+def check_drive_bus(db, check, frame, phys):
+    """docs/drive_bus.dbc: a strut's drive bus, four CiA 402 drives as the board maps them."""
+    # NMT, SYNC, and per drive EMCY, TPDO1, RPDO1, SDO tx, SDO rx, heartbeat.
+    check(len(db.frames) == 2 + 4 * 6, f"expected 26 frames, got {len(db.frames)}")
+    for node in range(1, 5):
+        for base, name in ((0x180, "TPDO1"), (0x200, "RPDO1"), (0x700, "HEARTBEAT")):
+            f = frame(base + node)
+            check(f is not None and f.name == f"{name}_DRIVE{node}", f"0x{base + node:03X}")
+    # TPDO1 of node 2: statusword 0x0627, position -5 counts, current -3 per mille.
+    d = frame(0x182).decode(bytearray([0x27, 0x06, 0xFB, 0xFF, 0xFF, 0xFF, 0xFD, 0xFF]))
+    check(phys(d, "statusword") == 0x0627, "statusword")
+    check(phys(d, "position_actual") == -5, f"position {phys(d, 'position_actual')}")
+    check(phys(d, "current_actual") == -3, f"current {phys(d, 'current_actual')}")
+    # RPDO1 of node 4: enable operation, target 2,000,000 counts.
+    r = frame(0x204).decode(bytearray([0x0F, 0x00]) + (2_000_000).to_bytes(4, "little"))
+    check(phys(r, "controlword") == 0x0F, "controlword")
+    check(phys(r, "target_position") == 2_000_000, "target_position")
+    check(frame(0x181).cycle_time == 10, f"TPDO1 cycle time {frame(0x181).cycle_time}")
+
+
+def main(path, drive_bus):
+    try:
+        import canmatrix
+        import canmatrix.formats
+    except ImportError as e:
+        print(f"SKIP: canmatrix is not installed ({e}); apt-get install python3-canmatrix")
+        return 77
+
+    db = canmatrix.formats.loadp_flat(path)
+    failures = []
+
+    def check(cond, what):
+        if not cond:
+            failures.append(what)
+
+    def frame(can_id):
+        f = db.frame_by_id(canmatrix.ArbitrationId(can_id))
+        check(f is not None, f"no frame 0x{can_id:03X}")
+        return f
+
+    def phys(decoded, name):
+        return float(decoded[name].phys_value)
+
+    (check_drive_bus if drive_bus else check_robot_bus)(db, check, frame, phys)
+
     for f in failures:
         print("FAIL:", f)
     if not failures:
@@ -81,4 +107,5 @@ def main(path):
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1]))
+    args = sys.argv[1:]
+    sys.exit(main(args[-1], "--drive-bus" in args[:-1]))

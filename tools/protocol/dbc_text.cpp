@@ -42,4 +42,20 @@ void write_dbc_header(std::ostringstream& o, const std::vector<std::string>& nod
   o << "BU_: " << dbc_joined(nodes, " ") << "\n\n\n";
 }
 
+void write_dbc_attribute_definitions(std::ostringstream& o) {
+  o << "BA_DEF_  \"BusType\" STRING ;\n";
+  o << "BA_DEF_ BO_  \"GenMsgCycleTime\" INT 0 65535;\n";
+  o << "BA_DEF_ BO_  \"GenMsgSendType\" ENUM  \"Cyclic\",\"Event\";\n";
+  o << "BA_DEF_DEF_  \"BusType\" \"CAN\";\n";
+  o << "BA_DEF_DEF_  \"GenMsgCycleTime\" 0;\n";
+  o << "BA_DEF_DEF_  \"GenMsgSendType\" \"Event\";\n";
+  o << "BA_ \"BusType\" \"CAN\";\n";
+}
+
+void write_dbc_cycle_time(std::ostringstream& o, unsigned can_id, int cycle_ms) {
+  if (cycle_ms == 0) return;
+  o << "BA_ \"GenMsgCycleTime\" BO_ " << can_id << " " << cycle_ms << ";\n";
+  o << "BA_ \"GenMsgSendType\" BO_ " << can_id << " 0;\n";
+}
+
 }  // namespace sb::protocol

@@ -63,18 +63,8 @@ std::string make_dbc() {
     }
   }
 
-  o << "BA_DEF_  \"BusType\" STRING ;\n";
-  o << "BA_DEF_ BO_  \"GenMsgCycleTime\" INT 0 65535;\n";
-  o << "BA_DEF_ BO_  \"GenMsgSendType\" ENUM  \"Cyclic\",\"Event\";\n";
-  o << "BA_DEF_DEF_  \"BusType\" \"CAN\";\n";
-  o << "BA_DEF_DEF_  \"GenMsgCycleTime\" 0;\n";
-  o << "BA_DEF_DEF_  \"GenMsgSendType\" \"Event\";\n";
-  o << "BA_ \"BusType\" \"CAN\";\n";
-  for (const FrameInstance& f : frames) {
-    if (f.desc->period_ms == 0) continue;
-    o << "BA_ \"GenMsgCycleTime\" BO_ " << f.can_id << " " << f.desc->period_ms << ";\n";
-    o << "BA_ \"GenMsgSendType\" BO_ " << f.can_id << " 0;\n";
-  }
+  write_dbc_attribute_definitions(o);
+  for (const FrameInstance& f : frames) write_dbc_cycle_time(o, f.can_id, f.desc->period_ms);
 
   for (const FrameInstance& f : frames) {
     const MessageDesc& m = *f.desc;

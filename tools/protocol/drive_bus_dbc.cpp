@@ -165,18 +165,8 @@ std::string make_drive_bus_dbc() {
       o << "CM_ SG_ " << msg.id << " " << s.name << " " << dbc_quoted(s.comment) << ";\n";
     }
   }
-  o << "BA_DEF_  \"BusType\" STRING ;\n";
-  o << "BA_DEF_ BO_  \"GenMsgCycleTime\" INT 0 65535;\n";
-  o << "BA_DEF_ BO_  \"GenMsgSendType\" ENUM  \"Cyclic\",\"Event\";\n";
-  o << "BA_DEF_DEF_  \"BusType\" \"CAN\";\n";
-  o << "BA_DEF_DEF_  \"GenMsgCycleTime\" 0;\n";
-  o << "BA_DEF_DEF_  \"GenMsgSendType\" \"Event\";\n";
-  o << "BA_ \"BusType\" \"CAN\";\n";
-  for (const Msg& msg : msgs) {
-    if (msg.cycle_ms == 0) continue;
-    o << "BA_ \"GenMsgCycleTime\" BO_ " << msg.id << " " << msg.cycle_ms << ";\n";
-    o << "BA_ \"GenMsgSendType\" BO_ " << msg.id << " 0;\n";
-  }
+  write_dbc_attribute_definitions(o);
+  for (const Msg& msg : msgs) write_dbc_cycle_time(o, msg.id, msg.cycle_ms);
   for (const Msg& msg : msgs) {
     for (const Sig& s : msg.signals) write_value_table(o, msg, s);
   }
