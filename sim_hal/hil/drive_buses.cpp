@@ -42,6 +42,8 @@ DriveBuses::DriveBuses(std::array<hal::CanPort*, topo::kRods> ports,
       for (const DriveFaultSpec& f : faults_) {
         if (f.strut != s || f.drive != k) continue;
         if (f.kind == Kind::kSdoAbort) c.sdo_abort_on = f.object;
+        // The error stays present until the drive's own error-reset EMCY (0x0000) at until_s.
+        if (f.kind == Kind::kEmcy) c.emcy_duration_s = f.until_s >= 0 ? f.until_s - f.at_s : 1e9;
         if (f.kind == Kind::kBootFault) {
           c.power_up_in_fault = true;
           if (f.code != 0) c.power_up_error_code = f.code;
@@ -139,10 +141,9 @@ void DriveBuses::apply_faults(double run_time_s) {
           break;
       }
     }
-    if (f.done && !f.ended && f.until_s >= 0 && run_time_s >= f.until_s) {
-      // CiA 301: an EMCY with error code 0x0000 says the error is gone.
+    if (f.kind == Kind::kHeartbeatLost && f.done && !f.ended && f.until_s >= 0 &&
+        run_time_s >= f.until_s) {
       if (f.kind == Kind::kHeartbeatLost) d.set_heartbeat_lost(false);
-      if (f.kind == Kind::kEmcy) d.send_emcy(0x0000, out_[i]);
       f.ended = true;
     }
   }

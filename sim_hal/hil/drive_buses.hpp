@@ -24,7 +24,7 @@ namespace sb::sim::hil {
 
 // A fault the server injects into one drive. kSdoAbort and kBootFault take effect at power-up;
 // the others at armed run time at_s (kHeartbeatLost until until_s, when given; kEmcy: the
-// error-reset EMCY, code 0x0000, at until_s).
+// error stays present, and the drive sends its error-reset EMCY, code 0x0000, at until_s).
 struct DriveFaultSpec {
   enum class Kind { kFault, kHeartbeatLost, kEmcy, kSdoAbort, kBootFault };
   int strut = 0;

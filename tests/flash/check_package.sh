@@ -29,7 +29,7 @@ unit="$r/lib/systemd/system/strut-fw@.service"
 grep -q '^Restart=on-failure$' "$unit" || fail "unit does not restart on failure"
 grep -q '^WatchdogSec=' "$unit" || fail "unit has no watchdog"
 grep -q -- '--strut %i' "$unit" || fail "unit does not pass its instance as the strut id"
-for key in SUPERBALL_STRUT_ID SUPERBALL_CAN_IFACE SUPERBALL_STORE_DIR; do
+for key in SUPERBALL_STRUT_ID SUPERBALL_CAN_IFACE SUPERBALL_DRIVE_ARGS SUPERBALL_STORE_DIR; do
   grep -q "^$key=" "$r/etc/superball/strut.conf" || fail "strut.conf lacks $key"
 done
 
