@@ -22,6 +22,7 @@
 #include "firmware/protocol/message_table.hpp"
 #include "firmware/safety/fault_word.hpp"
 #include "sim_hal/lockstep/run_figures.hpp"
+#include "tests/hil/hil_harness.hpp"
 
 #ifdef SB_HAVE_CANDUMP_DECODER
 #include "tools/protocol/candump_decoder.hpp"
@@ -33,97 +34,26 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using sb::test::hil::expect_clean_boards;
+using sb::test::hil::expect_deadlines;
+using sb::test::hil::make_temp_dir;
+using sb::test::hil::print_figures;
+using sb::test::hil::Result;
+
+Result run_superball(const std::string& args, const fs::path& work) {
+  return sb::test::hil::run_superball(SB_SUPERBALL, args, work);
+}
 
 constexpr int kSeed = 1;
 
 // Progress a 60 s run must make toward the goal to count as rolling: several flops' worth.
 constexpr double kMinProgress_m = 0.5;
 
-double max_missed_share() {
-  const char* v = std::getenv("SUPERBALL_HIL_MAX_MISSED");
-  return v != nullptr ? std::atof(v) : 0.01;
-}
-
-fs::path make_temp_dir() {
-  std::string tmpl = (fs::temp_directory_path() / "superball-hil-test.XXXXXX").string();
-  if (mkdtemp(tmpl.data()) == nullptr) return {};
-  return fs::path(tmpl);
-}
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct Result {
-  int exit_status = -1;
-  json summary;
-  std::string stderr_text;
-};
-
-// Runs the superball CLI with args; the summary is its last stdout line.
-Result run_superball(const std::string& args, const fs::path& work) {
-  const fs::path out = work / "stdout.txt";
-  const fs::path err = work / "stderr.txt";
-  const std::string cmd =
-      std::string(SB_SUPERBALL) + " " + args + " >" + out.string() + " 2>" + err.string();
-  Result r;
-  const int rc = std::system(cmd.c_str());
-  r.exit_status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  r.stderr_text = read_file(err);
-  std::stringstream lines(read_file(out));
-  std::string line, last;
-  while (std::getline(lines, line)) {
-    if (!line.empty()) last = line;
-  }
-  try {
-    r.summary = json::parse(last);
-  } catch (const json::exception&) {
-    r.summary = nullptr;
-  }
-  return r;
-}
-
 std::string hil_args(const fs::path& log_dir, double duration_s, const std::string& extra) {
   std::ostringstream a;
   a << "hil run --bus vcan0 --seed " << kSeed << " --duration " << duration_s
     << " --json --log-dir " << log_dir.string() << " " << extra;
   return a.str();
-}
-
-// The figures every run is asked for, printed so the ctest log records them.
-void print_figures(const char* name, const json& s) {
-  std::printf(
-      "[%s] duration %.1fs progress %.3fm agreement %.4f (%s counted) alive %d (min %d) missed "
-      "%s of %s (%.4f; server %s, struts %s) frames %s bus load %.2f%%\n",
-      name, s["duration_s"].get<double>(), s["progress_toward_goal_m"].get<double>(),
-      s["state_agreement"].get<double>(), s["agreement"]["counted_cycles"].dump().c_str(),
-      s["struts_alive"].get<int>(), s["struts_alive_min"].get<int>(),
-      s["missed_deadlines"]["total"].dump().c_str(), s["missed_deadlines"]["cycles"].dump().c_str(),
-      s["missed_deadlines"]["fraction"].get<double>(),
-      s["missed_deadlines"]["server"].dump().c_str(),
-      s["missed_deadlines"]["struts"].dump().c_str(), s["frames"]["total"].dump().c_str(),
-      100.0 * s["bus_load"].get<double>());
-  std::printf("[%s] cpu %s\n", name, s["cpu"].dump().c_str());
-  std::printf(
-      "[%s] %s: %s; unknown state %.1f s, longest without a state change %.1f s, longest still "
-      "%.1f s, recoveries %s\n",
-      name, s["outcome"].get<std::string>().c_str(), s["outcome_detail"].get<std::string>().c_str(),
-      s["unknown_state_s"].get<double>(), s["longest_without_state_change_s"].get<double>(),
-      s["longest_still_s"].get<double>(), s["recoveries"].dump().c_str());
-  std::fflush(stdout);
-}
-
-// Every board process ran to the end and stopped cleanly on SIGTERM (runs killed on purpose
-// excepted).
-void expect_clean_boards(const json& s) {
-  for (const json& p : s["processes"]) {
-    const json& last = p["runs"].back();
-    EXPECT_EQ(last["end"], "exit 0") << "strut " << p["strut"] << ": " << last.dump();
-    EXPECT_TRUE(last["stats"].is_object()) << "strut " << p["strut"] << " wrote no stats";
-  }
 }
 
 void expect_common(const Result& r, const char* name) {
@@ -140,11 +70,6 @@ void expect_common(const Result& r, const char* name) {
 // The fault tests load the sandbox's one CPU harder (dropped frames, a storm to filter): they bound
 // missed deadlines looser; the nominal run holds the real-time bound.
 constexpr double kFaultRunMaxMissedShare = 0.05;
-
-void expect_deadlines(const json& s, double max_share = max_missed_share()) {
-  EXPECT_LT(s["missed_deadlines"]["fraction"].get<double>(), max_share)
-      << "missed deadlines: " << s["missed_deadlines"].dump();
-}
 
 #ifdef SB_HAVE_CANDUMP_DECODER
 // Every line of the log is a candump -L frame whose id the table (and the DBC made from it) knows.
