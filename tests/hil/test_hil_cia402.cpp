@@ -2,7 +2,7 @@
 // `--drives cia402 --drive-bus vcanN`, the virtual robot serving 24 virtual CiA 402 drives on
 // vcan1..vcan6 (sim_hal/hil/drive_buses.hpp), all inside the vcan sandbox.
 //
-// Wall time inside the sandbox: HilCia402 ~85 s (40 s with CiA 402 drives, 40 s with the virtual
+// Wall time inside the sandbox: HilCia402 ~70 s (30 s with CiA 402 drives, 30 s with the virtual
 // ones), HilCia402Faults ~35 s, HilCia402SdoAbort ~15 s, HilCia402Estop ~25 s.
 #include <gtest/gtest.h>
 
@@ -30,6 +30,8 @@ using nlohmann::json;
 
 constexpr int kSeed = 1;
 constexpr double kMinProgress_m = 0.5;
+// A target the robot reaches in about 15 s at the default pool's 30 m/min, with time to spare.
+constexpr const char* kNearTarget = "--targets 6,0";
 constexpr const char* kDriveBuses = "vcan1,vcan2,vcan3,vcan4,vcan5,vcan6";
 
 h::Result run(const fs::path& dir, double duration_s, const std::string& extra) {
@@ -110,10 +112,10 @@ int expect_drive_log_decodes(const fs::path& log) {
 }
 #endif
 
-TEST(HilCia402, SixBoardsRollOnCia402DrivesAsFarAsOnTheVirtualOnes) {
+TEST(HilCia402, SixBoardsOnCia402DrivesRollToTheTargetAsOnTheVirtualOnes) {
   const fs::path dir = h::make_temp_dir();
   ASSERT_FALSE(dir.empty());
-  const h::Result r = run(dir, 40, cia402());
+  const h::Result r = run(dir, 30, cia402(kNearTarget));
   ASSERT_TRUE(r.summary.is_object()) << "no JSON summary; stderr:\n" << r.stderr_text;
   h::print_figures("cia402", r.summary);
   print_drive_figures("cia402", r.summary);
@@ -140,22 +142,24 @@ TEST(HilCia402, SixBoardsRollOnCia402DrivesAsFarAsOnTheVirtualOnes) {
   }
   const double cia402_m = s["progress_toward_goal_m"].get<double>();
   EXPECT_GT(cia402_m, kMinProgress_m);
+  EXPECT_EQ(s["targets_reached"], 1) << s["outcome_detail"];
   EXPECT_LE(s["longest_without_state_change_s"].get<double>(), 5.0) << s["outcome_detail"];
 #ifdef SB_HAVE_CANDUMP_DECODER
   const int lines = expect_drive_log_decodes(dir / "log" / "drive_bus0.log");
   std::printf("[cia402] drive bus 0 log: %d frames decoded\n", lines);
 #endif
 
-  // The same seed with the virtual drives. HIL is not bit-identical run to run and rolling is
-  // chaotic, so both must roll; docs/RESULTS.md compares them over seeds.
+  // The same seed and target with the virtual drives. HIL is not bit-identical run to run and
+  // rolling is chaotic, so both must reach it; docs/RESULTS.md compares their progress over seeds.
   const fs::path ref_dir = dir / "virtual";
   fs::create_directories(ref_dir);
-  const h::Result ref = run(ref_dir, 40, "");
+  const h::Result ref = run(ref_dir, 30, kNearTarget);
   ASSERT_TRUE(ref.summary.is_object()) << ref.stderr_text;
   h::print_figures("virtual", ref.summary);
   const double virtual_m = ref.summary["progress_toward_goal_m"].get<double>();
   std::printf("[cia402] progress CiA 402 %.3f m, virtual drives %.3f m\n", cia402_m, virtual_m);
   EXPECT_GT(virtual_m, kMinProgress_m);
+  EXPECT_EQ(ref.summary["targets_reached"], 1) << ref.summary["outcome_detail"];
   fs::remove_all(dir);
 }
 
