@@ -102,6 +102,9 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
     std::fprintf(stderr, "strut-fw: %s\n", opened.error.message());
     return kExitSetup;
   }
+  if (opened.warning.failed()) {
+    std::fprintf(stderr, "strut-fw: warning: %s\n", opened.warning.message());
+  }
   // The strut's own drive bus, with --drives cia402: its four CiA 402 drives.
   const bool use_cia402 = args.drives == DriveBackend::kCia402;
   hal::SocketCanOpenResult drive_opened;
@@ -110,6 +113,9 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
     if (!drive_opened.port) {
       std::fprintf(stderr, "strut-fw: drive bus: %s\n", drive_opened.error.message());
       return kExitSetup;
+    }
+    if (drive_opened.warning.failed()) {
+      std::fprintf(stderr, "strut-fw: warning: drive bus: %s\n", drive_opened.warning.message());
     }
   }
   BoardStore board_store(args.store_dir, stderr);

@@ -9,8 +9,10 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
 #include <cstdarg>
+#include <cstdio>
 #include <cstring>
 #include <new>
 
@@ -43,6 +45,38 @@ bool set_buffer(int fd, int force_name, int name, int bytes) {
   if (bytes <= 0) return true;
   return set_int_option(fd, SOL_SOCKET, force_name, bytes) ||
          set_int_option(fd, SOL_SOCKET, name, bytes);
+}
+
+// What every port starts with, before set_filters() narrows it: classic data frames only.
+bool set_classic_only_filter(int fd) {
+  const can_filter classic{0, CAN_EFF_FLAG | CAN_RTR_FLAG};
+  return setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, &classic, sizeof classic) == 0;
+}
+
+// One line: which options were refused and what the port does instead.
+void describe_missing(OpenError& warning, const char* iface, std::uint8_t missing) {
+  struct Named {
+    std::uint8_t bit;
+    const char* option;
+    const char* fallback;
+  };
+  static constexpr Named kNamed[] = {
+      {kMissingFilter, "CAN_RAW_FILTER", "filtered in the process"},
+      {kMissingErrFilter, "CAN_RAW_ERR_FILTER", "no bus-off report"},
+      {kMissingLoopback, "CAN_RAW_LOOPBACK", "default on"},
+      {kMissingRecvOwn, "CAN_RAW_RECV_OWN_MSGS", "default off"},
+      {kMissingTimestamp, "SO_TIMESTAMP", "stamped when read"},
+      {kMissingOverflow, "SO_RXQ_OVFL", "overruns not counted"},
+  };
+  std::array<char, sizeof warning.text> text{};
+  std::size_t used = 0;
+  for (const Named& n : kNamed) {
+    if ((missing & n.bit) == 0 || used >= text.size()) continue;
+    const int w = std::snprintf(text.data() + used, text.size() - used, "%s%s: %s",
+                                used == 0 ? "" : "; ", n.option, n.fallback);
+    if (w > 0) used += static_cast<std::size_t>(w);
+  }
+  set_open_error(warning, ENOPROTOOPT, "'%s': the socket layer refuses %s", iface, text.data());
 }
 
 }  // namespace
@@ -97,18 +131,48 @@ SocketCanOpenResult SocketCanPort::open(const char* iface, const SocketCanOption
                 "CAN interface '%s' is down (bring it up: ip link set up %s)", iface, iface);
   }
 
-  const bool configured =
-      set_int_option(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, static_cast<int>(CAN_ERR_MASK)) &&
-      set_int_option(fd, SOL_CAN_RAW, CAN_RAW_LOOPBACK, 1) &&
-      set_int_option(fd, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, options.receive_own_frames ? 1 : 0) &&
-      set_int_option(fd, SOL_SOCKET, SO_TIMESTAMP, 1) &&
-      set_int_option(fd, SOL_SOCKET, SO_RXQ_OVFL, 1) &&
-      set_buffer(fd, SO_RCVBUFFORCE, SO_RCVBUF, options.rcvbuf_bytes) &&
-      set_buffer(fd, SO_SNDBUFFORCE, SO_SNDBUF, options.sndbuf_bytes);
-  if (!configured) {
+  // Options a socket layer may lack (qemu-user): ENOPROTOOPT is recorded, not fatal.
+  struct Option {
+    int level;
+    int name;
+    int value;
+    std::uint8_t missing_bit;
+  };
+  const Option options_wanted[] = {
+      {SOL_CAN_RAW, CAN_RAW_ERR_FILTER, static_cast<int>(CAN_ERR_MASK), kMissingErrFilter},
+      {SOL_CAN_RAW, CAN_RAW_LOOPBACK, 1, kMissingLoopback},
+      {SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, options.receive_own_frames ? 1 : 0, kMissingRecvOwn},
+      {SOL_SOCKET, SO_TIMESTAMP, 1, kMissingTimestamp},
+      {SOL_SOCKET, SO_RXQ_OVFL, 1, kMissingOverflow},
+  };
+  std::uint8_t missing = 0;
+  for (const Option& o : options_wanted) {
+    if (set_int_option(fd, o.level, o.name, o.value)) continue;
     const int err = errno;
-    return fail(CanOpenFailure::kSystem, fd, err, "cannot configure CAN socket on '%s': %s", iface,
-                std::strerror(err));
+    if (err != ENOPROTOOPT) {
+      return fail(CanOpenFailure::kSystem, fd, err, "cannot configure CAN socket on '%s': %s",
+                  iface, std::strerror(err));
+    }
+    missing |= o.missing_bit;
+  }
+  if ((missing & kMissingRecvOwn) != 0 && options.receive_own_frames) {
+    return fail(CanOpenFailure::kSystem, fd, ENOPROTOOPT,
+                "cannot read back own frames on '%s': CAN_RAW_RECV_OWN_MSGS refused", iface);
+  }
+  if (!set_buffer(fd, SO_RCVBUFFORCE, SO_RCVBUF, options.rcvbuf_bytes) ||
+      !set_buffer(fd, SO_SNDBUFFORCE, SO_SNDBUF, options.sndbuf_bytes)) {
+    const int err = errno;
+    return fail(CanOpenFailure::kSystem, fd, err,
+                "cannot size the CAN socket's buffers on '%s': %s", iface, std::strerror(err));
+  }
+  // Probed here, with the filter every port starts with, so the choice is made once.
+  if (!set_classic_only_filter(fd)) {
+    const int err = errno;
+    if (err != ENOPROTOOPT) {
+      return fail(CanOpenFailure::kSystem, fd, err, "cannot set the CAN filter on '%s': %s", iface,
+                  std::strerror(err));
+    }
+    missing |= kMissingFilter;
   }
 
   sockaddr_can addr{};
@@ -122,7 +186,7 @@ SocketCanOpenResult SocketCanPort::open(const char* iface, const SocketCanOption
 
   std::unique_ptr<Buffers> buffers(new (std::nothrow) Buffers);
   std::unique_ptr<SocketCanPort> port(
-      buffers ? new (std::nothrow) SocketCanPort(fd, std::move(buffers)) : nullptr);
+      buffers ? new (std::nothrow) SocketCanPort(fd, std::move(buffers), missing) : nullptr);
   if (!port) {
     return fail(CanOpenFailure::kSystem, fd, ENOMEM,
                 "cannot open CAN interface '%s': out of memory", iface);
@@ -131,11 +195,12 @@ SocketCanOpenResult SocketCanPort::open(const char* iface, const SocketCanOption
   port->set_filters({});
   SocketCanOpenResult result;
   result.port = std::move(port);
+  if (missing != 0) describe_missing(result.warning, iface, missing);
   return result;
 }
 
-SocketCanPort::SocketCanPort(int fd, std::unique_ptr<Buffers> buffers)
-    : fd_(fd), buffers_(std::move(buffers)) {}
+SocketCanPort::SocketCanPort(int fd, std::unique_ptr<Buffers> buffers, std::uint8_t missing)
+    : fd_(fd), buffers_(std::move(buffers)), missing_(missing) {}
 
 SocketCanPort::~SocketCanPort() {
   if (fd_ >= 0) close(fd_);

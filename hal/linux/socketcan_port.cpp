@@ -170,6 +170,9 @@ CanBatchResult SocketCanPort::send_batch(std::span<const CanFrame> frames,
 
 bool SocketCanPort::set_filters(std::span<const CanFilter> filters) {
   if (filters.size() > kMaxCanFilters) return false;
+  std::copy(filters.begin(), filters.end(), user_filters_.begin());
+  user_filter_count_ = filters.size();
+  if ((missing_ & kMissingFilter) != 0) return true;  // take() applies them
   std::array<can_filter, kMaxCanFilters> kernel{};
   // The EFF and RTR bits are in every mask (and clear in every id), so the kernel itself drops
   // extended and remote frames and the process is not woken for them.
@@ -184,6 +187,12 @@ bool SocketCanPort::set_filters(std::span<const CanFilter> filters) {
   }
   return setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, kernel.data(),
                     static_cast<socklen_t>(count * sizeof(can_filter))) == 0;
+}
+
+bool SocketCanPort::accepted(std::uint16_t id) const {
+  if (user_filter_count_ == 0) return true;
+  return std::any_of(user_filters_.begin(), user_filters_.begin() + user_filter_count_,
+                     [id](const CanFilter& f) { return ((id ^ f.id) & f.mask) == 0; });
 }
 
 CanStatus SocketCanPort::wait_readable(std::uint32_t timeout_us) const {
@@ -282,6 +291,9 @@ SocketCanPort::Rx SocketCanPort::take(std::size_t i, CanFrame& out, bool& refres
     return Rx::kConsumed;
   }
   if ((cf.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) || cf.len > kMaxDataBytes) return Rx::kConsumed;
+  if ((missing_ & kMissingFilter) != 0 && !accepted(static_cast<std::uint16_t>(cf.can_id))) {
+    return Rx::kConsumed;
+  }
 
   out.id = static_cast<std::uint16_t>(cf.can_id & CAN_SFF_MASK);
   out.dlc = cf.len;

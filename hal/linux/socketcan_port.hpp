@@ -13,6 +13,13 @@
 // - Nothing allocates after open(); every call is non-blocking or bounded by its timeout.
 // - Syscalls are what costs (about 30x more inside the UML vcan sandbox than on a host), so
 //   send_batch()/recv_batch() move up to kBatchFrames frames per sendmmsg/recvmmsg.
+// - A socket layer that refuses a CAN option with ENOPROTOOPT (qemu-user 7.2 translates no
+//   SOL_CAN_RAW option and not SO_RXQ_OVFL, so a cross-built board image under emulation) still
+//   opens, with what it lost in open()'s warning and missing(): no kernel filter -> the same
+//   filters applied in take(); no error filter -> no error frames, so no bus-off report; no
+//   SO_RXQ_OVFL -> rx_overruns stays 0; no SO_TIMESTAMP -> frames stamped when read. Loopback on
+//   and own frames off are the kernel's defaults; asking for own frames where refused fails.
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -41,10 +48,21 @@ struct SocketCanOptions {
 
 class SocketCanPort;
 
+// Socket options the socket layer refused with ENOPROTOOPT (a bit each); see the fallbacks above.
+enum CanMissingOption : std::uint8_t {
+  kMissingFilter = 1u << 0,     // CAN_RAW_FILTER
+  kMissingErrFilter = 1u << 1,  // CAN_RAW_ERR_FILTER
+  kMissingLoopback = 1u << 2,   // CAN_RAW_LOOPBACK
+  kMissingRecvOwn = 1u << 3,    // CAN_RAW_RECV_OWN_MSGS
+  kMissingTimestamp = 1u << 4,  // SO_TIMESTAMP
+  kMissingOverflow = 1u << 5,   // SO_RXQ_OVFL
+};
+
 struct SocketCanOpenResult {
   std::unique_ptr<SocketCanPort> port;  // null when opening failed
   CanOpenFailure failure = CanOpenFailure::kNone;
   OpenError error;
+  OpenError warning;  // opened, but with refused options: one line naming them and the fallbacks
 };
 
 class SocketCanPort final : public CanBatchPort {
@@ -86,12 +104,16 @@ class SocketCanPort final : public CanBatchPort {
   int fd() const { return fd_; }
   // True from a bus-off report until the controller reports it restarted.
   bool bus_off() const { return bus_off_; }
+  // CanMissingOption bits: what the socket layer refused at open().
+  std::uint8_t missing() const { return missing_; }
 
  private:
   struct Buffers;
   enum class Rx : std::uint8_t { kData, kBusOff, kConsumed };
 
-  SocketCanPort(int fd, std::unique_ptr<Buffers> buffers);
+  SocketCanPort(int fd, std::unique_ptr<Buffers> buffers, std::uint8_t missing);
+  // Without a kernel filter (kMissingFilter): the filters set_filters() was given.
+  bool accepted(std::uint16_t id) const;
   // Decodes message i of the receive buffers into out; refreshed: see to_monotonic_us().
   Rx take(std::size_t i, CanFrame& out, bool& refreshed);
   // Resets the buffers of messages [0, count) for a receive call.
@@ -102,6 +124,9 @@ class SocketCanPort final : public CanBatchPort {
 
   int fd_ = -1;
   std::unique_ptr<Buffers> buffers_;
+  std::uint8_t missing_ = 0;
+  std::array<CanFilter, kMaxCanFilters> user_filters_{};
+  std::size_t user_filter_count_ = 0;  // 0: accept every classic data frame
   CanErrorCounters counters_{};
   bool bus_off_ = false;
   std::int64_t realtime_minus_monotonic_us_ = 0;
