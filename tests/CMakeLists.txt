@@ -141,6 +141,8 @@ superball_test(test_kill_spec cli/test_kill_spec.cpp)
 target_link_libraries(test_kill_spec PRIVATE sb_cli_parse)
 superball_test(test_drive_fault_spec cli/test_drive_fault_spec.cpp)
 target_link_libraries(test_drive_fault_spec PRIVATE sb_cli_parse)
+superball_test(test_board_emulation cli/test_board_emulation.cpp)
+target_link_libraries(test_board_emulation PRIVATE sb_cli_parse)
 add_test(NAME tools.check_demo_summary
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_check_demo_summary.sh
                  ${PROJECT_SOURCE_DIR}/tools/lib/check-demo-summary)

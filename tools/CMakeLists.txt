@@ -1,6 +1,6 @@
 # Host tools. The CLI composes the layers; every verb is one cmd_*.cpp.
 # Option parsers the verbs share, in a library of their own so tests can link them.
-add_library(sb_cli_parse STATIC cli/drive_fault_spec.cpp cli/kill_spec.cpp)
+add_library(sb_cli_parse STATIC cli/board_emulation.cpp cli/drive_fault_spec.cpp cli/kill_spec.cpp)
 superball_defaults(sb_cli_parse)
 target_include_directories(sb_cli_parse PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sb_cli_parse PUBLIC sb_lockstep)

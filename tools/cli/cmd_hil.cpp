@@ -29,6 +29,13 @@ void register_hil_command(CLI::App& app) {
                 "this one differs)")
       ->check(CLI::ExistingFile);
   r->add_option("--strut-fw", run->strut_fw, "strut-fw executable; default: the one built here");
+  r->add_option("--emulate", run->emulate,
+                "run these boards as cross-built board images under qemu-user: STRUT=ARCH,... "
+                "(ARCH arm64 or armhf), e.g. 0=arm64,3=armhf");
+  r->add_option("--strut-fw-arm64", run->strut_fw_arm64,
+                "with --emulate: strut-fw built by the arm64 preset");
+  r->add_option("--strut-fw-armhf", run->strut_fw_armhf,
+                "with --emulate: strut-fw built by the armhf preset");
   r->add_option("--log-dir", run->log_dir,
                 "keep bus.log (candump -L), trajectory.csv, board logs and stats, summary.json");
   r->add_option("--kill", run->kills,

@@ -19,6 +19,7 @@
 #include "policies/generated_pool.hpp"
 #include "policies/pool_file.hpp"
 #include "sim_hal/hil/server_loop.hpp"
+#include "tools/cli/board_emulation.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/hil_drive_buses.hpp"
 #include "tools/cli/hil_monitor.hpp"
@@ -115,14 +116,16 @@ void HilRun::run() {
   sim::hil::ServerOptions options = a_.common.resolve();
   std::vector<KillSpec> kills;
   for (const std::string& k : a_.kills) kills.push_back({parse_kill_spec(k)});
-  const std::string strut_fw = strut_fw_path(a_.strut_fw);
+  const BoardImages images = parse_emulate_spec(a_.emulate);
+  const auto commands = board_commands(strut_fw_path(a_.strut_fw), images,
+                                       EmulatedImages{a_.strut_fw_arm64, a_.strut_fw_armhf});
   check_requested_pool(a_.pool_path, pool_json_);
   dir_ = make_run_dir(a_.log_dir, temporary_dir_);
   if (!temporary_dir_) options.trajectory_csv = (dir_ / "trajectory.csv").string();
   const std::vector<std::string> drive_buses =
       options.cia402 ? a_.common.drive_bus_names() : std::vector<std::string>{};
   boards_.emplace(
-      BoardSupervisor::Setup{strut_fw, a_.common.bus, dir_,
+      BoardSupervisor::Setup{commands, a_.common.bus, dir_,
                              options.wait_boards_s + options.duration_s + kBoardSelfStopMargin_s,
                              a_.grace_s, std::move(kills), a_.store_dir, drive_buses});
   install_hil_stop_handlers();
@@ -230,6 +233,7 @@ void HilRun::run() {
   HilRunRecord record;
   record.bus = a_.common.bus;
   record.seed = a_.common.seed;
+  record.images = images;
   record.server = &s;
   record.boards = &boards_->boards();
   record.bus_counts = &monitor_->counts();

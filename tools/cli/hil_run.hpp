@@ -13,8 +13,11 @@ namespace sb::cli {
 
 struct HilRunArgs {
   HilOptions common;
-  std::string pool_path;           // only compared with the built-in pool: see run_hil()
-  std::string strut_fw;            // empty: the one built beside this superball
+  std::string pool_path;       // only compared with the built-in pool: see run_hil()
+  std::string strut_fw;        // empty: the one built beside this superball
+  std::string emulate;         // STRUT=ARCH,...: boards run as board images (board_emulation)
+  std::string strut_fw_arm64;  // the images --emulate runs
+  std::string strut_fw_armhf;
   std::string log_dir;             // empty: nothing kept
   std::vector<std::string> kills;  // STRUT@T[-RESTART_T], seconds of run time
   bool storm = false;

@@ -39,9 +39,9 @@ void BoardSupervisor::spawn(int strut) {
                      .string();
   char duration[32];
   std::snprintf(duration, sizeof duration, "%.3f", s_.board_duration_s);
-  std::vector<std::string> argv{s_.strut_fw,           "--bus",      s_.bus,   "--strut",
-                                std::to_string(strut), "--duration", duration, "--stats-json",
-                                r.stats_path};
+  std::vector<std::string> argv = s_.commands[static_cast<std::size_t>(strut)];
+  argv.insert(argv.end(), {"--bus", s_.bus, "--strut", std::to_string(strut), "--duration",
+                           duration, "--stats-json", r.stats_path});
   if (!s_.drive_buses.empty()) {
     argv.insert(argv.end(), {"--drives", "cia402", "--drive-bus",
                              s_.drive_buses[static_cast<std::size_t>(strut)]});

@@ -44,7 +44,9 @@ std::string strut_fw_path(const std::string& given);
 class BoardSupervisor {
  public:
   struct Setup {
-    std::string strut_fw;
+    // Per strut, the argv that starts its board: strut-fw, or qemu-user and a board image
+    // (board_emulation.hpp); the board's options follow.
+    std::array<std::vector<std::string>, topo::kRods> commands;
     std::string bus;
     std::filesystem::path dir;  // board logs and stats files
     double board_duration_s = 0.0;

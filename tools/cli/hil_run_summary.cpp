@@ -39,6 +39,7 @@ json hil_run_summary(const HilRunRecord& r, json& pool, std::vector<std::string>
   std::uint64_t cycles = s.cycles;
   json processes = json::array();
   json strut_missed = json::array();
+  json emulated = json::array();  // the boards that ran a board image under qemu-user
   for (int i = 0; i < topo::kRods; ++i) {
     std::uint64_t m = 0;
     json runs = json::array();
@@ -55,7 +56,11 @@ json hil_run_summary(const HilRunRecord& r, json& pool, std::vector<std::string>
     }
     missed += m;
     strut_missed.push_back(m);
-    processes.push_back({{"strut", i}, {"runs", runs}});
+    const std::string& image = r.images[static_cast<std::size_t>(i)];
+    processes.push_back(
+        {{"strut", i}, {"image", image.empty() ? "native" : image}, {"runs", runs}});
+    if (!image.empty())
+      emulated.push_back({{"strut", i}, {"arch", image}, {"missed_deadlines", m}});
   }
 
   // Whole-bus figures from the monitor, over the armed part of the run.
@@ -138,6 +143,7 @@ json hil_run_summary(const HilRunRecord& r, json& pool, std::vector<std::string>
       {"bus_bits", mc.bits - r.bits_at_arm},
       {"pool", pool},
       {"processes", processes},
+      {"emulated_boards", emulated},
       {"server", server},
       {"log_dir", r.log_dir},
       {"errors", errors},

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "sim_hal/hil/robot_server.hpp"
+#include "tools/cli/board_emulation.hpp"
 #include "tools/cli/hil_monitor.hpp"
 #include "tools/cli/hil_run_boards.hpp"
 
@@ -15,6 +16,7 @@ namespace sb::cli {
 struct HilRunRecord {
   std::string bus;
   std::uint64_t seed = 0;
+  BoardImages images{};  // which boards ran emulated
   const sim::hil::ServerSummary* server = nullptr;
   const Boards* boards = nullptr;
   const MonitorCounts* bus_counts = nullptr;
