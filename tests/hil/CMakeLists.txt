@@ -16,6 +16,13 @@ superball_vcan_test(vcan.hil.nominal test_hil --gtest_filter=HilNominal.*)
 superball_vcan_test(vcan.hil.kill_restart test_hil --gtest_filter=HilKill.*)
 superball_vcan_test(vcan.hil.drop test_hil --gtest_filter=HilDrop.*)
 superball_vcan_test(vcan.hil.storm test_hil --gtest_filter=HilStorm.*)
+# Boards 0 and 3 as the arm64 / armhf board images under qemu-user; skipped (ctest says so)
+# unless SUPERBALL_STRUT_FW_ARM64/_ARMHF name them, as tools/superball test does after the cross
+# builds.
+superball_vcan_test(vcan.hil.emulated test_hil --gtest_filter=HilEmulated.*)
+if(TEST vcan.hil.emulated)
+  set_tests_properties(vcan.hil.emulated PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+endif()
 
 # The server's figures against a fake port: no bus, no sandbox.
 superball_test(test_robot_server_figures test_robot_server_figures.cpp)

@@ -38,6 +38,7 @@ using sb::test::hil::expect_clean_boards;
 using sb::test::hil::expect_deadlines;
 using sb::test::hil::make_temp_dir;
 using sb::test::hil::print_figures;
+using sb::test::hil::read_file;
 using sb::test::hil::Result;
 
 Result run_superball(const std::string& args, const fs::path& work) {
@@ -219,6 +220,57 @@ TEST(HilStorm, GarbageOnEveryIdCrashesNothingAndIsNotTakenForState) {
                 st["strut"].get<int>(), st["fault_history"].get<int>(),
                 st["status_out_of_sequence"].get<int>());
   }
+  fs::remove_all(dir);
+}
+
+// The board images themselves on the bus: boards 0 and 3 run the cross-built strut-fw (arm64,
+// armhf) under qemu-user, the others the host's. tools/superball test builds the images after the
+// ci ctest and runs this entry again with their paths in SUPERBALL_STRUT_FW_ARM64/_ARMHF.
+constexpr double kEmulatedRun_s = 40.0;
+// Near enough that a rolling robot reaches it well within the run (seed 1 in process: ~6 m in
+// 20 s; --goal 100,0 is the same direction).
+constexpr const char* kEmulatedTarget = "3,0";
+
+TEST(HilEmulated, ArmBoardImagesUnderQemuKeepDeadlinesAgreeAndReachTheTarget) {
+  const char* arm64 = std::getenv("SUPERBALL_STRUT_FW_ARM64");
+  const char* armhf = std::getenv("SUPERBALL_STRUT_FW_ARMHF");
+  if (arm64 == nullptr || armhf == nullptr || arm64[0] == '\0' || armhf[0] == '\0') {
+    GTEST_SKIP() << "no board images: SUPERBALL_STRUT_FW_ARM64 and SUPERBALL_STRUT_FW_ARMHF "
+                    "name the strut-fw of the arm64 and armhf presets (tools/superball test "
+                    "sets them once it has built those)";
+  }
+  const fs::path dir = make_temp_dir();
+  ASSERT_FALSE(dir.empty());
+  const std::string extra = std::string("--goal ") + kEmulatedTarget +
+                            " --emulate 0=arm64,3=armhf --strut-fw-arm64 " + arm64 +
+                            " --strut-fw-armhf " + armhf;
+  const Result r = run_superball(hil_args(dir / "log", kEmulatedRun_s, extra), dir);
+  expect_common(r, "emulated");
+  const json& s = r.summary;
+  ASSERT_EQ(s["emulated_boards"].size(), 2u) << s["emulated_boards"].dump();
+  EXPECT_EQ(s["processes"][0]["image"], "arm64");
+  EXPECT_EQ(s["processes"][3]["image"], "armhf");
+  EXPECT_EQ(s["processes"][1]["image"], "native");
+  for (const json& b : s["emulated_boards"]) {
+    std::printf("[emulated] strut %d (%s) missed %s\n", b["strut"].get<int>(),
+                b["arch"].get<std::string>().c_str(), b["missed_deadlines"].dump().c_str());
+  }
+  // qemu-user 7.2 refuses the SOL_CAN_RAW options, so an emulated board says it filters in the
+  // process (hal/linux/socketcan_port.hpp); a native board has nothing to say.
+  for (int strut = 0; strut < 6; ++strut) {
+    const std::string log = read_file(dir / "log" / ("strut" + std::to_string(strut) + ".log"));
+    const bool emulated = strut == 0 || strut == 3;
+    EXPECT_EQ(log.find("CAN_RAW_FILTER: filtered in the process") != std::string::npos, emulated)
+        << "strut " << strut << " log:\n"
+        << log;
+  }
+  // Not struts_alive_min: a sandbox CPU starved by the host for over 100 ms makes any board, an
+  // emulated one or not, read as missing for a moment (an all-native run showed it too).
+  EXPECT_EQ(s["struts_alive"], 6);
+  EXPECT_GE(s["state_agreement"].get<double>(), 0.99) << s["agreement"].dump();
+  EXPECT_EQ(s["targets_reached"], 1) << s["outcome_detail"];
+  expect_deadlines(s);
+  expect_clean_boards(s);
   fs::remove_all(dir);
 }
 
