@@ -8,6 +8,8 @@ superball_packages=(
   gnuplot-nox python3-canmatrix jq
   user-mode-linux kmod can-utils iproute2 procps
   clang-format clang-tidy
+  # The fuzz preset: clang with libFuzzer and the sanitizers' runtimes.
+  clang-14 libclang-rt-14-dev
   nodejs chromium
   # Strut board images: ARM Linux cross compilers, their libsodium, GoogleTest sources to build
   # for the target, qemu-user to run the tests; the bare-metal Cortex-M4F core and its emulator.
