@@ -19,4 +19,10 @@ set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY BOTH)
 set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE BOTH)
 set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE BOTH)
 
-set(CMAKE_CROSSCOMPILING_EMULATOR ${SUPERBALL_QEMU};-L;/usr/${SUPERBALL_TRIPLET})
+# The sysroot's /lib first (the guest path qemu maps into it): where the target's multiarch libc
+# is installed too (libsodium-dev:<arch> pulls it in), qemu maps a path into the sysroot only if
+# the file exists there, so ld.so came from the cross libc and libc.so.6 from /lib/<triplet>, two
+# glibc builds whose private ABI differs: fork() and pthread_create() then hung or crashed.
+# tools/cli/board_emulation.cpp starts emulated HIL boards the same way.
+set(CMAKE_CROSSCOMPILING_EMULATOR
+    ${SUPERBALL_QEMU};-L;/usr/${SUPERBALL_TRIPLET};-E;LD_LIBRARY_PATH=/lib)

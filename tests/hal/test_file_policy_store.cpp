@@ -559,9 +559,6 @@ TEST(FilePolicyStore, FileSizesAreTheRecordsOnEveryTarget) {
 }
 
 TEST(FilePolicyStore, KillMidWriteLeavesOldOrNewNeverTorn) {
-  // Under qemu-user (7.2) the child of fork() spins before its first system call; the
-  // byte-by-byte crash test above covers the same code paths without a second process.
-  if (std::getenv("SUPERBALL_EMULATED") != nullptr) GTEST_SKIP() << "fork() under qemu-user";
   TempDir dir;
   const auto small = bytes(100, 0xAA);
   const auto large = bytes(kPolicySlotBytes, 0xBB);
