@@ -3,6 +3,7 @@
 // Defaults follow docs/ARCHITECTURE.md and the paper (100 Hz control, 0.6-1.1 m rest lengths).
 #include <cstdint>
 
+#include "hal/can_port.hpp"
 #include "hal/drive_mechanics.hpp"
 #include "hal/muscle_drive.hpp"
 
@@ -60,8 +61,8 @@ struct UploadConfig {
   // An open transfer whose host sends nothing for this long is dropped (abort "timeout"), so a
   // host that died never holds the board.
   std::uint32_t frame_timeout_us = 1'000'000;
-  // Most upload_data frames the host may send before it asks for an acknowledgement; with the
-  // 64 frames a board drains per cycle this leaves room for a cycle's other traffic.
+  // Most upload_data frames the host may send before it asks for an acknowledgement: a block
+  // well inside what a board drains per cycle, beside a cycle's other traffic.
   int block_frames = 16;
 };
 
@@ -139,8 +140,10 @@ struct FirmwareConfig {
   // this long, three cycles: a missed sample is no fault, a sensor silent for longer is.
   std::uint32_t sensor_timeout_us = 30'000;
 
-  // Received frames handled per step; the rest wait for the next cycle (bounded step time).
-  int max_rx_frames_per_cycle = 64;
+  // Received frames handled per step: everything a port queues in a cycle, so no frame waits a
+  // cycle to be aged. Bounded, so is the step time (docs/RESULTS.md: the cost per frame); what is
+  // left over waits for the next cycle and is counted (StrutTelemetry::rx_bound_cycles).
+  int max_rx_frames_per_cycle = static_cast<int>(hal::kRxQueueFrames);
 
   RecoveryConfig recovery{};
 

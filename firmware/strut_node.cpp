@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <span>
 
 namespace sb::fw {
@@ -24,6 +25,22 @@ constexpr hal::CanFilter exactly(std::uint16_t id) {
   return {id, hal::kMaxStandardId};
 }
 
+// The ranges a peer's status fields and a goal are checked against where they enter.
+constexpr bool face_in_range(std::uint8_t v) {
+  return v == proto::kUnknown8 || v < topo::kFaces;
+}
+constexpr bool flop_state_in_range(std::uint8_t v) {
+  return v == proto::kUnknown8 || v < pool::kFlopStates;
+}
+// A goal to roll toward is a unit vector: its quantisation (1/32767 a component) moves the norm by
+// under 1e-4; anything further off is not a navigator's.
+constexpr float kGoalUnitTolerance = 1e-3f;
+bool goal_in_range(const proto::GoalMsg& g) {
+  if (!g.valid) return true;  // "stop and hold": the direction is not used
+  return is_finite(g.direction_body) &&
+         std::fabs(norm(g.direction_body) - 1.0f) <= kGoalUnitTolerance;
+}
+
 constexpr std::uint8_t to_u8_or_unknown(int v) {
   return (v >= 0 && v < proto::kUnknown8) ? static_cast<std::uint8_t>(v) : proto::kUnknown8;
 }
@@ -33,6 +50,7 @@ constexpr std::uint8_t to_u8_or_unknown(int v) {
 StrutNode::StrutNode(int strut_id, const StrutHardware& hardware, const Pool& builtin_pool,
                      const FirmwareConfig& config)
     : strut_(strut_id),
+      valid_id_(strut_id >= 0 && strut_id < topo::kRods),
       hw_(hardware),
       config_(config),
       contacts_(strut_id, config.status_timeout_us),
@@ -60,6 +78,7 @@ StrutNode::StrutNode(int strut_id, const StrutHardware& hardware, const Pool& bu
 }
 
 bool StrutNode::init() {
+  if (!valid_id_) return false;  // no filters, no pool, no cycles: a board without an id is off
   using proto::message;
   using proto::MsgClass;
   using proto::MsgId;
@@ -117,7 +136,10 @@ void StrutNode::clear_faults() {
   recovery_.reset();
 }
 
-void StrutNode::handle_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
+void StrutNode::handle_frame(const hal::CanFrame& frame) {
+  // Every age is counted from the port's receive stamp (the kernel's, on SocketCAN), not from the
+  // cycle start: a frame that waited in the queue is that much older.
+  const std::uint64_t rx_us = frame.timestamp_us;
   int instance = -1;
   const proto::MessageDesc* m = proto::find_message(frame.id, &instance);
   if (m == nullptr) return;
@@ -126,39 +148,47 @@ void StrutNode::handle_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
     case proto::MsgId::kEstop: {
       proto::EstopMsg msg;
       ok = proto::decode(frame, msg);
-      if (ok) estop_.on_estop(msg, now_us);
+      if (!ok) break;
+      // 254 and 255 mean "boot held" and "not held" wherever the source is reported.
+      if (msg.source_node >= kEstopSourceBootHold) {
+        ++telemetry_.rx_out_of_range;
+        break;
+      }
+      if (msg.source_node != estop_seq_source_) {
+        estop_seq_ = SequenceCheck{};
+        estop_seq_source_ = msg.source_node;
+      }
+      estop_seq_.on(msg.sequence, telemetry_.estop_sequence);
+      estop_.on_estop(msg, rx_us);
       break;
     }
     case proto::MsgId::kStrutStatus: {
       proto::StrutStatusMsg msg;
       ok = proto::decode(frame, msg);
-      if (ok) {
-        contacts_.on_status(msg.strut, msg.contact_lo, msg.contact_hi, msg.contact_valid, now_us);
-        if (msg.strut >= 0 && msg.strut < topo::kRods) {
-          reported_face_[msg.strut] = msg.face == proto::kUnknown8 ? kNoFace : msg.face;
-          reported_rx_[msg.strut].note(now_us);
-          reported_settled_[msg.strut] = msg.drives_settled;
-          reported_estop_[msg.strut] = (msg.fault_word & kFaultEstop) != 0;
-        }
-      }
+      if (ok) on_status(msg, rx_us);
       break;
     }
     case proto::MsgId::kGoal: {
-      ok = proto::decode(frame, goal_);
-      if (ok) goal_rx_.note(now_us);
+      proto::GoalMsg msg;
+      ok = proto::decode(frame, msg);
+      if (ok) on_goal(msg, rx_us);
       break;
     }
     case proto::MsgId::kCommandBegin:
     case proto::MsgId::kCommandArgs:
     case proto::MsgId::kCommandSignature:
-      command_.on_frame(frame, now_us);
+      if (command_rate_.take(rx_us)) {
+        command_.on_frame(frame, rx_us);
+      } else {
+        ++telemetry_.command_rate_refused;
+      }
       break;
     case proto::MsgId::kUploadBegin:
     case proto::MsgId::kUploadData:
     case proto::MsgId::kUploadEnd:
     case proto::MsgId::kUploadCancel:
     case proto::MsgId::kPoolQuery:
-      upload_.on_frame(frame, now_us);
+      upload_.on_frame(frame, rx_us);
       break;
     case proto::MsgId::kMuscleRestLength:
     case proto::MsgId::kMuscleTension:
@@ -171,7 +201,48 @@ void StrutNode::handle_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
   if (!ok) ++telemetry_.rx_rejected;
 }
 
-void StrutNode::drain_bus(std::uint64_t now_us) {
+void StrutNode::on_status(const proto::StrutStatusMsg& msg, std::uint64_t rx_us) {
+  if (msg.strut == strut_) {
+    // A board never hears its own frames (SocketCAN does not loop a socket's frames back to it,
+    // the in-process bus skips the sender): another node claims this id.
+    ++telemetry_.duplicate_id_frames;
+    duplicate_rx_.note(rx_us);
+    return;
+  }
+  if (msg.strut < 0 || msg.strut >= topo::kRods || !face_in_range(msg.face) ||
+      !flop_state_in_range(msg.flop_state)) {
+    ++telemetry_.rx_out_of_range;
+    return;
+  }
+  const auto s = static_cast<std::size_t>(msg.strut);
+  if (!SequenceCheck::taken(status_seq_[s].on(msg.sequence, telemetry_.peer_status_sequence)))
+    return;
+  contacts_.on_status(msg.strut, msg.contact_lo, msg.contact_hi, msg.contact_valid, rx_us);
+  reported_face_[s] = msg.face == proto::kUnknown8 ? kNoFace : msg.face;
+  reported_rx_[s].note(rx_us);
+  reported_settled_[s] = msg.drives_settled;
+  reported_estop_[s] = (msg.fault_word & kFaultEstop) != 0;
+}
+
+void StrutNode::on_goal(const proto::GoalMsg& msg, std::uint64_t rx_us) {
+  if (!goal_in_range(msg)) {
+    ++telemetry_.rx_out_of_range;
+    return;
+  }
+  // A frame the rate refuses leaves the sequence as it was: it was never taken.
+  const SeqVerdict v = goal_seq_.classify(msg.sequence);
+  if (SequenceCheck::taken(v) && !goal_rate_.take(rx_us)) {
+    ++telemetry_.goal_rate_refused;
+    return;
+  }
+  SequenceCheck::count(v, telemetry_.goal_sequence);
+  if (!SequenceCheck::taken(v)) return;
+  goal_seq_.take(msg.sequence);
+  goal_ = msg;
+  goal_rx_.note(rx_us);
+}
+
+void StrutNode::drain_bus() {
   for (int i = 0; i < config_.max_rx_frames_per_cycle; ++i) {
     hal::CanFrame frame;
     const hal::CanStatus st = hw_.can.poll(frame);
@@ -181,8 +252,10 @@ void StrutNode::drain_bus(std::uint64_t now_us) {
       return;
     }
     ++telemetry_.rx_frames;
-    handle_frame(frame, now_us);
+    handle_frame(frame);
   }
+  // Stopped at the bound: whatever is still queued waits a cycle (and ages by its stamp).
+  ++telemetry_.rx_bound_cycles;
 }
 
 bool StrutNode::read_endcaps(std::uint64_t now_us) {
@@ -353,7 +426,7 @@ void StrutNode::step() {
   if (!initialised_) return;
   const std::uint64_t now_us = hw_.clock.now_us();
 
-  drain_bus(now_us);
+  drain_bus();
   estop_.update(now_us, any_peer_fresh(now_us), peer_reports_estop(now_us));
   // The own bits in the word are the ones this board published last cycle, not the fresh sample:
   // the other boards hold exactly those, so on a clean bus all six evaluate the same 12-bit word in
@@ -444,6 +517,7 @@ void StrutNode::step() {
   telemetry_.recovery_attempt = recovery_.attempt();
   telemetry_.recoveries = recovery_.counters();
   telemetry_.drives_settled = settled_;
+  telemetry_.duplicate_id = duplicate_rx_.fresh(now_us, kHeartbeatPeriod_us);
 
   send_status();
   if (announce_version_ && now_us >= next_heartbeat_us_) {

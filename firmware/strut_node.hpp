@@ -20,6 +20,7 @@
 #include "firmware/protocol/messages.hpp"
 #include "firmware/safety/estop_latch.hpp"
 #include "firmware/safety/fault_word.hpp"
+#include "firmware/safety/rx_checks.hpp"
 #include "firmware/safety/target_guard.hpp"
 #include "firmware/state/contact_assembler.hpp"
 #include "firmware/state/face_estimator.hpp"
@@ -74,6 +75,18 @@ struct StrutTelemetry {
   std::uint32_t rx_frames = 0;
   std::uint32_t rx_rejected = 0;  // accepted by the filters but malformed
   std::uint32_t tx_failures = 0;
+  // Receive discipline (rx_checks.hpp): what the checks where frames enter counted; every count
+  // but the jumps and the e-stop's is of frames not taken.
+  SequenceCounters peer_status_sequence{};  // the peers' status frames, over all peers
+  SequenceCounters goal_sequence{};
+  SequenceCounters estop_sequence{};  // counted only: a stop is always taken
+  std::uint32_t goal_rate_refused = 0;
+  std::uint32_t command_rate_refused = 0;  // signed-command frames
+  std::uint32_t rx_out_of_range = 0;       // well formed, but a value outside its range
+  std::uint32_t rx_bound_cycles = 0;       // cycles that stopped draining at the bound
+  // Status frames with this board's own strut id: another node claims it.
+  std::uint32_t duplicate_id_frames = 0;
+  bool duplicate_id = false;  // one heard within the heartbeat period
 };
 
 class StrutNode {
@@ -92,6 +105,9 @@ class StrutNode {
   const StrutTelemetry& telemetry() const { return telemetry_; }
   const Pool& active_pool() const { return pool_; }
   int strut_id() const { return strut_; }
+  // The id given to the constructor is a strut id (0..5); a node without one never runs:
+  // init() returns false and step() does nothing.
+  bool valid_id() const { return valid_id_; }
 
   // Optional receiver of this strut's drive feedback and endcap-sensor frames; nullptr to detach.
   // Attach it before init(): only then is the filter for the endcap frames set.
@@ -125,8 +141,10 @@ class StrutNode {
   }
 
  private:
-  void drain_bus(std::uint64_t now_us);
-  void handle_frame(const hal::CanFrame& frame, std::uint64_t now_us);
+  void drain_bus();
+  void handle_frame(const hal::CanFrame& frame);
+  void on_status(const proto::StrutStatusMsg& msg, std::uint64_t rx_us);
+  void on_goal(const proto::GoalMsg& msg, std::uint64_t rx_us);
   bool read_endcaps(std::uint64_t now_us);
   bool read_feedback(std::uint64_t now_us,
                      std::array<hal::MuscleFeedback, topo::kMusclesPerStrut>& feedback);
@@ -149,6 +167,7 @@ class StrutNode {
   void note_bus_counters();
 
   int strut_;
+  bool valid_id_ = false;
   StrutHardware hw_;
   FirmwareConfig config_;
   Pool builtin_;
@@ -175,6 +194,13 @@ class StrutNode {
 
   proto::GoalMsg goal_{};
   RxStamp goal_rx_;
+  SequenceCheck goal_seq_;
+  RateLimit goal_rate_{kGoalPeriod_us, kGoalFramesPerPeriod};
+  RateLimit command_rate_{kStatusPeriod_us, kCommandFramesPerCycle};
+  SequenceCheck estop_seq_;
+  std::uint8_t estop_seq_source_ = kEstopSourceNone;  // whose numbers estop_seq_ follows
+  std::array<SequenceCheck, topo::kRods> status_seq_{};
+  RxStamp duplicate_rx_;  // a status frame with this board's id
   bool own_lo_ = false;
   bool own_hi_ = false;
   bool own_valid_ = false;

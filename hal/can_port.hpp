@@ -31,6 +31,10 @@ struct CanErrorCounters {
 
 inline constexpr std::size_t kMaxCanFilters = 16;
 
+// The most received frames a port holds between two cycles: above SocketCAN's default receive
+// buffer (about 200 frames), so a board that drains this many a cycle drains all a socket queues.
+inline constexpr std::size_t kRxQueueFrames = 256;
+
 // How many frames a batch call moved, and how it ended (kOk, or why it stopped early).
 struct CanBatchResult {
   std::size_t frames = 0;

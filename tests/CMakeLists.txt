@@ -52,6 +52,8 @@ target_link_libraries(test_wire_layout PRIVATE sb_firmware)
 # The one freshness rule (firmware/common/freshness.hpp) and the receive discipline built on it.
 superball_test(test_freshness unit/test_freshness.cpp)
 target_link_libraries(test_freshness PRIVATE sb_firmware)
+superball_test(test_receive_discipline unit/test_receive_discipline.cpp)
+target_link_libraries(test_receive_discipline PRIVATE sb_can_drives)
 
 # ---- hal/linux backends ----------------------------------------------------------------------
 superball_test(test_file_policy_store hal/test_file_policy_store.cpp)
@@ -95,11 +97,6 @@ superball_vcan_test(vcan.socketcan test_socketcan)
 # The one case that belongs on the host: a kernel without CAN gets a clear error.
 add_test(NAME hal.socketcan.no_kernel_can
          COMMAND test_socketcan --gtest_filter=SocketCanNoKernelCan.*)
-
-# The control step's cost, natively or under qemu-user; run by hand (see the source), not a test.
-add_executable(bench_strut_step unit/bench_strut_step.cpp)
-superball_defaults(bench_strut_step)
-target_link_libraries(bench_strut_step PRIVATE sb_firmware)
 
 # Frame rates through vcan0, single vs batched syscalls; run by hand (see the source), not a test.
 add_executable(bench_socketcan hal/bench_socketcan.cpp)

@@ -6,6 +6,7 @@
 namespace sb::fw::app {
 
 void BatchedCanPort::begin_cycle() {
+  rx_left_over_ += rx_size_;
   std::array<hal::CanFrame, kRecvChunk> chunk{};
   // Bounded: at most as many calls as the ring has room for chunks.
   for (std::size_t calls = 0; calls < kRxCapacity / kRecvChunk; ++calls) {

@@ -40,9 +40,11 @@ class BatchedCanPort final : public hal::CanPort {
   // Cycles whose batch did not go out whole.
   std::uint64_t tx_failed_batches() const { return tx_failed_batches_; }
   std::uint64_t rx_frames() const { return rx_frames_; }
+  // Frames a cycle's step left in the ring for the next one (counted at each begin_cycle).
+  std::uint64_t rx_left_over() const { return rx_left_over_; }
 
  private:
-  static constexpr std::size_t kRxCapacity = 256;
+  static constexpr std::size_t kRxCapacity = hal::kRxQueueFrames;
   static constexpr std::size_t kTxCapacity = 16;
   static constexpr std::size_t kRecvChunk = 64;
 
@@ -61,6 +63,7 @@ class BatchedCanPort final : public hal::CanPort {
   std::uint64_t tx_failures_ = 0;
   std::uint64_t tx_failed_batches_ = 0;
   std::uint64_t rx_frames_ = 0;
+  std::uint64_t rx_left_over_ = 0;
 };
 
 }  // namespace sb::fw::app

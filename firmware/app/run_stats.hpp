@@ -7,6 +7,25 @@
 
 namespace sb::fw::app {
 
+// The receive discipline's counts (StrutTelemetry, rx_checks.hpp), at the end of the run.
+struct ReceiveStats {
+  std::uint64_t rx_left_over = 0;     // frames a step left queued for the next cycle
+  std::uint64_t rx_bound_cycles = 0;  // cycles that stopped draining at the bound
+  std::uint64_t rx_out_of_range = 0;
+  std::uint64_t status_sequence_jumps = 0;
+  std::uint64_t status_sequence_repeats = 0;
+  std::uint64_t status_sequence_behind = 0;
+  std::uint64_t goal_sequence_jumps = 0;
+  std::uint64_t goal_sequence_repeats = 0;
+  std::uint64_t goal_sequence_behind = 0;
+  std::uint64_t goal_rate_refused = 0;
+  std::uint64_t estop_sequence_jumps = 0;
+  std::uint64_t estop_sequence_repeats = 0;
+  std::uint64_t command_rate_refused = 0;
+  std::uint64_t duplicate_id_frames = 0;
+  bool duplicate_id = false;  // at the end of the run
+};
+
 struct RunStats {
   int strut = 0;
   std::uint64_t cycles = 0;
@@ -41,6 +60,7 @@ struct RunStats {
   int exit_signal = 0;  // the signal that stopped the run, 0 when it ran out its duration
   const char* drives = "virtual";  // --drives
   DriveBusStats drive_bus{};       // with --drives cia402
+  ReceiveStats receive{};
 };
 
 // Returns false when writing failed.

@@ -12,6 +12,7 @@
 #include "firmware/app/cycle_pacer.hpp"
 #include "firmware/app/drive_bus_log.hpp"
 #include "firmware/app/realtime.hpp"
+#include "firmware/app/receive_stats.hpp"
 #include "firmware/app/run_stats.hpp"
 #include "firmware/app/shutdown_signal.hpp"
 #include "firmware/app/thread_worker.hpp"
@@ -230,6 +231,7 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
   stats.pool_crc32 = t.pool_crc32;
   stats.pool_source = t.pool_source == PoolSource::kStore ? "store" : "builtin";
   stats.exit_signal = shutdown_signal();
+  stats.receive = receive_stats(t, port.rx_left_over());
   stats.watchdog = watchdog.kind();
   stats.watchdog_kicks = kicker.kicks();
   stats.watchdog_kick_failures = kicker.failed_kicks();

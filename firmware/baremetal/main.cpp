@@ -177,11 +177,15 @@ extern "C" int strut_m4_main() {
       s.drives_settled = true;
       s.sequence = seq;
       hal::CanFrame f;
-      if (fw::proto::encode(s, f)) can.push(f);
+      if (fw::proto::encode(s, f)) {
+        f.timestamp_us = clock.now_us();  // received during the cycle before the step
+        can.push(f);
+      }
     }
     hal::CanFrame g;
     if (fw::proto::encode(
             fw::proto::GoalMsg{.direction_body = goal, .sequence = seq, .valid = true}, g)) {
+      g.timestamp_us = clock.now_us();
       can.push(g);
     }
     ++seq;

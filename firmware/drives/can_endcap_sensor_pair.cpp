@@ -30,14 +30,13 @@ void CanEndcapSensorPair::on_frame(const hal::CanFrame& frame) {
     ++stats_.rejected_frames;
     return;
   }
-  const std::uint64_t now_us = clock_.now_us();
   sensors_[0].in_contact = msg.contact_lo;
   sensors_[0].reported_valid = msg.valid_lo;
   sensors_[1].in_contact = msg.contact_hi;
   sensors_[1].reported_valid = msg.valid_hi;
   for (Sensor& s : sensors_) {
     s.heard = true;
-    s.stamp_us = now_us;
+    s.stamp_us = frame.timestamp_us;  // the port's receive stamp
   }
   sequence_ = msg.sequence;
   ++stats_.frames;

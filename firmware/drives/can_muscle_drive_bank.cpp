@@ -43,11 +43,11 @@ void CanMuscleDriveBank::on_frame(const hal::CanFrame& frame) {
       ++stats_.rejected_frames;
       return;
     }
-    const std::uint64_t now_us = clock_.now_us();
+    // Aged from the port's receive stamp, as StrutNode ages every frame.
     for (int k = 0; k < topo::kMusclesPerStrut; ++k) {
       drives_[k].rest_length_m = msg.rest_length_m[k];
       drives_[k].heard = true;
-      drives_[k].stamp_us = now_us;
+      drives_[k].stamp_us = frame.timestamp_us;
     }
     ++stats_.rest_length_frames;
   } else if (frame.id == tension_id_) {

@@ -5,8 +5,9 @@
 // Commands are only stored: flush() sends them as ONE muscle_setpoint frame per control cycle,
 // so a strut costs the bus one frame for its four muscles. Feedback arrives as the strut's
 // muscle_rest_length and muscle_tension frames, which StrutNode hands over through FrameSink; each
-// drive's feedback is stamped with the bank's clock (the clock StrutNode judges staleness with)
-// and turns invalid when no rest-length frame has arrived for stale_after_us.
+// drive's feedback carries the frame's receive stamp (the port's clock, which is the one StrutNode
+// judges staleness with) and turns invalid when no rest-length frame has arrived for
+// stale_after_us.
 //
 // No heap, no exceptions, no blocking: every call is bounded and flush() never waits for the bus.
 #include <array>

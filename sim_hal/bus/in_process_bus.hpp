@@ -52,7 +52,7 @@ class InProcessPort final : public hal::CanPort {
 
  private:
   friend class InProcessBus;
-  static constexpr std::size_t kRxCapacity = 256;
+  static constexpr std::size_t kRxCapacity = hal::kRxQueueFrames;
 
   bool accepts(std::uint16_t id) const;
   void receive(const hal::CanFrame& frame);

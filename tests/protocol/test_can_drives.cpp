@@ -23,6 +23,12 @@ Pool mid_range_pool() {
   return make_pool(3, t);
 }
 
+// A frame as a port hands it over: stamped with its receive time.
+hal::CanFrame received(const hal::Clock& clock, hal::CanFrame f) {
+  f.timestamp_us = clock.now_us();
+  return f;
+}
+
 hal::CanFrame rest_lengths(int strut, std::array<float, 4> m) {
   hal::CanFrame f;
   EXPECT_TRUE(proto::encode(proto::MuscleRestLengthMsg{.strut = strut, .rest_length_m = m}, f));
@@ -90,7 +96,7 @@ TEST(CanMuscleDriveBank, SendsNothingUntilEveryMuscleHasATargetOrAPosition) {
   EXPECT_EQ(bank.flush(port), FlushResult::kNotReady);
   EXPECT_EQ(port.sent_total, 0u);
   // Feedback gives the uncommanded muscles a place to stay.
-  bank.on_frame(rest_lengths(1, {0.7f, 0.71f, 0.72f, 0.73f}));
+  bank.on_frame(received(clock, rest_lengths(1, {0.7f, 0.71f, 0.72f, 0.73f})));
   ASSERT_EQ(bank.flush(port), FlushResult::kSent);
   proto::MuscleSetpointMsg got;
   ASSERT_TRUE(proto::decode(port.sent[0], got));
@@ -144,10 +150,10 @@ TEST(CanMuscleDriveBank, DecodesFeedbackIntoEachDriveWithStamps) {
   FakeClock clock;
   CanMuscleDriveBank bank(4, clock);
   for (int k = 0; k < 4; ++k) EXPECT_FALSE(bank.drive(k).feedback().valid) << "never heard";
-  bank.on_frame(rest_lengths(4, {0.6f, 0.8f, 1.0f, 1.1f}));
+  bank.on_frame(received(clock, rest_lengths(4, {0.6f, 0.8f, 1.0f, 1.1f})));
   const std::uint64_t t_rest = clock.now_us();
   clock.advance_us(3'000);
-  bank.on_frame(tensions(4, {12.5f, 50.0f, 180.3f, 0.0f}));
+  bank.on_frame(received(clock, tensions(4, {12.5f, 50.0f, 180.3f, 0.0f})));
   const std::array<float, 4> want_len{0.6f, 0.8f, 1.0f, 1.1f};
   const std::array<float, 4> want_t{12.5f, 50.0f, 180.3f, 0.0f};
   for (int k = 0; k < 4; ++k) {
@@ -165,39 +171,39 @@ TEST(CanMuscleDriveBank, DecodesFeedbackIntoEachDriveWithStamps) {
 TEST(CanMuscleDriveBank, ADriveNotHeardFromTurnsInvalid) {
   FakeClock clock;
   CanMuscleDriveBank bank(2, clock, 100'000);
-  bank.on_frame(tensions(2, {1, 2, 3, 4}));
+  bank.on_frame(received(clock, tensions(2, {1, 2, 3, 4})));
   EXPECT_FALSE(bank.drive(0).feedback().valid) << "tension alone says nothing about position";
-  bank.on_frame(rest_lengths(2, {0.8f, 0.8f, 0.8f, 0.8f}));
+  bank.on_frame(received(clock, rest_lengths(2, {0.8f, 0.8f, 0.8f, 0.8f})));
   clock.advance_us(100'000);
   EXPECT_TRUE(bank.drive(0).feedback().valid) << "exactly at the limit is still fresh";
   clock.advance_us(1);
   EXPECT_FALSE(bank.drive(0).feedback().valid);
   EXPECT_NEAR(bank.drive(0).feedback().rest_length_m, 0.8f, 1e-4) << "last value kept";
-  bank.on_frame(rest_lengths(2, {0.9f, 0.8f, 0.8f, 0.8f}));
+  bank.on_frame(received(clock, rest_lengths(2, {0.9f, 0.8f, 0.8f, 0.8f})));
   EXPECT_TRUE(bank.drive(0).feedback().valid) << "heard again";
 }
 
 TEST(CanMuscleDriveBank, IgnoresGarbageAndOtherStrutsFrames) {
   FakeClock clock;
   CanMuscleDriveBank bank(1, clock);
-  bank.on_frame(rest_lengths(0, {0.7f, 0.7f, 0.7f, 0.7f}));  // another strut's
-  bank.on_frame(rest_lengths(2, {0.7f, 0.7f, 0.7f, 0.7f}));
-  bank.on_frame(tensions(5, {9, 9, 9, 9}));
-  bank.on_frame(contacts(1, true, true));  // right strut, not a drive frame
+  bank.on_frame(received(clock, rest_lengths(0, {0.7f, 0.7f, 0.7f, 0.7f})));  // another strut's
+  bank.on_frame(received(clock, rest_lengths(2, {0.7f, 0.7f, 0.7f, 0.7f})));
+  bank.on_frame(received(clock, tensions(5, {9, 9, 9, 9})));
+  bank.on_frame(received(clock, contacts(1, true, true)));  // right strut, not a drive frame
   hal::CanFrame junk;
   junk.id = 0x7FF;
   junk.dlc = 8;
   junk.data.fill(0xAB);
-  bank.on_frame(junk);
+  bank.on_frame(received(clock, junk));
   for (int k = 0; k < 4; ++k) EXPECT_FALSE(bank.drive(k).feedback().valid);
   EXPECT_EQ(bank.stats().rejected_frames, 0u) << "foreign frames are not malformed";
 
   hal::CanFrame short_frame = rest_lengths(1, {0.7f, 0.7f, 0.7f, 0.7f});
   short_frame.dlc = 5;
-  bank.on_frame(short_frame);
+  bank.on_frame(received(clock, short_frame));
   hal::CanFrame bad_dlc = tensions(1, {1, 1, 1, 1});
   bad_dlc.dlc = 15;
-  bank.on_frame(bad_dlc);
+  bank.on_frame(received(clock, bad_dlc));
   EXPECT_FALSE(bank.drive(0).feedback().valid);
   EXPECT_EQ(bank.drive(0).feedback().tension_N, 0.0f);
   EXPECT_EQ(bank.stats().rejected_frames, 2u);
@@ -209,7 +215,7 @@ TEST(CanEndcapSensorPair, DecodesItsStrutsContactsAndValidity) {
   CanEndcapSensorPair pair(5, clock);
   EXPECT_FALSE(pair.sensor(0).read().valid) << "never heard";
   EXPECT_FALSE(pair.sensor(1).read().valid);
-  pair.on_frame(contacts(5, false, true, true, true, 42));
+  pair.on_frame(received(clock, contacts(5, false, true, true, true, 42)));
   hal::ContactReading lo = pair.sensor(0).read();
   hal::ContactReading hi = pair.sensor(1).read();
   EXPECT_FALSE(lo.in_contact);
@@ -219,7 +225,7 @@ TEST(CanEndcapSensorPair, DecodesItsStrutsContactsAndValidity) {
   EXPECT_EQ(lo.stamp_us, clock.now_us());
   EXPECT_EQ(pair.last_sequence(), 42);
   // Each sensor's own validity bit.
-  pair.on_frame(contacts(5, true, true, true, false));
+  pair.on_frame(received(clock, contacts(5, true, true, true, false)));
   EXPECT_TRUE(pair.sensor(0).read().valid);
   EXPECT_TRUE(pair.sensor(0).read().in_contact);
   EXPECT_FALSE(pair.sensor(1).read().valid);
@@ -229,20 +235,20 @@ TEST(CanEndcapSensorPair, DecodesItsStrutsContactsAndValidity) {
 TEST(CanEndcapSensorPair, GoesStaleAndIgnoresGarbage) {
   FakeClock clock;
   CanEndcapSensorPair pair(0, clock, 50'000);
-  pair.on_frame(contacts(0, true, false));
+  pair.on_frame(received(clock, contacts(0, true, false)));
   clock.advance_us(50'001);
   EXPECT_FALSE(pair.sensor(0).read().valid);
   EXPECT_TRUE(pair.sensor(0).read().in_contact) << "last value kept, but not trusted";
-  pair.on_frame(contacts(1, false, false));  // another strut's
-  pair.on_frame(rest_lengths(0, {0.8f, 0.8f, 0.8f, 0.8f}));
+  pair.on_frame(received(clock, contacts(1, false, false)));  // another strut's
+  pair.on_frame(received(clock, rest_lengths(0, {0.8f, 0.8f, 0.8f, 0.8f})));
   hal::CanFrame short_frame = contacts(0, false, false);
   short_frame.dlc = 1;
-  pair.on_frame(short_frame);
+  pair.on_frame(received(clock, short_frame));
   EXPECT_FALSE(pair.sensor(0).read().valid);
   EXPECT_TRUE(pair.sensor(0).read().in_contact);
   EXPECT_EQ(pair.stats().frames, 1u);
   EXPECT_EQ(pair.stats().rejected_frames, 1u);
-  pair.on_frame(contacts(0, false, false));
+  pair.on_frame(received(clock, contacts(0, false, false)));
   EXPECT_TRUE(pair.sensor(0).read().valid);
   EXPECT_FALSE(pair.sensor(0).read().in_contact);
 }
@@ -257,6 +263,7 @@ struct CanBoard {
              StrutHardware{can, clock, drives.drive_pointers(), endcaps.sensor_pointers(), store},
              mid_range_pool()) {
     node.set_frame_sink(&sink);
+    can.clock = &clock;
   }
   void cycle() {
     clock.advance_us(10'000);

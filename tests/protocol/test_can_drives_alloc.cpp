@@ -59,6 +59,7 @@ TEST(CanDrivesNoAllocation, StepFlushAndFeedbackNeverAllocate) {
       0, StrutHardware{can, clock, drives.drive_pointers(), endcaps.sensor_pointers(), store},
       make_pool(1, targets));
   node.set_frame_sink(&sink);
+  can.clock = &clock;  // stamps the queued frames, as a port does
 
   g_allocations = 0;
   g_counting = true;

@@ -112,7 +112,7 @@ TEST(CyclePacer, CountsAMissAndSkipsAheadInsteadOfBursting) {
 }
 
 TEST(RunStats, WritesOneJsonObject) {
-  char buf[1024] = {};
+  char buf[4096] = {};
   std::FILE* f = fmemopen(buf, sizeof buf - 1, "w");
   ASSERT_NE(f, nullptr);
   RunStats s;
@@ -128,6 +128,7 @@ TEST(RunStats, WritesOneJsonObject) {
   EXPECT_EQ(text.substr(text.size() - 2), "}\n");
   EXPECT_NE(text.find("\"strut\": 3"), std::string::npos) << text;
   EXPECT_NE(text.find("\"cycles\": 1200"), std::string::npos) << text;
+  EXPECT_NE(text.find("\"duplicate_id_frames\": 0"), std::string::npos) << text;
   EXPECT_NE(text.find("\"missed_deadlines\": 2"), std::string::npos) << text;
   EXPECT_NE(text.find("\"fault_word\": 16"), std::string::npos) << text;
   EXPECT_NE(text.find("\"pool_source\": \"builtin\""), std::string::npos) << text;

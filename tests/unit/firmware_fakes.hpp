@@ -62,6 +62,9 @@ class FakeCanPort : public hal::CanPort {
   }
   hal::CanStatus poll(hal::CanFrame& out) override {
     while (rx.pop(out)) {
+      // Stamped like a real port's receive: a frame the test queued without a stamp arrived just
+      // now; one with a stamp (an old frame, a queue that filled) keeps it.
+      if (out.timestamp_us == 0 && clock != nullptr) out.timestamp_us = clock->now_us();
       if (accepts(out.id)) return hal::CanStatus::kOk;
       ++filtered_out;
     }
@@ -98,6 +101,7 @@ class FakeCanPort : public hal::CanPort {
   std::size_t filter_count = 0;
   hal::CanErrorCounters counters{};
   bool fail_sends = false;
+  const hal::Clock* clock = nullptr;  // stamps received frames when set (the node ages by stamps)
 };
 
 // A drive that reaches its target instantly, or stays put when frozen; feedback is stamped by the

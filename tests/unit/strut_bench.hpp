@@ -35,15 +35,21 @@ struct StrutBench {
                            store},
              builtin, config) {
     for (FakeEndcap& e : endcaps) e.clock = &clock;
+    can.clock = &clock;
   }
 
   // The ground touches exactly the nodes in contacts: own endcaps read them, the other boards
   // report them (unless silenced) in a status frame this cycle.
   void set_contacts(unsigned contacts) { contacts_ = contacts; }
+  // The navigator sends a new goal at once, then repeats it every goal period (rx_checks.hpp's
+  // rate bound refuses more).
+  // A navigator's direction is a unit vector (the board refuses others), so the bench sends one.
   void set_goal(Vec3f goal_body, bool valid = true) {
-    goal_ = goal_body;
+    const float n = norm(goal_body);
+    goal_ = n > 0.0f ? (1.0f / n) * goal_body : goal_body;
     goal_valid_ = valid;
     have_goal_ = true;
+    goal_due_in_ = 0;
   }
   void silence(int strut, bool silent = true) { silent_[strut] = silent; }
   void stop_goal() { have_goal_ = false; }
@@ -67,10 +73,13 @@ struct StrutBench {
         s.contact_valid = true;
         s.drives_settled = peers_settled;
         s.fault_word = peer_fault_word;
+        s.sequence = peer_sequence[static_cast<std::size_t>(r)]++;
         push_msg(s);
       }
-      if (have_goal_) {
-        push_msg(proto::GoalMsg{.direction_body = goal_, .sequence = 0, .valid = goal_valid_});
+      if (have_goal_ && goal_due_in_-- <= 0) {
+        push_msg(proto::GoalMsg{
+            .direction_body = goal_, .sequence = goal_sequence++, .valid = goal_valid_});
+        goal_due_in_ = kGoalEveryCycles - 1;
       }
       endcaps[0].in_contact = ((contacts_ >> (2 * me)) & 1u) != 0;
       endcaps[1].in_contact = ((contacts_ >> (2 * me + 1)) & 1u) != 0;
@@ -87,6 +96,10 @@ struct StrutBench {
   // The other boards' drives_settled and fault word in their status frames.
   bool peers_settled = true;
   std::uint8_t peer_fault_word = 0;
+  // The next sequence numbers the played boards and the navigator send.
+  std::array<std::uint8_t, topo::kRods> peer_sequence{};
+  std::uint8_t goal_sequence = 0;
+  static constexpr int kGoalEveryCycles = static_cast<int>(kGoalPeriod_us / 10'000u);
 
   FakeClock clock;
   FakeCanPort can;
@@ -100,6 +113,7 @@ struct StrutBench {
   Vec3f goal_{};
   bool goal_valid_ = false;
   bool have_goal_ = false;
+  int goal_due_in_ = 0;
   std::array<bool, topo::kRods> silent_{};
 };
 

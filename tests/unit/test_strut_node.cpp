@@ -253,6 +253,9 @@ TEST_F(RollingNode, MissingOrStoppedGoalHolds) {
   b.set_goal(edge_goal(kFace, 0));
   b.cycle();
   expect_moving();
+  // The navigator repeats the goal a goal period after it sent it: 11th cycle since set_goal.
+  b.cycle(StrutBench::kGoalEveryCycles - 4);
+  b.cycle();
   b.stop_goal();
   b.cycle(50);  // 500 ms: the last goal is still fresh
   EXPECT_EQ(b.node.telemetry().fault_word & kFaultNoGoal, 0);
