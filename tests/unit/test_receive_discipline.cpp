@@ -131,43 +131,52 @@ TEST(Drain, EverythingAPortQueuesIsTakenInOneCycleAndTheRestCounted) {
   }
 }
 
-// The step's cost per received frame: a full queue of peers' status frames against an empty one.
-// Printed for docs/RESULTS.md; bounded loosely so a pathological cost fails.
+// The step's cost per received frame: a cycle's normal traffic (one status frame from each peer)
+// against a full queue of peers' status frames, the node rolling in both. Printed for
+// docs/RESULTS.md; bounded loosely so a pathological cost fails.
 TEST(Drain, CostPerFrameOfAFullQueue) {
   constexpr int kCycles = 400;
-  const auto run = [](bool full) {
+  constexpr std::size_t kNormal = topo::kRods - 1;
+  const auto run = [](std::size_t frames_per_cycle) {
     StrutBench b(kStrut);
     b.node.init();
     b.set_contacts(topo::face_node_mask(kFace));
     b.set_goal(unit_goal());
     b.cycle(10);
     std::array<std::uint8_t, topo::kRods> seq = b.peer_sequence;
+    const std::uint16_t contacts = static_cast<std::uint16_t>(topo::face_node_mask(kFace));
     double total_s = 0.0;
     for (int c = 0; c < kCycles; ++c) {
-      const std::size_t n = full ? hal::kRxQueueFrames : 0;
-      for (std::size_t i = 0; i < n; ++i) {
-        const int peer = static_cast<int>(i % topo::kRods);
-        if (peer == kStrut) continue;
+      for (std::size_t i = 0; i < frames_per_cycle; ++i) {
+        const int peer = static_cast<int>(i % kNormal) + (static_cast<int>(i % kNormal) >= kStrut);
         b.push_msg(proto::StrutStatusMsg{.strut = peer,
+                                         .contact_lo = ((contacts >> (2 * peer)) & 1u) != 0,
+                                         .contact_hi = ((contacts >> (2 * peer + 1)) & 1u) != 0,
                                          .contact_valid = true,
+                                         .drives_settled = false,
                                          .sequence = seq[static_cast<std::size_t>(peer)]++});
+      }
+      if (c % StrutBench::kGoalEveryCycles == 0) {
+        b.push_msg(proto::GoalMsg{
+            .direction_body = unit_goal(), .sequence = b.goal_sequence++, .valid = true});
       }
       b.clock.advance_us(kCycle_us);
       const auto t0 = std::chrono::steady_clock::now();
       b.node.step();
       total_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       EXPECT_EQ(b.can.rx.size(), 0u);
+      EXPECT_EQ(b.node.telemetry().fault_word, 0);
     }
     return total_s / kCycles;
   };
-  const double empty_s = run(false);
-  const double full_s = run(true);
-  const double frames = static_cast<double>(hal::kRxQueueFrames) * (topo::kRods - 1) / topo::kRods;
-  const double per_frame_us = (full_s - empty_s) / frames * 1e6;
+  const double normal_s = run(kNormal);
+  const double full_s = run(hal::kRxQueueFrames - 1);  // and the goal: a full queue
+  const double extra = static_cast<double>(hal::kRxQueueFrames - 1 - kNormal);
+  const double per_frame_us = (full_s - normal_s) / extra * 1e6;
   std::printf(
-      "step: %.2f us with an empty queue, %.2f us with %zu queued (%.0f status frames): "
+      "step: %.2f us with %zu status frames, %.2f us with a full queue (%zu): "
       "%.3f us per frame\n",
-      empty_s * 1e6, full_s * 1e6, hal::kRxQueueFrames, frames, per_frame_us);
+      normal_s * 1e6, kNormal, full_s * 1e6, hal::kRxQueueFrames, per_frame_us);
   EXPECT_LT(full_s, 0.002) << "a full queue must not take a fifth of the cycle";
 }
 
