@@ -168,3 +168,13 @@ if(NOT SUPERBALL_ROBOT_PUBLIC_KEY)
   set_tests_properties(vcan.estop PROPERTIES LABELS vcan RUN_SERIAL TRUE
                        TIMEOUT ${_estop_vcan_timeout})
 endif()
+
+# A second strut-fw claiming strut 3's id next to the HIL robot (duplicate_id_vcan.sh): both
+# strut-3 boards count and flag it in their stats JSON.
+add_test(NAME vcan.duplicate_id
+         COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan-sandbox --timeout ${SUPERBALL_VCAN_TIMEOUT_S}
+                 -- ${CMAKE_CURRENT_SOURCE_DIR}/duplicate_id_vcan.sh $<TARGET_FILE:strut-fw>
+                 $<TARGET_FILE:superball_cli>)
+math(EXPR _duplicate_id_vcan_timeout "${SUPERBALL_VCAN_TIMEOUT_S} + 20")
+set_tests_properties(vcan.duplicate_id PROPERTIES LABELS vcan RUN_SERIAL TRUE
+                     TIMEOUT ${_duplicate_id_vcan_timeout})
