@@ -197,6 +197,7 @@ TEST(HilDrop, FivePercentDroppedFramesKeepTheStateAgreed) {
   fs::remove_all(dir);
 }
 
+// Without the e-stop id (hil_storm.cpp), the storm measures a robot that rolls.
 TEST(HilStorm, GarbageOnEveryIdCrashesNothingAndIsNotTakenForState) {
   const fs::path dir = make_temp_dir();
   ASSERT_FALSE(dir.empty());
@@ -209,12 +210,16 @@ TEST(HilStorm, GarbageOnEveryIdCrashesNothingAndIsNotTakenForState) {
   // A board starved of the shared CPU for over 100 ms reads as missing for a moment.
   EXPECT_GE(s["struts_alive_min"], 5);
   expect_clean_boards(s);
+  const double progress_m = s["progress_toward_goal_m"].get<double>();
+  std::printf("[storm] progress %.3f m, state agreement %.4f\n", progress_m,
+              s["state_agreement"].get<double>());
+  EXPECT_GT(progress_m, kMinProgress_m) << "the storm must not stop the robot";
+  EXPECT_GE(s["state_agreement"].get<double>(), 0.98) << s["agreement"].dump();
   // A forged status or endcap frame changes one sample; the face debounce (3 samples) must keep
   // it from becoming a face, so no board's estimate may stay wrong beyond debounce + pipeline.
   EXPECT_LE(s["agreement"]["longest_wrong_face_cycles"].get<int>(), 10) << s["agreement"].dump();
   EXPECT_LE(s["agreement"]["wrong_face_cycles"].get<double>(),
             0.01 * s["agreement"]["counted_cycles"].get<double>() + 10);
-  // A garbage frame that is a well-formed e-stop is honoured by design (safety first): say so.
   for (const json& st : s["server"]["struts"]) {
     std::printf("[storm] strut %d fault history 0x%02x, status out of sequence %d\n",
                 st["strut"].get<int>(), st["fault_history"].get<int>(),

@@ -4,6 +4,7 @@
 #include <array>
 #include <stdexcept>
 
+#include "firmware/protocol/message_table.hpp"
 #include "hal/linux/socketcan_port.hpp"
 
 namespace sb::cli {
@@ -12,6 +13,14 @@ namespace {
 constexpr auto kStormStream = static_cast<sim::RngStream>(0x53544F524D);  // "STORM"
 // A late tick sends at most this many at once, so the storm stays bounded in bursts too.
 constexpr std::uint64_t kMaxBurst = 256;
+
+// Left out: a random frame on the e-stop id latches every board by design (a stop is honoured
+// whatever sent it), so a storm on it measures a robot standing still; the e-stop under a storm
+// is a test of its own. The reserved host-control id, whose unsigned clear once released them, too.
+constexpr std::uint16_t kEstopId = fw::proto::make_can_id(fw::proto::MsgClass::kEstop, 0);
+constexpr std::uint16_t kHostControlId =
+    fw::proto::make_can_id(fw::proto::MsgClass::kHostControl, 0);
+static_assert(kEstopId == 0x000 && kHostControlId == 0x500);
 
 }  // namespace
 
@@ -38,7 +47,9 @@ void FrameStorm::tick(std::uint64_t now_us) {
   batch_.clear();
   for (std::uint64_t i = 0; i < n; ++i) {
     hal::CanFrame f;
-    f.id = static_cast<std::uint16_t>(rng_.uniform01() * (hal::kMaxStandardId + 1));
+    do {
+      f.id = static_cast<std::uint16_t>(rng_.uniform01() * (hal::kMaxStandardId + 1));
+    } while (f.id == kEstopId || f.id == kHostControlId);
     f.dlc = static_cast<std::uint8_t>(rng_.uniform01() * (hal::kMaxDataBytes + 1));
     for (auto& b : f.data) b = static_cast<std::uint8_t>(rng_.uniform01() * 256.0);
     batch_.push_back(f);

@@ -1,6 +1,7 @@
 #pragma once
 // A garbage-frame generator for fault tests: random ids over the whole 11-bit space (the table's
-// ids and the unused ones), random lengths and payloads, at a bounded rate, from its own socket.
+// ids and the unused ones) but the e-stop's (0x000) and the reserved host control's (0x500),
+// random lengths and payloads, at a bounded rate, from its own socket.
 #include <cstdint>
 #include <memory>
 #include <string>
