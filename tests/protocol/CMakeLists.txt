@@ -178,3 +178,11 @@ add_test(NAME vcan.duplicate_id
 math(EXPR _duplicate_id_vcan_timeout "${SUPERBALL_VCAN_TIMEOUT_S} + 20")
 set_tests_properties(vcan.duplicate_id PROPERTIES LABELS vcan RUN_SERIAL TRUE
                      TIMEOUT ${_duplicate_id_vcan_timeout})
+
+# The e-stop under a garbage storm (estop_storm_vcan.sh): all six boards latch, name the host and
+# hold while 2,000 random frames a second flood the bus.
+add_test(NAME vcan.estop_storm
+         COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan-sandbox --timeout ${SUPERBALL_VCAN_TIMEOUT_S}
+                 -- ${CMAKE_CURRENT_SOURCE_DIR}/estop_storm_vcan.sh $<TARGET_FILE:superball_cli>)
+set_tests_properties(vcan.estop_storm PROPERTIES LABELS vcan RUN_SERIAL TRUE
+                     TIMEOUT ${_duplicate_id_vcan_timeout})
