@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <span>
+#include <vector>
 
 #include "firmware/app/batched_can_port.hpp"
 #include "firmware/app/null_policy_store.hpp"
@@ -49,6 +50,49 @@ hal::CanFrame frame(std::uint16_t id) {
   f.id = id;
   f.dlc = 1;
   return f;
+}
+
+// Hands out queued frames as SocketCanPort does, each with its kernel receive stamp.
+class QueueBatchPort final : public hal::CanBatchPort {
+ public:
+  hal::CanBatchResult send_batch(std::span<const hal::CanFrame> frames, std::uint32_t) override {
+    return {frames.size(), hal::CanStatus::kOk};
+  }
+  hal::CanBatchResult recv_batch(std::span<hal::CanFrame> out) override {
+    std::size_t n = 0;
+    while (n < out.size() && next < queue.size()) out[n++] = queue[next++];
+    return {n, n == 0 ? hal::CanStatus::kWouldBlock : hal::CanStatus::kOk};
+  }
+  hal::CanStatus send(const hal::CanFrame&, std::uint32_t) override { return hal::CanStatus::kOk; }
+  hal::CanStatus poll(hal::CanFrame&) override { return hal::CanStatus::kWouldBlock; }
+  bool set_filters(std::span<const hal::CanFilter>) override { return true; }
+  hal::CanErrorCounters error_counters() const override { return {}; }
+
+  std::vector<hal::CanFrame> queue;
+  std::size_t next = 0;
+};
+
+// The node ages frames by their receive stamps, so the ring must hand each one over unchanged;
+// what a step leaves in the ring is counted at the next cycle.
+TEST(BatchedCanPort, CarriesEveryFramesReceiveStampAndCountsWhatAStepLeaves) {
+  QueueBatchPort q;
+  for (std::uint64_t i = 0; i < 300; ++i) {
+    hal::CanFrame f = frame(0x081);
+    f.timestamp_us = 1'000'000 + i;
+    q.queue.push_back(f);
+  }
+  BatchedCanPort p(q);
+  p.begin_cycle();
+  EXPECT_EQ(p.rx_frames(), hal::kRxQueueFrames);
+  hal::CanFrame f;
+  for (std::uint64_t i = 0; i < 200; ++i) {
+    ASSERT_EQ(p.poll(f), hal::CanStatus::kOk);
+    EXPECT_EQ(f.timestamp_us, 1'000'000 + i);
+  }
+  p.begin_cycle();
+  EXPECT_EQ(p.rx_left_over(), hal::kRxQueueFrames - 200);
+  ASSERT_EQ(p.poll(f), hal::CanStatus::kOk);
+  EXPECT_EQ(f.timestamp_us, 1'000'200u);
 }
 
 TEST(BatchedCanPort, AWholeBatchIsNoFailure) {
