@@ -33,8 +33,8 @@ int main(int argc, char** argv) {
   step_us.reserve(static_cast<std::size_t>(steps));
   const int me = b.node.strut_id();
   const std::uint64_t cycle_us = FirmwareConfig{}.cycle_period_us;
-  const long goal_every =
-      static_cast<long>(proto::message(proto::MsgId::kGoal).period_ms * 1000u / cycle_us);
+  const long goal_every = static_cast<long>(
+      std::uint64_t{proto::message(proto::MsgId::kGoal).period_ms} * 1000u / cycle_us);
   std::array<std::uint8_t, topo::kRods> peer_sequence{};
   std::uint8_t goal_sequence = 0;
   for (long i = 0; i < steps; ++i) {

@@ -33,7 +33,7 @@ std::string find_on_path(const char* program) {
   const char* path = std::getenv("PATH");
   std::istringstream dirs(path != nullptr ? path : "/usr/bin");
   for (std::string dir; std::getline(dirs, dir, ':');) {
-    const std::string candidate = (dir.empty() ? std::string(".") : dir) + "/" + program;
+    std::string candidate = (dir.empty() ? std::string(".") : dir) + "/" + program;
     if (access(candidate.c_str(), X_OK) == 0) return candidate;
   }
   throw std::runtime_error(std::string(program) +
