@@ -98,6 +98,11 @@ superball_vcan_test(vcan.socketcan test_socketcan)
 add_test(NAME hal.socketcan.no_kernel_can
          COMMAND test_socketcan --gtest_filter=SocketCanNoKernelCan.*)
 
+# The control step's cost, natively or under qemu-user; run by hand (see the source), not a test.
+add_executable(bench_strut_step unit/bench_strut_step.cpp)
+superball_defaults(bench_strut_step)
+target_link_libraries(bench_strut_step PRIVATE sb_firmware)
+
 # Frame rates through vcan0, single vs batched syscalls; run by hand (see the source), not a test.
 add_executable(bench_socketcan hal/bench_socketcan.cpp)
 superball_defaults(bench_socketcan)
