@@ -222,6 +222,9 @@ void StrutNode::on_status(const proto::StrutStatusMsg& msg, std::uint64_t rx_us)
   reported_rx_[s].note(rx_us);
   reported_settled_[s] = msg.drives_settled;
   reported_estop_[s] = (msg.fault_word & kFaultEstop) != 0;
+  reported_recovery_[s] =
+      msg.recovery < kRecoveryKinds ? static_cast<RecoveryKind>(msg.recovery) : RecoveryKind::kNone;
+  reported_flop_state_[s] = msg.flop_state == proto::kUnknown8 ? kNoFlopState : msg.flop_state;
 }
 
 void StrutNode::on_goal(const proto::GoalMsg& msg, std::uint64_t rx_us) {
@@ -312,6 +315,28 @@ FaceEstimate StrutNode::follow_leader(FaceEstimate mine, std::uint64_t now_us) {
     return mine;
   }
   return mine;
+}
+
+int StrutNode::stall_rank_to_join(int face, std::uint64_t now_us) const {
+  if (face == kNoFace || !goal_.valid) return -1;
+  // This board's own choice as it published it last cycle, against the peers' of that cycle.
+  int mine = 1;
+  std::array<int, topo::kMaxFlopEdges> votes{};
+  for (int s = 0; s < topo::kRods; ++s) {
+    if (s == strut_ || !peer_fresh(s, now_us)) continue;
+    if (reported_recovery_[s] == telemetry_.recovery &&
+        reported_flop_state_[s] == telemetry_.flop_state) {
+      ++mine;
+    }
+    if (reported_recovery_[s] != RecoveryKind::kStalledFlop) continue;
+    const int rank = flop_edge_rank(face, goal_.direction_body, reported_flop_state_[s]);
+    if (rank >= 0) ++votes[static_cast<std::size_t>(rank)];
+  }
+  int best = 0;
+  for (int r = 1; r < topo::kMaxFlopEdges; ++r) {
+    if (votes[static_cast<std::size_t>(r)] > votes[static_cast<std::size_t>(best)]) best = r;
+  }
+  return votes[static_cast<std::size_t>(best)] > mine ? best : -1;
 }
 
 bool StrutNode::peer_fresh(int strut, std::uint64_t now_us) const {
@@ -462,6 +487,7 @@ void StrutNode::step() {
   rin.contacts = faces_.accepted_contacts();
   rin.known = faces_.accepted_known();
   rin.goal_body = goal_.direction_body;
+  rin.join_stall_rank = stall_rank_to_join(face.face, now_us);
   const RecoveryDecision decision = recovery_.update(rin);
   // A guess is taken the same way a leader's face is: only where the contacts support it.
   if (decision.adopt_face != kNoFace && faces_.follow(decision.adopt_face, now_us)) {

@@ -159,6 +159,9 @@ class StrutNode {
   // Own (as published last cycle) and every fresh peer's drives_settled.
   bool all_settled(std::uint64_t now_us) const;
   bool any_peer_fresh(std::uint64_t now_us) const;
+  // RecoveryInputs::join_stall_rank: the stalled-flop attempt on `face` that more boards reported
+  // last cycle than reported this board's own (recovery, flop state), or -1.
+  int stall_rank_to_join(int face, std::uint64_t now_us) const;
   // Some fresh peer's last status frame carried the e-stop bit.
   bool peer_reports_estop(std::uint64_t now_us) const;
   void load_pool();
@@ -210,6 +213,9 @@ class StrutNode {
   std::array<RxStamp, topo::kRods> reported_rx_{};
   std::array<bool, topo::kRods> reported_settled_{};
   std::array<bool, topo::kRods> reported_estop_{};
+  std::array<RecoveryKind, topo::kRods> reported_recovery_{};
+  std::array<int, topo::kRods> reported_flop_state_{kNoFlopState, kNoFlopState, kNoFlopState,
+                                                    kNoFlopState, kNoFlopState, kNoFlopState};
   // Rest lengths of the last kSettleRing cycles, per muscle, for the settled test.
   static constexpr int kSettleRing = 16;
   std::array<std::array<float, topo::kMusclesPerStrut>, kSettleRing> settle_ring_{};

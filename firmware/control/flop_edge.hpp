@@ -27,7 +27,7 @@ inline Vec3f to_vec3f(topo::IVec3 v) {
 // face is not a face or the goal has no direction in the face plane; best_cos is the cosine of
 // the best edge's angle to the goal. Recoveries try the next edges when the best one stalls.
 struct RankedSlots {
-  std::array<int, 3> slots{kNoEdgeSlot, kNoEdgeSlot, kNoEdgeSlot};
+  std::array<int, topo::kMaxFlopEdges> slots{kNoEdgeSlot, kNoEdgeSlot, kNoEdgeSlot};
   int count = 0;
   float best_cos = -2.0f;
 };
@@ -77,6 +77,16 @@ inline int choose_flop_state(int face, Vec3f goal_body, int rank = 0) {
   const RankedSlots r = rank_flop_slots(face, goal_body);
   if (r.count == 0) return kNoFlopState;
   return pool::flop_state_index(face, r.slots[(rank < 0 ? 0 : rank) % r.count]);
+}
+
+// The rank (0 the best toward goal_body) whose edge of `face` choose_flop_state() turns into
+// `state`, or -1 when no rank does (another face, or an edge that is no flop edge).
+inline int flop_edge_rank(int face, Vec3f goal_body, int state) {
+  const RankedSlots r = rank_flop_slots(face, goal_body);
+  for (int rank = 0; rank < r.count; ++rank) {
+    if (pool::flop_state_index(face, r.slots[rank]) == state) return rank;
+  }
+  return -1;
 }
 
 }  // namespace sb::fw

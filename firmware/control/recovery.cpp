@@ -20,6 +20,12 @@ constexpr RecoveryDecision kRollBest{};
 constexpr RecoveryDecision kNeutral{RecoveryAction::kNeutral, 0, kNoFace};
 constexpr RecoveryDecision kHold{RecoveryAction::kHold, 0, kNoFace};
 
+// The stalled-flop attempt whose edge is `rank`: attempts 1.. roll ranks 1..; the last attempt,
+// number `edges`, the best edge (rank 0) again.
+int attempt_of_rank(int face, int rank) {
+  return rank == 0 ? topo::kFaceList[face].flop_edge_count() : rank;
+}
+
 }  // namespace
 
 void RecoverySupervisor::reset() {
@@ -236,6 +242,29 @@ RecoveryDecision RecoverySupervisor::retry_next_edge(const RecoveryInputs& in) {
   return roll_attempt();
 }
 
+bool RecoverySupervisor::rolls_attempt(int face, int rank) const {
+  return kind_ == RecoveryKind::kStalledFlop && stall_face_ == face && !releasing_ &&
+         attempt_ == attempt_of_rank(face, rank);
+}
+
+RecoveryDecision RecoverySupervisor::join_stall(const RecoveryInputs& in, int rank) {
+  const int edges = topo::kFaceList[in.face].flop_edge_count();
+  if (kind_ != RecoveryKind::kStalledFlop || stall_face_ != in.face) {
+    // A faceless rest that has a face now did its job; anything else ends unjudged.
+    if (kind_ != RecoveryKind::kNone) finish(kind_ == RecoveryKind::kFacelessRest);
+    kind_ = RecoveryKind::kStalledFlop;
+    ++counters_.started[index_of(kind_)];
+    stall_face_ = in.face;
+    stall_edges_ = edges;
+  }
+  attempt_ = attempt_of_rank(in.face, rank);
+  releasing_ = false;
+  phase_start_us_ = in.now_us;
+  fallbacks_ = 0;
+  stall_left_attempt_ = 0;
+  return roll_attempt();
+}
+
 RecoveryDecision RecoverySupervisor::update(const RecoveryInputs& in) {
   const bool returned = note_face_change(in);
   if (returned) ++returns_;
@@ -266,6 +295,10 @@ RecoveryDecision RecoverySupervisor::update(const RecoveryInputs& in) {
       returned && (kind_ == RecoveryKind::kNone || kind_ == RecoveryKind::kFacelessRest ||
                    kind_ == RecoveryKind::kStalledFlop);
   if (retry) return retry_next_edge(in);
+  if (in.join_stall_rank >= 0 && in.face != kNoFace &&
+      !rolls_attempt(in.face, in.join_stall_rank)) {
+    return join_stall(in, in.join_stall_rank);
+  }
   switch (kind_) {
     case RecoveryKind::kNone:
       break;

@@ -29,6 +29,10 @@
 //                    face between) it failed outright, and the next edge is tried at once, as
 //                    the next attempt; back after a moment, it ended, and the normal rules roll.
 //                    A flop that leaves a face and comes back like that starts the recovery.
+//                    A board that restarted mid-recovery (its timers afresh) or fell a cycle
+//                    behind joins the attempt that more boards roll than roll its own choice
+//                    (RecoveryInputs::join_stall_rank, from the status frames' recovery and flop
+//                    state), so one board cannot roll another edge than the rest.
 //
 // Giving up holds the muscles (the status frame says so) until the face estimate changes, or a
 // host clear_faults. A recovery is also ended, neither succeeded nor given up, when the data stops
@@ -56,6 +60,10 @@ struct RecoveryInputs {
   std::uint16_t contacts = 0;
   std::uint16_t known = 0;
   Vec3f goal_body{};
+  // The edge rank (0 the best toward the goal) of a stalled-flop attempt on this face that more
+  // boards reported rolling last cycle than reported this board's own (recovery, flop state);
+  // -1 when there is none (StrutNode::stall_rank_to_join()).
+  int join_stall_rank = -1;
 };
 
 enum class RecoveryAction : std::uint8_t {
@@ -104,6 +112,11 @@ class RecoverySupervisor {
   void judge_left_stall(const RecoveryInputs& in, bool returned);
   void finish(bool succeeded);
   RecoveryDecision give_up(int face);
+  // The stalled-flop attempt on in.face that rolls edge rank `rank`, joined from where this
+  // board is (see join_stall_rank).
+  RecoveryDecision join_stall(const RecoveryInputs& in, int rank);
+  // Rolling the stalled-flop attempt on `face` whose edge is `rank` already.
+  bool rolls_attempt(int face, int rank) const;
 
   RecoveryConfig config_;
   RecoveryKind kind_ = RecoveryKind::kNone;

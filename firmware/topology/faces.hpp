@@ -15,6 +15,9 @@ inline constexpr int kOpenFaces = 12;
 
 enum class FaceKind : unsigned char { kClosed = 0, kOpen = 1 };
 
+// A closed face flops over any of its three edges, an open one over its two cable edges.
+inline constexpr int kMaxFlopEdges = 3;
+
 struct Face {
   // Counter-clockwise seen from outside the robot, so (n1-n0)x(n2-n0) is the outward normal.
   std::array<int, 3> nodes{-1, -1, -1};
@@ -24,7 +27,7 @@ struct Face {
   }
   // Edge slot k joins nodes[k] and nodes[(k+1)%3]. Open faces: slot 0 = DE, 1 = EF, 2 = FD.
   constexpr Edge edge(int slot) const { return make_edge(nodes[slot], nodes[(slot + 1) % 3]); }
-  constexpr int flop_edge_count() const { return kind == FaceKind::kClosed ? 3 : 2; }
+  constexpr int flop_edge_count() const { return kind == FaceKind::kClosed ? kMaxFlopEdges : 2; }
   constexpr IVec3 centroid_x3() const {
     return kNodePositionsQ[nodes[0]] + kNodePositionsQ[nodes[1]] + kNodePositionsQ[nodes[2]];
   }

@@ -74,6 +74,8 @@ struct StrutBench {
         s.drives_settled = peers_settled;
         s.fault_word = peer_fault_word;
         s.sequence = peer_sequence[static_cast<std::size_t>(r)]++;
+        s.recovery = peer_recovery[static_cast<std::size_t>(r)];
+        s.flop_state = peer_flop_state[static_cast<std::size_t>(r)];
         push_msg(s);
       }
       if (have_goal_ && goal_due_in_-- <= 0) {
@@ -100,6 +102,11 @@ struct StrutBench {
   std::array<std::uint8_t, topo::kRods> peer_sequence{};
   std::uint8_t goal_sequence = 0;
   static constexpr int kGoalEveryCycles = static_cast<int>(kGoalPeriod_us / 10'000u);
+  // Each other board's recovery kind and flop state in its status frame (none by default).
+  std::array<std::uint8_t, topo::kRods> peer_recovery{};
+  std::array<std::uint8_t, topo::kRods> peer_flop_state{proto::kUnknown8, proto::kUnknown8,
+                                                        proto::kUnknown8, proto::kUnknown8,
+                                                        proto::kUnknown8, proto::kUnknown8};
 
   FakeClock clock;
   FakeCanPort can;

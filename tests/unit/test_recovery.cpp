@@ -306,6 +306,47 @@ TEST(Recovery, StalledFlopReleasesThenTriesTheNextEdgesAndTheBestLast) {
   }
 }
 
+TEST(Recovery, ABoardThatRestartedJoinsTheAttemptTheOthersRollWithTheirEdge) {
+  for (const int face : {2, 19}) {
+    const int edges = topo::kFaceList[face].flop_edge_count();
+    for (int rank = 0; rank < edges; ++rank) {
+      Feed f;  // fresh timers: a board that just restarted, rolling the normal rules
+      f.in.face = face;
+      f.in.goal_body = {0.3f, 0.4f, 0.5f};
+      EXPECT_EQ(f.step(), RecoveryDecision{});
+      f.in.join_stall_rank = rank;
+      const RecoveryDecision d = f.step();
+      EXPECT_EQ(d.action, kRoll);
+      EXPECT_EQ(d.edge_rank, rank) << "face " << face;
+      EXPECT_EQ(f.sup.kind(), RecoveryKind::kStalledFlop);
+      EXPECT_EQ(f.sup.attempt(), rank == 0 ? edges : rank) << "the last attempt rolls the best";
+      EXPECT_EQ(f.sup.counters().started[4], 1u);
+      // Joined, it keeps the attempt's own bounds from the join on: the next attempt (or the
+      // give-up after the last) comes one flop timeout later, not at once and not never.
+      const std::uint64_t joined = f.in.now_us;
+      EXPECT_TRUE(f.steps_decide(joined, kConfig.flop_timeout_us - kCycle_us, d));
+      EXPECT_EQ(f.step().action, rank == 0 ? kHold : kNeutral);
+    }
+  }
+}
+
+TEST(Recovery, ABoardInTheReleaseOrAnotherAttemptSwitchesToTheJoinedOne) {
+  Feed f;
+  f.in.face = 2;
+  f.in.goal_body = {1.0f, 0.0f, 0.0f};
+  f.step_until(f.in.now_us + kCycle_us, kConfig.flop_timeout_us);
+  ASSERT_EQ(f.sup.kind(), RecoveryKind::kStalledFlop);
+  ASSERT_EQ(f.step().action, kNeutral) << "releasing before attempt 1";
+  f.in.join_stall_rank = 2;
+  RecoveryDecision d = f.step();
+  EXPECT_EQ(d.action, kRoll);
+  EXPECT_EQ(d.edge_rank, 2);
+  EXPECT_EQ(f.sup.attempt(), 2);
+  EXPECT_EQ(f.sup.counters().started[4], 1u) << "the same recovery, not a new one";
+  f.in.join_stall_rank = -1;
+  EXPECT_EQ(f.step().edge_rank, 2) << "and stays on it";
+}
+
 TEST(Recovery, StalledFlopSucceedsOnAnyNewFaceAndRestartsTheTimer) {
   Feed f;
   f.in.face = 2;

@@ -162,6 +162,43 @@ TEST(StrutNodeRecovery, StalledFlopReleasesToNeutralThenTakesTheNextEdge) {
   EXPECT_EQ(last_status(b).recovery, static_cast<std::uint8_t>(RecoveryKind::kStalledFlop));
 }
 
+// A board restarted in the middle of a stalled-flop recovery (fresh timers, so it would roll the
+// best edge) joins the attempt the others roll, from their status frames, in the first cycle it
+// hears them; with only one board on that attempt against its own four, it keeps its own.
+TEST(StrutNodeRecovery, ARestartedBoardJoinsTheStalledFlopAttemptTheOthersRoll) {
+  const int face = 0;
+  const Vec3f goal = to_vec3f(topo::kFaceList[face].edge_outward_x6(0));
+  const int attempt1 = choose_flop_state(face, goal, 1);  // the first attempt's edge
+  ASSERT_NE(attempt1, choose_flop_state(face, goal, 0));
+
+  StrutBench b(2);
+  ASSERT_TRUE(b.node.init());
+  b.set_goal(goal);
+  b.set_contacts(topo::face_node_mask(face));
+  b.cycle(5);
+  ASSERT_EQ(b.node.telemetry().flop_state, choose_flop_state(face, goal, 0));
+  ASSERT_EQ(b.node.telemetry().recovery, RecoveryKind::kNone);
+
+  // One other board on attempt 1: four boards (this one and three peers) roll the best edge.
+  b.peer_recovery[4] = static_cast<std::uint8_t>(RecoveryKind::kStalledFlop);
+  b.peer_flop_state[4] = static_cast<std::uint8_t>(attempt1);
+  b.cycle(3);
+  EXPECT_EQ(b.node.telemetry().flop_state, choose_flop_state(face, goal, 0));
+  EXPECT_EQ(b.node.telemetry().recovery, RecoveryKind::kNone);
+
+  // The five others on attempt 1 (a board can lag its peers by a cycle or two at a switch; 2
+  // against 3 and 3 against 3 keep their own choices too): joined at once.
+  for (int r : {0, 1, 3, 5}) {
+    b.peer_recovery[static_cast<std::size_t>(r)] = b.peer_recovery[4];
+    b.peer_flop_state[static_cast<std::size_t>(r)] = b.peer_flop_state[4];
+  }
+  b.cycle(2);
+  EXPECT_EQ(b.node.telemetry().flop_state, attempt1);
+  EXPECT_EQ(b.node.telemetry().recovery, RecoveryKind::kStalledFlop);
+  EXPECT_EQ(b.node.telemetry().recovery_attempt, 1);
+  EXPECT_EQ(last_status(b).flop_state, attempt1);
+}
+
 TEST(StrutNodeRecovery, NoStalledFlopWhileAnotherBoardsDrivesStillMove) {
   const int face = 0;
   StrutBench b(2);
