@@ -7,14 +7,8 @@
 #   duplicate_id_vcan.sh STRUT_FW SUPERBALL
 set -euo pipefail
 strut_fw=$1 superball=$2
-work=$(mktemp -d)
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
+# shellcheck source=tests/lib/vcan_script.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../lib/vcan_script.sh"
 fail() {
   echo "FAIL: $*" >&2
   tail -n 5 "$work"/*.err >&2 || true

@@ -7,14 +7,8 @@
 #   estop_storm_vcan.sh SUPERBALL
 set -euo pipefail
 superball=$1
-work=$(mktemp -d)
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
+# shellcheck source=tests/lib/vcan_script.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../lib/vcan_script.sh"
 fail() {
   echo "FAIL: $*" >&2
   tail -n 5 "$work"/run.err >&2 || true

@@ -11,37 +11,8 @@
 #include "firmware/drives/can_muscle_drive_bank.hpp"
 #include "firmware/drives/frame_fanout.hpp"
 #include "firmware/strut_node.hpp"
+#include "tests/unit/counting_allocator.hpp"
 #include "tests/unit/firmware_fakes.hpp"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-
-void* counted_alloc(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-}  // namespace
-
-void* operator new(std::size_t n) {
-  return counted_alloc(n);
-}
-void* operator new[](std::size_t n) {
-  return counted_alloc(n);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace sb::fw::test {
 namespace {
@@ -61,8 +32,8 @@ TEST(CanDrivesNoAllocation, StepFlushAndFeedbackNeverAllocate) {
   node.set_frame_sink(&sink);
   can.clock = &clock;  // stamps the queued frames, as a port does
 
-  g_allocations = 0;
-  g_counting = true;
+  ::sb::test::alloc::allocations = 0;
+  ::sb::test::alloc::counting = true;
   node.init();
   for (int i = 0; i < 5000; ++i) {
     hal::CanFrame f;
@@ -91,8 +62,8 @@ TEST(CanDrivesNoAllocation, StepFlushAndFeedbackNeverAllocate) {
     drives.flush(can);
     can.sent.clear();
   }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  ::sb::test::alloc::counting = false;
+  EXPECT_EQ(::sb::test::alloc::allocations.load(), 0);
   EXPECT_GT(drives.stats().setpoints_sent, 4000u);
   EXPECT_GT(endcaps.stats().frames, 4000u);
   EXPECT_GT(endcaps.stats().rejected_frames, 0u);

@@ -8,37 +8,8 @@
 #include <new>
 
 #include "firmware/drives/cia402/cia402_drive_bank.hpp"
+#include "tests/unit/counting_allocator.hpp"
 #include "tests/unit/firmware_fakes.hpp"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-
-void* counted_alloc(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-}  // namespace
-
-void* operator new(std::size_t n) {
-  return counted_alloc(n);
-}
-void* operator new[](std::size_t n) {
-  return counted_alloc(n);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace sb::fw::cia402 {
 namespace {
@@ -102,9 +73,9 @@ TEST(Cia402NoAllocation, BringupRunFaultsAndQuickStopNeverAllocate) {
   fw::test::FrameRing<512> replies;
   std::uint16_t sw = 0x0250;
   char line[200];
-  g_allocations = 0;
+  ::sb::test::alloc::allocations = 0;
   for (int i = 0; i < 5000; ++i) {
-    g_counting = true;
+    ::sb::test::alloc::counting = true;
     hal::CanFrame f;
     while (replies.pop(f)) bank.on_frame(f);
     if (i % 300 == 100) {
@@ -119,12 +90,12 @@ TEST(Cia402NoAllocation, BringupRunFaultsAndQuickStopNeverAllocate) {
     bank.step(clock.now_us(), i % 1000 > 900, port);
     for (int k = 0; k < 4; ++k) (void)bank.drive(k).feedback();
     bank.describe(line, sizeof line);
-    g_counting = false;
+    ::sb::test::alloc::counting = false;
     for (std::size_t s = 0; s < port.sent.size(); ++s) answer(port.sent[s], replies, sw, i);
     port.sent.clear();
     clock.advance_us(10'000);
   }
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(::sb::test::alloc::allocations.load(), 0);
   EXPECT_FALSE(bank.status().failed);
   EXPECT_GT(bank.status().sync_sent, 4000u) << "it did run";
   EXPECT_GT(bank.status().drives[1].faults, 0u) << "and saw faults";

@@ -8,93 +8,14 @@
 #include <memory>
 #include <new>
 
+#include "tests/unit/counting_allocator.hpp"
 #include "tests/unit/signed_commands.hpp"
 #include "tests/unit/strut_bench.hpp"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-std::atomic<long> g_deallocations{0};
-
-void* counted_alloc(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* counted_alloc_aligned(std::size_t n, std::align_val_t align) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  const std::size_t a = static_cast<std::size_t>(align);
-  if (void* p = std::aligned_alloc(a, (n + a - 1) / a * a)) return p;
-  throw std::bad_alloc();
-}
-void counted_free(void* p) {
-  if (p != nullptr && g_counting.load(std::memory_order_relaxed)) g_deallocations.fetch_add(1);
-  std::free(p);
-}
-}  // namespace
-
-void* operator new(std::size_t n) {
-  return counted_alloc(n);
-}
-void* operator new[](std::size_t n) {
-  return counted_alloc(n);
-}
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  try {
-    return counted_alloc(n);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  try {
-    return counted_alloc(n);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new(std::size_t n, std::align_val_t a) {
-  return counted_alloc_aligned(n, a);
-}
-void* operator new[](std::size_t n, std::align_val_t a) {
-  return counted_alloc_aligned(n, a);
-}
-void operator delete(void* p) noexcept {
-  counted_free(p);
-}
-void operator delete[](void* p) noexcept {
-  counted_free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  counted_free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  counted_free(p);
-}
-void operator delete(void* p, std::align_val_t) noexcept {
-  counted_free(p);
-}
-void operator delete[](void* p, std::align_val_t) noexcept {
-  counted_free(p);
-}
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
-  counted_free(p);
-}
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
-  counted_free(p);
-}
 
 namespace sb::fw::test {
 namespace {
 
-struct CountingWindow {
-  CountingWindow() {
-    g_allocations = 0;
-    g_deallocations = 0;
-    g_counting = true;
-  }
-  ~CountingWindow() { g_counting = false; }
-};
+using ::sb::test::alloc::CountingWindow;
 
 volatile std::size_t g_size = 16;
 int* volatile g_sink = nullptr;
@@ -105,8 +26,8 @@ TEST(NoAllocation, TheCounterSeesAnAllocation) {
     auto p = std::make_unique<int[]>(g_size);
     g_sink = p.get();
   }
-  EXPECT_EQ(g_allocations.load(), 1);
-  EXPECT_EQ(g_deallocations.load(), 1);
+  EXPECT_EQ(::sb::test::alloc::allocations.load(), 1);
+  EXPECT_EQ(::sb::test::alloc::deallocations.load(), 1);
 }
 
 TEST(NoAllocation, InitAndStepNeverAllocate) {
@@ -169,8 +90,8 @@ TEST(NoAllocation, InitAndStepNeverAllocate) {
       steps += 50;
     }
   }
-  EXPECT_EQ(g_allocations.load(), 0);
-  EXPECT_EQ(g_deallocations.load(), 0);
+  EXPECT_EQ(::sb::test::alloc::allocations.load(), 0);
+  EXPECT_EQ(::sb::test::alloc::deallocations.load(), 0);
   EXPECT_EQ(b.node.telemetry().cycle_count, static_cast<std::uint32_t>(steps));
   EXPECT_GT(b.node.telemetry().rx_frames, 10'000u);
   EXPECT_GT(b.node.telemetry().rx_rejected, 0u);

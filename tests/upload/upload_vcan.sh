@@ -8,14 +8,8 @@
 #   upload_vcan.sh STRUT_FW SUPERBALL TEST_KEY_DIR POOL_JSON
 set -euo pipefail
 strut_fw=$1 superball=$2 test_key=$3 pool=$4
-work=$(mktemp -d)
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
+# shellcheck source=tests/lib/vcan_script.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../lib/vcan_script.sh"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 sed 's/"version": [0-9]*/"version": 4242/' "$pool" >"$work/signed.json"
