@@ -420,6 +420,9 @@ void StrutNode::send_heartbeat(std::uint64_t now_us) {
   msg.node = strut_;
   if (telemetry_.estop_latched || telemetry_.estop_boot_held) {
     msg.state = proto::NodeState::kEstopped;
+  } else if (telemetry_.duplicate_id) {
+    // Both boards that use this id say so on the bus (each hears the other's status frames).
+    msg.state = proto::NodeState::kDuplicateId;
   } else if (telemetry_.fault_word != 0 || telemetry_.recovery_gave_up) {
     msg.state = proto::NodeState::kHolding;
   } else {

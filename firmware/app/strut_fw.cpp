@@ -80,6 +80,25 @@ class ClearFaultsLog {
   std::uint64_t done_ = 0;
 };
 
+// One stderr line when another node starts sending status frames with this board's strut id, and
+// one when it stops: two boards on one id mix their contact bits in every peer's word.
+class DuplicateIdLog {
+ public:
+  void after_step(const StrutNode& node, std::FILE* log) {
+    const bool now = node.telemetry().duplicate_id;
+    if (now == duplicate_) return;
+    duplicate_ = now;
+    std::fprintf(log,
+                 now ? "strut-fw: strut %d: another node sends status frames with this strut id\n"
+                     : "strut-fw: strut %d: no status frames with this strut id from another node "
+                       "any more\n",
+                 node.strut_id());
+  }
+
+ private:
+  bool duplicate_ = false;
+};
+
 }  // namespace
 
 void trust_robot_key(StrutNode& node, const hal::SignatureVerifier& verifier) {
@@ -172,6 +191,7 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
   RunStats stats;
   stats.strut = args.strut;
   ClearFaultsLog clear_log;
+  DuplicateIdLog duplicate_log;
   DriveBusLog drive_log(args.strut, config.drive.fault_reset_attempts, start_us);
   int status = kExitOk;
   while (!shutdown_requested()) {
@@ -194,6 +214,7 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
     }
     node.step();  // drains the bus, hands feedback to the bank, commands it, sends the status
     clear_log.after_step(node, stderr);
+    duplicate_log.after_step(node, stderr);
     if (drive_port) {
       // In the cycle the e-stop latches: quick stop goes out to all four drives with this step.
       cia402_drives.step(now_us, node.telemetry().estop_latched, *drive_port);

@@ -271,7 +271,7 @@ inline constexpr std::array<MessageDesc, kMessageCount> kMessages{{
     {.key = MsgId::kHeartbeat, .name = "heartbeat", .msg_class = MsgClass::kHeartbeat,
      .node_count = 16, .sender = Sender::kAnyNode, .period_ms = 1000, .dlc = 8,
      .signals = {{
-         uint_sig("state", 0, 8, "0 booting, 1 running, 2 holding, 3 e-stopped, 4 fault"),
+         uint_sig("state", 0, 8, "0 booting, 1 running, 2 holding, 3 e-stopped, 4 fault, 5 duplicate id"),
          uint_sig("sequence", 8, 8, "incremented per frame"),
          scaled("uptime", 16, 24, false, 1.0, "s", "time since the node started"),
          uint_sig("estop_source", 40, 8, "strut boards: source_node of the e-stop that latched "

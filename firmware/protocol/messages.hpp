@@ -72,7 +72,8 @@ enum class NodeState : std::uint8_t {
   kRunning = 1,
   kHolding = 2,
   kEstopped = 3,
-  kFault = 4
+  kFault = 4,
+  kDuplicateId = 5,  // a strut board: another node sends status frames with this board's id
 };
 
 struct HeartbeatMsg {

@@ -2,8 +2,9 @@
 # A second node claiming strut 3's id on vcan0 (run through tools/vcan-sandbox; docs/ARCHITECTURE.md,
 # "Receive discipline"): the virtual robot (`hil serve`) and six strut-fw processes roll; a seventh
 # strut-fw started with --strut 3 runs next to them for 3 s. Each of the two strut-3 boards hears
-# the other's status frames with its own id: both count them (stats JSON duplicate_id_frames) and
-# both flag it (duplicate_id), and the other five count none.
+# the other's status frames with its own id: both count them (stats JSON duplicate_id_frames),
+# flag it (duplicate_id) and log it (their heartbeats say "duplicate id" meanwhile), and the
+# other five count none.
 #   duplicate_id_vcan.sh STRUT_FW SUPERBALL
 set -euo pipefail
 strut_fw=$1 superball=$2
@@ -40,6 +41,13 @@ echo "strut 3: heard $real status frames with its id from the second one"
 [ "${rogue:-0}" -ge 100 ] || fail "the second strut 3 counted ${rogue:-none} (3 s of a 100 Hz board)"
 [ "${real:-0}" -ge 100 ] || fail "strut 3 counted ${real:-none}"
 [ "$(flag "$work/rogue.json" duplicate_id)" = true ] || fail "the second strut 3 does not flag it"
+# Each says so in its log, the first board also that it stopped.
+grep -q "another node sends status frames with this strut id" "$work/rogue.err" ||
+  fail "the second strut 3 did not log it"
+grep -q "another node sends status frames with this strut id" "$work/fw3.err" ||
+  fail "strut 3 did not log it"
+grep -q "no status frames with this strut id from another node any more" "$work/fw3.err" ||
+  fail "strut 3 did not log the end of it"
 for s in 0 1 2 4 5; do
   n=$(count "$work/stats$s.json" duplicate_id_frames)
   [ "${n:-x}" -eq 0 ] || fail "strut $s counted $n duplicate-id frames"

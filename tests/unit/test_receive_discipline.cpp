@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <vector>
 
 #include "firmware/drives/can_muscle_drive_bank.hpp"
 #include "firmware/safety/rx_checks.hpp"
@@ -295,6 +296,38 @@ TEST(DuplicateId, AStatusFrameWithTheOwnIdIsCountedAndReportedForAHeartbeatPerio
   EXPECT_TRUE(r.t().duplicate_id);
   r.b.cycle();
   EXPECT_FALSE(r.t().duplicate_id);
+}
+
+// Both boards on one id say so on the bus: the heartbeat's state is "duplicate id" while one of
+// the other's status frames was heard within the heartbeat period, and "running" again after.
+TEST(DuplicateId, TheHeartbeatSaysDuplicateIdWhileItLasts) {
+  StrutBench b(kStrut);
+  b.node.set_firmware_version(0x1234);  // a board that announces itself sends heartbeats
+  ASSERT_TRUE(b.node.init());
+  b.set_contacts(topo::face_node_mask(kFace));
+  b.set_goal(unit_goal());
+  const std::uint16_t id = proto::message(proto::MsgId::kHeartbeat).can_id(kStrut);
+  std::vector<proto::NodeState> states;
+  const auto run = [&](int n, bool duplicate) {
+    for (int i = 0; i < n; ++i) {
+      if (duplicate) b.push_msg(proto::StrutStatusMsg{.strut = kStrut, .contact_valid = true});
+      const std::size_t before = b.can.sent_total;
+      b.cycle();
+      for (std::size_t k = b.can.sent.size() - (b.can.sent_total - before); k < b.can.sent.size();
+           ++k) {
+        proto::HeartbeatMsg m;
+        if (b.can.sent[k].id == id && proto::decode(b.can.sent[k], m)) states.push_back(m.state);
+      }
+    }
+  };
+  const int period_cycles = static_cast<int>(period_us(proto::MsgId::kHeartbeat) / kCycle_us);
+  run(period_cycles + 1, false);
+  ASSERT_FALSE(states.empty());
+  EXPECT_EQ(states.back(), proto::NodeState::kRunning);
+  run(period_cycles, true);
+  EXPECT_EQ(states.back(), proto::NodeState::kDuplicateId);
+  run(2 * period_cycles + 1, false);
+  EXPECT_EQ(states.back(), proto::NodeState::kRunning);
 }
 
 // ---- 6. Ranges where values enter ------------------------------------------------------------
