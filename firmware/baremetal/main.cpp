@@ -18,7 +18,7 @@ namespace {
 
 using namespace sb;
 
-// The frames of one cycle: five peers' status and the goal (the node drains at most 64).
+// The frames of one cycle: five peers' status and the goal (the node drains the whole queue).
 class RingCanPort final : public hal::CanPort {
  public:
   hal::CanStatus send(const hal::CanFrame& frame, std::uint32_t /*timeout_us*/) override {
@@ -164,7 +164,9 @@ extern "C" int strut_m4_main() {
       policies::kBuiltinPool);
   node.init();
 
-  const fw::Vec3f goal = fw::to_vec3f(topo::kFaceList[face].edge_outward_x6(0));
+  // A navigator's goal is a unit vector (the board refuses any other where it enters).
+  const fw::Vec3f edge = fw::to_vec3f(topo::kFaceList[face].edge_outward_x6(0));
+  const fw::Vec3f goal = (1.0f / fw::norm(edge)) * edge;
   std::uint8_t seq = 0;
   const auto feed_peers = [&] {
     for (int r = 0; r < topo::kRods; ++r) {
