@@ -184,7 +184,7 @@ struct RangeChecker {
   int bad = 0;
   template <class T, class B>
   void operator()(const char* key, std::size_t, const T& v, B lo, B hi) {
-    char why[160];
+    char why[kMaxLine];  // a key of the table and three numbers of at most 31 characters
     if (!in_range<T>(key, v, static_cast<T>(lo), static_cast<T>(hi), why, sizeof why)) {
       std::fprintf(log, "strut-fw: %s: %s\n", source, why);
       ++bad;
