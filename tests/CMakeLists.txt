@@ -1,15 +1,11 @@
 include(GoogleTest)
 
-# In a cross build the tests run under CMAKE_CROSSCOMPILING_EMULATOR (qemu-user); SUPERBALL_EMULATED
-# tells the few cases that the emulator cannot run (see where it is read) to skip, saying why.
-if(CMAKE_CROSSCOMPILING)
-  set(_superball_test_env PROPERTIES ENVIRONMENT SUPERBALL_EMULATED=1)
-endif()
+# In a cross build the tests run under CMAKE_CROSSCOMPILING_EMULATOR (qemu-user).
 function(superball_test name)
   add_executable(${name} ${ARGN})
   superball_defaults(${name})
   target_link_libraries(${name} PRIVATE GTest::gtest_main)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 ${_superball_test_env})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30)
 endfunction()
 
 superball_test(test_topology unit/test_topology.cpp)
