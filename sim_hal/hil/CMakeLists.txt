@@ -2,6 +2,7 @@
 add_library(sb_hil STATIC
   drive_buses.cpp
   robot_server.cpp
+  server_port.cpp
   server_loop.cpp
   status_tracker.cpp
 )

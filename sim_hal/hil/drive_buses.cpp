@@ -2,7 +2,6 @@
 
 #include "firmware/drives/cia402/drive_bus_map.hpp"
 #include "firmware/topology/ownership.hpp"
-#include "hal/linux/socketcan_port.hpp"
 #include "sim_hal/bus/frame_bits.hpp"
 #include "sim_hal/canopen/virtual_cia402_drive.hpp"
 #include "sim_hal/virtual_robot.hpp"
@@ -15,7 +14,7 @@ namespace ds = fw::cia402;
 using Kind = DriveFaultSpec::Kind;
 
 constexpr int kDrives = ds::kDrivesPerBus;
-constexpr std::size_t kRxBatch = hal::SocketCanPort::kBatchFrames;
+constexpr int kMaxRxBatches = 4;
 constexpr std::uint32_t kSendBudget_us = 1000;
 
 std::size_t index_of(int strut, int k) {
@@ -34,7 +33,9 @@ bool is_quick_stop_rpdo(const hal::CanFrame& f) {
 
 DriveBuses::DriveBuses(std::array<hal::CanPort*, topo::kRods> ports,
                        std::vector<DriveFaultSpec> faults)
-    : ports_(ports), faults_(std::move(faults)) {
+    : faults_(std::move(faults)) {
+  ports_.reserve(ports.size());
+  for (hal::CanPort* port : ports) ports_.emplace_back(*port);
   for (int s = 0; s < topo::kRods; ++s) {
     for (int k = 0; k < kDrives; ++k) {
       VirtualDriveConfig c;
@@ -52,7 +53,6 @@ DriveBuses::DriveBuses(std::array<hal::CanPort*, topo::kRods> ports,
       drives_.push_back(std::make_unique<VirtualCia402Drive>(c));
     }
   }
-  rx_.resize(kRxBatch);
 }
 
 DriveBuses::~DriveBuses() = default;
@@ -64,37 +64,25 @@ const VirtualCia402Drive& DriveBuses::drive(int strut, int k) const {
 void DriveBuses::receive(std::uint64_t now_us) {
   for (int s = 0; s < topo::kRods; ++s) {
     const auto i = static_cast<std::size_t>(s);
-    hal::CanPort& port = *ports_[i];
-    auto* batch = dynamic_cast<hal::CanBatchPort*>(&port);
     // A drive bus carries a handful of frames a cycle; the bound only stops a flood.
-    for (int round = 0; round < 4; ++round) {
-      std::size_t n = 0;
-      if (batch != nullptr) {
-        n = batch->recv_batch(std::span(rx_)).frames;
-      } else {
-        while (n < rx_.size() && port.poll(rx_[n]) == hal::CanStatus::kOk) ++n;
-      }
-      for (std::size_t f = 0; f < n; ++f) {
-        const hal::CanFrame& frame = rx_[f];
-        ++counters_[i].frames_received;
-        counters_[i].bits += static_cast<std::uint64_t>(can_frame_bits_on_wire(frame));
-        if (quick_stop_after_us_ != 0 && frame.id == co::kCobSync &&
-            frame.timestamp_us >= quick_stop_after_us_) {
-          for (int k = 0; k < kDrives; ++k) {
-            if (quick_stop_rx_us_[index_of(s, k)] == 0) ++syncs_before_quick_stop_[index_of(s, k)];
-          }
+    ports_[i].drain(kMaxRxBatches, [&](const hal::CanFrame& frame) {
+      ++counters_[i].frames_received;
+      counters_[i].bits += static_cast<std::uint64_t>(can_frame_bits_on_wire(frame));
+      if (quick_stop_after_us_ != 0 && frame.id == co::kCobSync &&
+          frame.timestamp_us >= quick_stop_after_us_) {
+        for (int k = 0; k < kDrives; ++k) {
+          if (quick_stop_rx_us_[index_of(s, k)] == 0) ++syncs_before_quick_stop_[index_of(s, k)];
         }
-        if (quick_stop_after_us_ != 0 && is_quick_stop_rpdo(frame)) {
-          const int node = frame.id & co::kNodeIdMask;
-          if (node >= 1 && node <= kDrives) {
-            std::uint64_t& at = quick_stop_rx_us_[index_of(s, node - 1)];
-            if (at == 0 && frame.timestamp_us >= quick_stop_after_us_) at = frame.timestamp_us;
-          }
-        }
-        for (int k = 0; k < kDrives; ++k) drives_[index_of(s, k)]->on_frame(frame, now_us, out_[i]);
       }
-      if (n < rx_.size()) break;
-    }
+      if (quick_stop_after_us_ != 0 && is_quick_stop_rpdo(frame)) {
+        const int node = frame.id & co::kNodeIdMask;
+        if (node >= 1 && node <= kDrives) {
+          std::uint64_t& at = quick_stop_rx_us_[index_of(s, node - 1)];
+          if (at == 0 && frame.timestamp_us >= quick_stop_after_us_) at = frame.timestamp_us;
+        }
+      }
+      for (int k = 0; k < kDrives; ++k) drives_[index_of(s, k)]->on_frame(frame, now_us, out_[i]);
+    });
   }
 }
 
@@ -156,21 +144,10 @@ void DriveBuses::send(std::uint64_t now_us, double run_time_s) {
     for (int k = 0; k < kDrives; ++k) drives_[index_of(s, k)]->tick(now_us, out_[i]);
     std::vector<hal::CanFrame>& out = out_[i];
     if (out.empty()) continue;
-    hal::CanPort& port = *ports_[i];
-    std::size_t sent = 0;
-    if (auto* batch = dynamic_cast<hal::CanBatchPort*>(&port); batch != nullptr) {
-      sent = batch->send_batch(out, kSendBudget_us).frames;
-    } else {
-      for (const hal::CanFrame& f : out) {
-        if (port.send(f, 0) != hal::CanStatus::kOk) break;
-        ++sent;
-      }
-    }
-    counters_[i].frames_sent += sent;
-    counters_[i].send_failures += out.size() - sent;
-    for (std::size_t f = 0; f < sent; ++f) {
-      counters_[i].bits += static_cast<std::uint64_t>(can_frame_bits_on_wire(out[f]));
-    }
+    const SentFrames sent = ports_[i].send(out, kSendBudget_us);
+    counters_[i].frames_sent += sent.frames;
+    counters_[i].send_failures += out.size() - sent.frames;
+    counters_[i].bits += sent.bits;
     out.clear();
   }
 }

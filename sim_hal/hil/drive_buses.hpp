@@ -14,6 +14,7 @@
 
 #include "firmware/topology/geometry.hpp"
 #include "hal/can_port.hpp"
+#include "sim_hal/hil/server_port.hpp"
 
 namespace sb::sim {
 class VirtualRobot;
@@ -79,13 +80,12 @@ class DriveBuses {
  private:
   void apply_faults(double run_time_s);
 
-  std::array<hal::CanPort*, topo::kRods> ports_;
+  std::vector<ServerPort> ports_;  // strut s's drive bus
   std::vector<DriveFaultSpec> faults_;
   std::vector<std::unique_ptr<VirtualCia402Drive>> drives_;  // strut * 4 + k
   std::array<std::uint64_t, topo::kRods * 4> quick_stop_rx_us_{};
   std::array<int, topo::kRods * 4> syncs_before_quick_stop_{};
   std::uint64_t quick_stop_after_us_ = 0;
-  std::vector<hal::CanFrame> rx_;
   std::array<std::vector<hal::CanFrame>, topo::kRods> out_;
   std::array<DriveBusCounters, topo::kRods> counters_{};
 };

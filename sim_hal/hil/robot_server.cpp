@@ -2,13 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <span>
 
 #include "firmware/drives/cia402/cia402_profile.hpp"
 #include "firmware/protocol/messages.hpp"
 #include "firmware/topology/faces.hpp"
 #include "firmware/topology/ownership.hpp"
-#include "hal/linux/socketcan_port.hpp"
 #include "sim_hal/bus/frame_bits.hpp"
 #include "sim_hal/canopen/virtual_cia402_drive.hpp"
 #include "sim_hal/episode/trajectory_logger.hpp"
@@ -24,7 +22,6 @@ using fw::proto::MsgId;
 
 // Its own stream, so that the dropped frames do not shift the robot's sensor noise.
 constexpr auto kDropStream = static_cast<RngStream>(0x48494C);  // "HIL"
-constexpr std::size_t kRxBatch = hal::SocketCanPort::kBatchFrames;
 // Bounds one cycle's receive work; a flood beyond it waits for the next cycle.
 constexpr int kMaxRxBatches = 8;
 // The whole send batch may wait this long for room in the transmit queue.
@@ -39,7 +36,6 @@ int every_cycles(MsgId id, double control_period_s) {
 
 RobotServer::RobotServer(hal::CanPort& port, const ServerOptions& options)
     : port_(port),
-      batch_port_(dynamic_cast<hal::SocketCanPort*>(&port)),
       options_(options),
       robot_(std::make_unique<VirtualRobot>(options.sim, options.seed)),
       navigator_(std::in_place, options.targets, options.reach_radius_m),
@@ -65,7 +61,6 @@ RobotServer::RobotServer(hal::CanPort& port, const ServerOptions& options)
     const BoardTraces no_boards{};
     trajectory_->write_row(*robot_, &no_boards);
   }
-  rx_.resize(kRxBatch);
   tx_.reserve(std::size_t{4} * topo::kRods);
   arm_com_ = robot_->com();
 }
@@ -83,7 +78,7 @@ bool RobotServer::init() {
       {fw::proto::make_can_id(MsgClass::kEstop, 0), fw::proto::kClassMask},
       {fw::proto::make_can_id(MsgClass::kStrutStatus, 0), fw::proto::kClassMask},
   }};
-  return port_.set_filters(options_.cia402 ? cia402_filters : virtual_filters);
+  return port_.port().set_filters(options_.cia402 ? cia402_filters : virtual_filters);
 }
 
 double RobotServer::run_time_s(std::uint64_t now_us) const {
@@ -136,16 +131,7 @@ void RobotServer::handle(const hal::CanFrame& frame, std::uint64_t now_us) {
 }
 
 void RobotServer::receive(std::uint64_t now_us) {
-  for (int b = 0; b < kMaxRxBatches; ++b) {
-    std::size_t n = 0;
-    if (batch_port_ != nullptr) {
-      n = batch_port_->recv_batch(std::span(rx_)).frames;
-    } else {
-      while (n < rx_.size() && port_.poll(rx_[n]) == hal::CanStatus::kOk) ++n;
-    }
-    for (std::size_t i = 0; i < n; ++i) handle(rx_[i], now_us);
-    if (n < rx_.size()) return;
-  }
+  port_.drain(kMaxRxBatches, [&](const hal::CanFrame& frame) { handle(frame, now_us); });
 }
 
 void RobotServer::maybe_arm(std::uint64_t now_us) {
@@ -276,20 +262,10 @@ void RobotServer::send_frames(const fw::proto::GoalMsg& goal, std::uint64_t /*no
     tx_.erase(kept, tx_.end());
   }
 
-  std::size_t sent = 0;
-  if (batch_port_ != nullptr) {
-    sent = batch_port_->send_batch(tx_, kSendBudget_us).frames;
-  } else {
-    for (const hal::CanFrame& frame : tx_) {
-      if (port_.send(frame, 0) != hal::CanStatus::kOk) break;
-      ++sent;
-    }
-  }
-  counters_.frames_sent += sent;
-  counters_.send_failures += tx_.size() - sent;
-  for (std::size_t i = 0; i < sent; ++i) {
-    counters_.bits_sent += static_cast<std::uint64_t>(can_frame_bits_on_wire(tx_[i]));
-  }
+  const SentFrames sent = port_.send(tx_, kSendBudget_us);
+  counters_.frames_sent += sent.frames;
+  counters_.send_failures += tx_.size() - sent.frames;
+  counters_.bits_sent += sent.bits;
 }
 
 void RobotServer::cycle(std::uint64_t now_us, int catch_up_periods) {

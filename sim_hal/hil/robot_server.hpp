@@ -23,6 +23,7 @@
 #include "sim_hal/config/sim_config.hpp"
 #include "sim_hal/episode/trajectory_logger.hpp"
 #include "sim_hal/hil/drive_buses.hpp"
+#include "sim_hal/hil/server_port.hpp"
 #include "sim_hal/hil/status_tracker.hpp"
 #include "sim_hal/lockstep/agreement_meter.hpp"
 #include "sim_hal/lockstep/navigator.hpp"
@@ -30,10 +31,6 @@
 #include "sim_hal/physics/rod_contact_stats.hpp"
 #include "sim_hal/util/rng.hpp"
 #include "sim_hal/vec3.hpp"
-
-namespace sb::hal {
-class SocketCanPort;
-}
 
 namespace sb::sim {
 class VirtualRobot;
@@ -183,8 +180,7 @@ class RobotServer {
   void send_frames(const fw::proto::GoalMsg& goal, std::uint64_t now_us);
   double run_time_s(std::uint64_t now_us) const;
 
-  hal::CanPort& port_;
-  hal::SocketCanPort* batch_port_ = nullptr;  // port_ when it can move batches
+  ServerPort port_;
   DriveBuses* drive_buses_ = nullptr;
   std::uint64_t estop_first_rx_us_ = 0;
   ServerOptions options_;
@@ -218,7 +214,6 @@ class RobotServer {
 
   ServerCounters counters_{};
   DeadlineStats deadlines_{};
-  std::vector<hal::CanFrame> rx_;
   std::vector<hal::CanFrame> tx_;
 };
 
