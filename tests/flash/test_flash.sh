@@ -14,6 +14,7 @@ t="$(mktemp -d /tmp/test_flash.XXXXXX)"
 sshd_pid=""
 cleanup() {
   for p in "$t"/board*/run/*.pid; do [ -f "$p" ] && kill "$(cat "$p")" 2>/dev/null || true; done
+  [ -S "$t/user.sock" ] && ssh -o ControlPath="$t/user.sock" -O exit board 2>/dev/null || true
   [ -n "$sshd_pid" ] && kill "$sshd_pid" 2>/dev/null || true
   rm -rf "$t"
 }
@@ -99,11 +100,24 @@ opts=(--port "$port" --identity "$t/key" --ssh-option "UserKnownHostsFile=$t/kno
 [ "$bus" = 1 ] && opts+=(--bus vcan0)
 done_how="restarted"
 [ "$bus" = 1 ] && done_how="verified on vcan0"
+test_ssh=(ssh -p "$port" -i "$t/key" -o BatchMode=yes -o UserKnownHostsFile="$t/known_hosts"
+  -o StrictHostKeyChecking=accept-new)
 for _ in $(seq 50); do
-  ssh -p "$port" -i "$t/key" -o BatchMode=yes -o UserKnownHostsFile="$t/known_hosts" \
-    -o StrictHostKeyChecking=accept-new "$user@127.0.0.1" true 2>/dev/null && break
+  "${test_ssh[@]}" "$user@127.0.0.1" true 2>/dev/null && break
   sleep 0.1
 done
+# A flash holds one ssh connection per board (its master) and closes it when that board is done:
+# the connections the sshd accepted since BEFORE, all closed again within 5 s.
+accepted() { grep -c '^Accepted publickey' "$t/sshd.log" || true; }
+connections_since() { # connections_since BEFORE WHAT EXPECTED
+  local n=$(($(accepted) - $1))
+  [ "$n" = "$3" ] || fail "$2 opened $n ssh connections, not $3"
+  for _ in $(seq 50); do
+    [ "$(accepted)" = "$(grep -c '^Disconnected from user' "$t/sshd.log" || true)" ] && return 0
+    sleep 0.1
+  done
+  fail "$2 left an ssh connection open"
+}
 
 # new_board N: a board directory with its settings (vcan0) and the old release active.
 new_board() {
@@ -116,10 +130,10 @@ new_board() {
 }
 active() { basename "$(readlink "$t/board$1/var/lib/superball/current")"; }
 pid() { cat "$t/board$1/run/strut-fw@$1.pid"; }
-run_flash() { # run_flash N PACKAGE: flash board N, output in $t/out, status in $rc
+run_flash() { # run_flash N PACKAGE [OPTION...]: flash board N, output in $t/out, status in $rc
   rc=0
-  "$flash" --host "$user@127.0.0.1" --strut "$1" --board-root "$t/board$1" "${opts[@]}" "$2" \
-    >"$t/out" 2>&1 || rc=$?
+  "$flash" --host "$user@127.0.0.1" --strut "$1" --board-root "$t/board$1" "${opts[@]}" "${@:3}" \
+    "$2" >"$t/out" 2>&1 || rc=$?
   cat "$t/out"
 }
 
@@ -152,22 +166,41 @@ SUPERBALL_FLASH_SSH="$t/ssh-breaks" run_flash 0 "$good"
   fail "after an interrupted copy the old release is not the one running"
 [ ! -d "$t/board0/var/lib/superball/releases/$version" ] || fail "a partial copy was installed"
 pass "interrupted copy: the old release stays active ($(grep -o 'step [a-z]* failed' "$t/out"))"
+
+# The run itself killed (SIGTERM during the copy): its ssh master is closed on the way out.
+cat >"$t/ssh-term" <<'SH'
+#!/usr/bin/env bash
+case "${*: -1}" in *"cat >"*) kill -TERM "$PPID"; sleep 1; exit 255 ;; esac
+exec ssh "$@"
+SH
+chmod +x "$t/ssh-term"
+before="$(accepted)"
+SUPERBALL_FLASH_SSH="$t/ssh-term" run_flash 0 "$good"
+[ "$rc" -eq 143 ] || fail "the killed run exited with $rc, not 143 (SIGTERM)"
+[ "$(active 0)" = "0.0.9+old" ] && [ "$(pid 0)" = "$old_pid" ] || fail "a killed run touched the active release"
+connections_since "$before" "the killed run" 1
+pass "a run killed during the copy closes its ssh connection"
 fi
 
-# A release that never reports on the bus: rolled back.
+# A release that never reports on the bus: rolled back, still on the connection it started with
+# (its master outlives the verify wait).
+before="$(accepted)"
 run_flash 0 "$t/silent.deb"
 [ "$rc" -ne 0 ] && grep -q "$silent_step" "$t/out" && grep -q "rolled back to 0.0.9+old" "$t/out" ||
   fail "a silent release was not rolled back"
 [ "$(active 0)" = "0.0.9+old" ] && kill -0 "$(pid 0)" || fail "after the rollback the old release is not running"
+connections_since "$before" "the rolled-back flash" 1
 pass "a release that never reports ($silent_step) is rolled back"
 
 # The normal flash, verified over the bus.
+before="$(accepted)"
 start="$(date +%s.%N)"
 run_flash 0 "$good"
 one_s="$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a }')"
 [ "$rc" -eq 0 ] && grep -q "$done_how" "$t/out" || fail "the normal flash failed"
 [ "$(active 0)" = "$version" ] || fail "the new release is not active"
-pass "normal flash ($done_how) in $one_s s"
+connections_since "$before" "the normal flash" 1
+pass "normal flash ($done_how) in $one_s s, over one ssh connection"
 
 # Re-flashing the installed version does nothing.
 before="$(pid 0)"
@@ -175,6 +208,20 @@ run_flash 0 "$good"
 [ "$rc" -eq 0 ] && grep -q "already installed" "$t/out" && [ "$(pid 0)" = "$before" ] ||
   fail "re-flashing the same version was not a no-op"
 pass "re-flashing the installed version does nothing"
+
+if [ "$bus" = 0 ]; then
+# A master of the user's own (--ssh-option ControlPath=...): the flash goes through it, opens no
+# connection of its own and leaves that master open.
+"${test_ssh[@]}" -M -N -f -o ControlPath="$t/user.sock" "$user@127.0.0.1" </dev/null >/dev/null 2>&1 ||
+  fail "starting the user's ssh master"
+before="$(accepted)"
+run_flash 0 "$good" --ssh-option "ControlPath=$t/user.sock"
+[ "$rc" -eq 0 ] && grep -q "already installed" "$t/out" || fail "a flash through the user's master failed"
+[ "$(accepted)" = "$before" ] || fail "with the user's ControlPath the flash opened a connection of its own"
+ssh -o ControlPath="$t/user.sock" -O check board 2>/dev/null || fail "the flash closed the user's ssh master"
+ssh -o ControlPath="$t/user.sock" -O exit board 2>/dev/null
+pass "a user's own ControlPath is used and left open"
+fi
 
 six_s="not run"
 if [ "$bus" = 0 ]; then
@@ -185,6 +232,7 @@ for n in 0 1 2 3 4 5; do
   new_board "$n"
   echo "$n $user@127.0.0.1 $t/board$n" >>"$t/hosts"
 done
+before="$(accepted)"
 start="$(date +%s.%N)"
 rc=0
 "$flash" --all --hosts "$t/hosts" "${opts[@]}" "$good" >"$t/out" 2>&1 || rc=$?
@@ -192,6 +240,7 @@ six_s="$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a }
 cat "$t/out"
 [ "$rc" -eq 0 ] && grep -q "all 6 boards flashed" "$t/out" || fail "flashing six boards failed"
 for n in 0 1 2 3 4 5; do [ "$(active "$n")" = "$version" ] || fail "board $n not on $version"; done
+connections_since "$before" "flashing six boards" 6
 pass "six boards flashed one after another ($done_how) in $six_s s"
 
 # --all stops at the first failure: board 2 refuses (silent release), 3..5 untouched.
