@@ -19,7 +19,7 @@ void DriveBusLog::after_step(const cia402::Cia402DriveBank& bank, std::uint64_t 
   const cia402::Cia402BankStatus& st = bank.status();
   for (int k = 0; k < cia402::kDrivesPerBus; ++k) {
     const Cia402DriveStatus& now = st.drives[static_cast<std::size_t>(k)];
-    const Cia402DriveStatus& was = last_.drives[static_cast<std::size_t>(k)];
+    const Cia402DriveStatus& was = stats_.bank.drives[static_cast<std::size_t>(k)];
     const int node = cia402::drive_node_id(k);
     if (now.faults > was.faults) {
       std::fprintf(log, "strut-fw: strut %d: drive node %d in fault (statusword 0x%04x)\n", strut_,
@@ -51,7 +51,7 @@ void DriveBusLog::after_step(const cia402::Cia402DriveBank& bank, std::uint64_t 
       std::fprintf(log, "strut-fw: strut %d: drive node %d TPDO missing\n", strut_, node);
     }
   }
-  if (st.operational != last_.operational) {
+  if (st.operational != stats_.bank.operational) {
     if (st.operational && stats_.enabled_after_ms == 0) {
       stats_.enabled_after_ms = static_cast<std::uint32_t>((now_us - start_us_) / 1000u);
     }
@@ -65,7 +65,6 @@ void DriveBusLog::after_step(const cia402::Cia402DriveBank& bank, std::uint64_t 
     std::fprintf(log, "strut-fw: strut %d: drive bus bring-up failed: %s; the board holds\n",
                  strut_, stats_.failure);
   }
-  last_ = st;
   stats_.bank = st;
 }
 

@@ -12,7 +12,7 @@
 namespace sb::fw::app {
 
 struct DriveBusStats {
-  cia402::Cia402BankStatus bank{};     // at the end of the run
+  cia402::Cia402BankStatus bank{};     // after the last step: at the end of the run
   char failure[160] = {};              // describe() of a failed bank
   std::uint32_t enabled_after_ms = 0;  // from the first cycle to all four enabled; 0: never
   std::uint32_t heartbeat_losses = 0;  // times a drive's heartbeat was lost
@@ -31,8 +31,7 @@ class DriveBusLog {
   int fault_reset_attempts_;
   std::uint64_t start_us_;
   bool said_failed_ = false;
-  cia402::Cia402BankStatus last_{};
-  DriveBusStats stats_{};
+  DriveBusStats stats_{};  // its bank: last cycle's status, what this cycle's is compared with
 };
 
 // The drives' part of the stats JSON: `, "drive_bus": {...}` (nothing for the virtual drives).

@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <optional>
 
 #include "firmware/app/batched_can_port.hpp"
@@ -38,6 +39,20 @@ constexpr int kExitSetup = 2;
 // How long a cycle's frames may wait for room in the transmit queue: a small share of the 10 ms
 // period, so a congested bus costs frames rather than the schedule.
 constexpr std::uint32_t kSendBudget_us = 1000;
+
+// Opens iface, saying on stderr why it failed (null) or what its socket layer refused (opened
+// with fallbacks). what: what the bus is for, the lines' prefix ("" for the robot bus).
+std::unique_ptr<hal::SocketCanPort> open_bus(const char* iface, const char* what) {
+  hal::SocketCanOpenResult opened = hal::SocketCanPort::open(iface);
+  if (!opened.port) {
+    std::fprintf(stderr, "strut-fw: %s%s\n", what, opened.error.message());
+    return nullptr;
+  }
+  if (opened.warning.failed()) {
+    std::fprintf(stderr, "strut-fw: warning: %s%s\n", what, opened.warning.message());
+  }
+  return std::move(opened.port);
+}
 
 bool report(const StrutFwArgs& args, const RunStats& stats) {
   if (args.stats_json == nullptr) return write_stats_json(stderr, stats);
@@ -117,26 +132,14 @@ void report_pool(const StrutTelemetry& t, std::FILE* log) {
 }
 
 int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
-  hal::SocketCanOpenResult opened = hal::SocketCanPort::open(args.bus);
-  if (!opened.port) {
-    std::fprintf(stderr, "strut-fw: %s\n", opened.error.message());
-    return kExitSetup;
-  }
-  if (opened.warning.failed()) {
-    std::fprintf(stderr, "strut-fw: warning: %s\n", opened.warning.message());
-  }
+  const std::unique_ptr<hal::SocketCanPort> robot_bus = open_bus(args.bus, "");
+  if (!robot_bus) return kExitSetup;
   // The strut's own drive bus, with --drives cia402: its four CiA 402 drives.
   const bool use_cia402 = args.drives == DriveBackend::kCia402;
-  hal::SocketCanOpenResult drive_opened;
+  std::unique_ptr<hal::SocketCanPort> drive_bus;
   if (use_cia402) {
-    drive_opened = hal::SocketCanPort::open(args.drive_bus);
-    if (!drive_opened.port) {
-      std::fprintf(stderr, "strut-fw: drive bus: %s\n", drive_opened.error.message());
-      return kExitSetup;
-    }
-    if (drive_opened.warning.failed()) {
-      std::fprintf(stderr, "strut-fw: warning: drive bus: %s\n", drive_opened.warning.message());
-    }
+    drive_bus = open_bus(args.drive_bus, "drive bus: ");
+    if (!drive_bus) return kExitSetup;
   }
   BoardStore board_store(args.store_dir, stderr);
   if (!install_shutdown_handlers()) {
@@ -148,10 +151,10 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
   hal::MonotonicClock clock;
   CycleClock cycle_clock;
   cycle_clock.set(clock.now_us());
-  BatchedCanPort port(*opened.port);
+  BatchedCanPort port(*robot_bus);
   CanMuscleDriveBank drives(args.strut, cycle_clock, config.feedback_timeout_us);
   std::optional<BatchedCanPort> drive_port;
-  if (use_cia402) drive_port.emplace(*drive_opened.port);
+  if (use_cia402) drive_port.emplace(*drive_bus);
   cia402::Cia402DriveBank cia402_drives(cycle_clock, config.drive, config.rest_length,
                                         config.feedback_timeout_us);
   CanEndcapSensorPair endcaps(args.strut, cycle_clock, config.status_timeout_us);
