@@ -9,27 +9,21 @@
 #   estop_vcan.sh STRUT_FW SUPERBALL TEST_KEY_DIR
 set -euo pipefail
 strut_fw=$1 superball=$2 test_key=$3
-work=$(mktemp -d)
-declare -A pids=()
-bg=()
-cleanup() {
-  for p in "${pids[@]}" "${bg[@]}"; do kill "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
+# shellcheck source=tests/lib/vcan_script.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../lib/vcan_script.sh"
+# shellcheck source=tests/lib/board_frames.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../lib/board_frames.sh"
 fail() {
   echo "FAIL: $*" >&2
   tail -n 5 "$work"/fw*.err >&2 || true
   exit 1
 }
-sb() { "$superball" "$@"; }
 
 start() {  # start STRUT...
   for s in "$@"; do
     "$strut_fw" --bus vcan0 --strut "$s" --duration 90 --stats-json "$work/stats$s.json" \
       2>>"$work/fw$s.err" &
-    pids[$s]=$!
+    pids[s]=$!
   done
 }
 # setpoints SECONDS: the muscle_setpoint frames (0x200..0x205) of that long, one "id payload" a line.
@@ -43,12 +37,6 @@ expect_all_held() {  # expect_all_held WHAT
   setpoints 1
   [ "$(boards_seen)" -eq 6 ] || fail "$1: setpoints from $(boards_seen) boards"
   [ "$(boards_changing)" -eq 0 ] || fail "$1: $(boards_changing) boards still move their muscles"
-}
-# fault_word S: of strut S's next status frame (hex byte 7).
-fault_word() {
-  local line
-  line=$(timeout 2 candump -L -n 1 "vcan0,08$1:7FF") || fail "no status frame from strut $1"
-  echo "$((16#${line: -2}))"
 }
 # estop_source S: byte 5 of strut S's next heartbeat (sent once a second).
 estop_source() {
@@ -97,11 +85,11 @@ echo "strut 2 restarted: boot-held (estop_source 254) while its peers report the
 # Not through sb(): $! must be the tool itself, which SIGINT then stops.
 "$superball" estop --bus vcan0 >"$work/estop2.txt" 2>&1 &
 est=$!
-bg+=($est)
+bg+=("$est")
 sleep 0.3
 candump -L vcan0,480:780 >"$work/clear.log" &
 rec=$!
-bg+=($rec)
+bg+=("$rec")
 sleep 0.2
 rc=0
 sb clear-faults --bus vcan0 --sign-key "$test_key" >"$work/refused.txt" || rc=$?
@@ -126,15 +114,7 @@ sb clear-faults --bus vcan0 --sign-key "$work/rogue" >"$work/rogue.txt" || rc=$?
 [ "$rc" -ne 0 ] || fail "rogue key: exit 0"
 [ "$(grep -c 'refused: bad_signature' "$work/rogue.txt")" -eq 6 ] || fail "rogue: $(cat "$work/rogue.txt")"
 kill "$rec" 2>/dev/null || true
-n=0
-while read -r _ _ frame; do
-  id=${frame%%#*}
-  if [ $((16#$id)) -ge $((16#480)) ] && [ $((16#$id)) -lt $((16#4B0)) ]; then
-    cansend vcan0 "$frame"
-    n=$((n + 1))
-  fi
-done <"$work/clear.log"
-[ "$n" -gt 0 ] || fail "no recorded clear frames"
+n=$(replay "$work/clear.log")
 sleep 0.3
 expect_all_held "after the rogue and the replayed clear"
 echo "rogue key: refused by six; the refused clear replayed ($n frames): nothing released"

@@ -14,17 +14,11 @@
 #   activate_vcan.sh STRUT_FW SUPERBALL TEST_KEY_DIR POOL_JSON
 set -euo pipefail
 strut_fw=$1 superball=$2 test_key=$3 pool=$4
-work=$(mktemp -d)
-declare -A pids=()
-bg=()
-cleanup() {
-  for p in "${pids[@]}" "${bg[@]}"; do kill "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
+# shellcheck source=tests/lib/vcan_script.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../lib/vcan_script.sh"
+# shellcheck source=tests/lib/board_frames.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../lib/board_frames.sh"
 fail() { echo "FAIL: $*" >&2; exit 1; }
-sb() { "$superball" "$@"; }
 
 for v in 4242 4343 4444; do
   sed "s/\"version\": [0-9]*/\"version\": $v/" "$pool" >"$work/p$v.json"
@@ -37,28 +31,9 @@ start() {  # start STRUT...: strut-fw with the store $work/hil/strutN (what hil 
     mkdir -p "$work/hil/strut$s"
     "$strut_fw" --bus vcan0 --strut "$s" --store "$work/hil/strut$s" --duration 120 \
       2>>"$work/fw$s.err" &
-    pids[$s]=$!
+    pids[s]=$!
   done
   sleep 0.5
-}
-# fault_word of strut S's next status frame (hex byte 7).
-fault_word() {
-  local line
-  line=$(timeout 2 candump -L -n 1 "vcan0,08$1:7FF") || fail "no status frame from strut $1"
-  echo "$((16#${line: -2}))"
-}
-# replay LOG: every host frame of class 9 in the log (ids 0x480..0x4AF), sent again in order.
-replay() {
-  local n=0
-  while read -r _ _ frame; do
-    local id=${frame%%#*}
-    if [ $((16#$id)) -ge $((16#480)) ] && [ $((16#$id)) -lt $((16#4B0)) ]; then
-      cansend vcan0 "$frame"
-      n=$((n + 1))
-    fi
-  done <"$1"
-  [ "$n" -gt 0 ] || fail "replay: no command frames in $1"
-  echo "$n"
 }
 running_version() {  # running_version: the six boards' pool versions (low 16) from `pools`
   sb pools --bus vcan0 --json | jq -r '[.boards[].running.version_low16] | map(tostring) | join(",")'
