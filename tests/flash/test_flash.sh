@@ -72,7 +72,11 @@ mkdir -p "$t/fakebin" /run/sshd
 cp "$src/tests/flash/fake-systemctl" "$t/fakebin/systemctl"
 ssh-keygen -q -t ed25519 -N '' -f "$t/hostkey"
 ssh-keygen -q -t ed25519 -N '' -f "$t/key"
-env_opts="environment=\"PATH=$t/fakebin:/usr/sbin:/usr/bin:/sbin:/bin\",environment=\"FAKE_SYSTEMCTL_NO_CAN=$((1 - bus))\""
+# The board account's home is an empty directory: Debian's bash, started by sshd, reads ~/.bashrc
+# even for `bash -c`, and this machine's root one (pyenv init) cost 0.25 s a session on the host
+# and 6 s under user-mode-linux, which a board's does not.
+mkdir "$t/home"
+env_opts="environment=\"HOME=$t/home\",environment=\"PATH=$t/fakebin:/usr/sbin:/usr/bin:/sbin:/bin\",environment=\"FAKE_SYSTEMCTL_NO_CAN=$((1 - bus))\""
 # sshd gives a session a fresh environment: the sandbox's glibc settings (tools/vcan-sandbox,
 # GLIBC_TUNABLES where the host's XSAVE state is too large for user-mode-linux) must be passed on,
 # or every command the session runs dies on a signal.
@@ -221,6 +225,17 @@ run_flash 0 "$good" --ssh-option "ControlPath=$t/user.sock"
 ssh -o ControlPath="$t/user.sock" -O check board 2>/dev/null || fail "the flash closed the user's ssh master"
 ssh -o ControlPath="$t/user.sock" -O exit board 2>/dev/null
 pass "a user's own ControlPath is used and left open"
+
+# No socket possible where the master's would go (a path too long for a Unix socket): the flash
+# says so once and connects once per step (info, copy, install, activate, prune).
+long="$t/$(printf 'r%.0s' $(seq 100))"
+mkdir "$long"
+before="$(accepted)"
+XDG_RUNTIME_DIR="$long" run_flash 0 "$t/old.deb"
+[ "$rc" -eq 0 ] && grep -q "cannot share one ssh connection" "$t/out" && [ "$(active 0)" = "0.0.9+old" ] ||
+  fail "without a socket for the master the flash failed"
+connections_since "$before" "the flash without a master" 5
+pass "without a socket for the master: one connection per step"
 fi
 
 six_s="not run"
