@@ -149,6 +149,9 @@ target_link_libraries(test_board_emulation PRIVATE sb_cli_parse)
 add_test(NAME tools.check_demo_summary
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_check_demo_summary.sh
                  ${PROJECT_SOURCE_DIR}/tools/lib/check-demo-summary)
+add_test(NAME tools.run_firmware_config
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_run_firmware_config.sh
+                 $<TARGET_FILE:superball_cli>)
 
 # The firmware in closed loop with the virtual robot (in-process lockstep runner).
 superball_test(test_closed_loop lockstep/test_closed_loop.cpp)

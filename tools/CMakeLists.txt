@@ -27,7 +27,7 @@ set_target_properties(superball_cli PROPERTIES OUTPUT_NAME superball)
 superball_defaults(superball_cli)
 target_include_directories(superball_cli PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(superball_cli PRIVATE sb_cli_parse sb_sim sb_lockstep sb_policies_io sb_builtin_pool CLI11::CLI11 nlohmann_json::nlohmann_json
-                                            Threads::Threads sb_pool_signing sb_hal_linux)
+                                            Threads::Threads sb_pool_signing sb_hal_linux sb_fw_config_file)
 
 foreach(part protocol train upload replay)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)

@@ -1,7 +1,11 @@
 #include "tools/cli/run_options.hpp"
 
+#include <cstdio>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
+
+#include "firmware/app/config_file.hpp"
 
 #include "firmware/topology/geometry.hpp"
 #include "policies/generated_pool.hpp"
@@ -31,6 +35,10 @@ void ClosedLoopOptions::add_to(CLI::App& cmd) {
   sim.add_to(cmd);
   cmd.add_option("--pool", pool_path, "policy pool file; default: the one compiled into strut-fw")
       ->check(CLI::ExistingFile);
+  cmd.add_option("--firmware-config", firmware_config_path,
+                 "strut-fw --config file (key = value lines) for all six boards; default: the "
+                 "firmware's defaults")
+      ->check(CLI::ExistingFile);
   cmd.add_option("--goal,--targets", targets, "target(s) in metres: X,Y or X,Y;X,Y;...");
   cmd.add_option("--duration", duration_s, "seconds of closed-loop control")
       ->check(CLI::PositiveNumber);
@@ -54,8 +62,31 @@ void ClosedLoopOptions::add_to(CLI::App& cmd) {
                  "stop a board at T s of run time, restart it at RESTART_T: STRUT@T[-RESTART_T]");
 }
 
+namespace {
+
+// The board's own reader and checks, so a file a run accepts is one strut-fw accepts.
+fw::FirmwareConfig read_firmware_config(const std::string& path) {
+  fw::FirmwareConfig config;
+  char* text = nullptr;
+  std::size_t size = 0;
+  std::FILE* log = open_memstream(&text, &size);
+  if (log == nullptr) throw std::runtime_error("cannot collect the config reader's messages");
+  const int bad = fw::app::read_config_file(path.c_str(), config, log);
+  std::fclose(log);
+  const std::unique_ptr<char, decltype(&std::free)> owned(text, &std::free);
+  if (bad > 0) {
+    std::string why(text, size);
+    while (!why.empty() && why.back() == '\n') why.pop_back();
+    throw std::runtime_error(why);
+  }
+  return config;
+}
+
+}  // namespace
+
 sim::RunOptions ClosedLoopOptions::resolve() const {
   sim::RunOptions o;
+  if (!firmware_config_path.empty()) o.firmware = read_firmware_config(firmware_config_path);
   o.sim = sim.resolve();
   if (start_face >= 0) o.sim.start.face_down = start_face;
   if (yaw_given) o.sim.start.yaw_rad = yaw_rad;

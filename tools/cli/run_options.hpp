@@ -14,7 +14,8 @@ std::vector<sim::Target> parse_targets(const std::string& text);
 
 struct ClosedLoopOptions {
   SimOptions sim;
-  std::string pool_path;  // empty: the pool compiled into the firmware
+  std::string pool_path;             // empty: the pool compiled into the firmware
+  std::string firmware_config_path;  // a strut-fw --config file for all six; empty: defaults
   std::string targets = "100,0";
   double duration_s = 60.0;
   double settle_s = sim::RunOptions{}.settle_s;  // the lockstep runner owns it
