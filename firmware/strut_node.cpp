@@ -321,6 +321,7 @@ int StrutNode::stall_rank_to_join(int face, std::uint64_t now_us) const {
   if (face == kNoFace || !goal_.valid) return -1;
   // This board's own choice as it published it last cycle, against the peers' of that cycle.
   int mine = 1;
+  const RankedSlots ranked = rank_flop_slots(face, goal_.direction_body);
   std::array<int, topo::kMaxFlopEdges> votes{};
   for (int s = 0; s < topo::kRods; ++s) {
     if (s == strut_ || !peer_fresh(s, now_us)) continue;
@@ -329,7 +330,7 @@ int StrutNode::stall_rank_to_join(int face, std::uint64_t now_us) const {
       ++mine;
     }
     if (reported_recovery_[s] != RecoveryKind::kStalledFlop) continue;
-    const int rank = flop_edge_rank(face, goal_.direction_body, reported_flop_state_[s]);
+    const int rank = flop_edge_rank(ranked, face, reported_flop_state_[s]);
     if (rank >= 0) ++votes[static_cast<std::size_t>(rank)];
   }
   int best = 0;

@@ -81,12 +81,16 @@ inline int choose_flop_state(int face, Vec3f goal_body, int rank = 0) {
 
 // The rank (0 the best toward goal_body) whose edge of `face` choose_flop_state() turns into
 // `state`, or -1 when no rank does (another face, or an edge that is no flop edge).
-inline int flop_edge_rank(int face, Vec3f goal_body, int state) {
-  const RankedSlots r = rank_flop_slots(face, goal_body);
-  for (int rank = 0; rank < r.count; ++rank) {
-    if (pool::flop_state_index(face, r.slots[rank]) == state) return rank;
+// With the face's edges ranked once (rank_flop_slots), for many states.
+inline int flop_edge_rank(const RankedSlots& ranked, int face, int state) {
+  for (int rank = 0; rank < ranked.count; ++rank) {
+    if (pool::flop_state_index(face, ranked.slots[rank]) == state) return rank;
   }
   return -1;
+}
+
+inline int flop_edge_rank(int face, Vec3f goal_body, int state) {
+  return flop_edge_rank(rank_flop_slots(face, goal_body), face, state);
 }
 
 }  // namespace sb::fw
