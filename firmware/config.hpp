@@ -24,8 +24,11 @@ struct RecoveryConfig {
   // 50 N pretension (cable 1.5 m * sqrt(3/8) = 0.919 m, less 50 N / 3000 N/m). At that shape every
   // rest on the ground is on a face.
   float neutral_rest_length_m = 0.90f;
-  // The state unknown this long, with fresh data, before a recovery starts.
-  std::uint32_t unknown_rest_timeout_us = 1'000'000;
+  // The state unknown this long, with fresh data, before a recovery starts. Well above the few
+  // cycles a healthy landing is unknown for; at 0.5 s rather than 1 s the neutral shape brings a
+  // robot tumbling off a face to rest on one sooner (docs/RESULTS.md, stop 12: half the stops
+  // over 5 s of the sweeps).
+  std::uint32_t unknown_rest_timeout_us = 500'000;
   // Faceless rest: the neutral shape is kept at most this long waiting for a face, then give up.
   std::uint32_t neutral_timeout_us = 10'000'000;
   // A guessed face (two-face rest, ambiguous face) must lead to another face within this, or the

@@ -96,7 +96,8 @@ TEST(ClosedLoop, BoardsReagreeWithinBoundedCyclesWhenFivePercentOfFramesDrop) {
 struct After {
   double progress_m = 0.0;
   int flops = 0;
-  double rolling_share = 0.0;
+  std::uint64_t cycles = 0;
+  std::uint64_t rolling_cycles = 0;  // no survivor held by an inhibiting fault
 };
 
 // Strut 3 dies 1 s in. The five survivors see its bits go stale, keep naming the face from the
@@ -106,7 +107,8 @@ struct After {
 // once a second here). One start face alone says little: with four cables frozen a run's
 // progress swings with every small change of a flop (seed 7 from face 2: survivors 3.8 m and the
 // full robot 2.6 m when a hold set the commands to the measured lengths; 0.6 m and 3.2 m since a
-// hold steps back to them, target_guard.hpp; over the eight faces 49 % then, 36 % now).
+// hold steps back to them, target_guard.hpp; over the eight faces 49 % then, 36 % now). The share
+// of cycles the survivors may roll is taken over the eight runs too.
 // (With four cables frozen the robot can come to rest on one of the two faces the known bits
 // cannot tell apart; the ambiguous-face recovery takes it on from there,
 // test_closed_loop_recovery.)
@@ -131,17 +133,22 @@ TEST(ClosedLoop, KillingOneBoardLeavesTheOthersRunningAndConsistent) {
     }
     const RunSummary end = runner.summary();
     return After{end.progress_toward_goal_m - at.progress_toward_goal_m, end.flops - at.flops,
-                 static_cast<double>(rolling) / static_cast<double>(cycles)};
+                 cycles, rolling};
   };
   double full_sum_m = 0.0;
   double survivors_sum_m = 0.0;
+  std::uint64_t survivors_cycles = 0;
+  std::uint64_t survivors_rolling = 0;
   for (int face : {0, 3, 6, 9, 12, 15, 18}) {
     LockstepRunner reference(short_run(face, kDuration_s));
     full_sum_m += run_after(reference).progress_m;
     RunOptions o = short_run(face, kDuration_s);
     o.kills = {{.strut = 3, .time_s = kKill_s}};
     LockstepRunner runner(o);
-    survivors_sum_m += run_after(runner).progress_m;
+    const After a = run_after(runner);
+    survivors_sum_m += a.progress_m;
+    survivors_cycles += a.cycles;
+    survivors_rolling += a.rolling_cycles;
   }
   LockstepRunner reference(short_run(2, kDuration_s));
   const After full = run_after(reference);
@@ -153,6 +160,8 @@ TEST(ClosedLoop, KillingOneBoardLeavesTheOthersRunningAndConsistent) {
   LockstepRunner runner(o);
   const After survivors = run_after(runner);
   survivors_sum_m += survivors.progress_m;
+  survivors_cycles += survivors.cycles;
+  survivors_rolling += survivors.rolling_cycles;
   EXPECT_FALSE(runner.board_running(3));
   int face = -2;
   for (int s = 0; s < topo::kRods; ++s) {
@@ -171,7 +180,11 @@ TEST(ClosedLoop, KillingOneBoardLeavesTheOthersRunningAndConsistent) {
       << "over eight start faces: full robot " << full_sum_m << " m, survivors " << survivors_sum_m
       << " m";
   EXPECT_GE(survivors.flops, 3);
-  EXPECT_GE(survivors.rolling_share, 0.8) << "the stale bit alone does not hold the muscles";
+  // Over the eight runs, as the progress: one run's share swings with when a tumble comes. A
+  // held board would make it 0; what is not rolling is unknown time, more of it with four
+  // cables frozen (0.80 with the 1 s unknown bound, 0.77 with 0.5 s).
+  EXPECT_GE(static_cast<double>(survivors_rolling) / static_cast<double>(survivors_cycles), 0.7)
+      << "the stale bit alone does not hold the muscles";
 }
 
 TEST(ClosedLoop, SameSeedSameTrajectory) {
