@@ -175,10 +175,13 @@ PlainAndPenalised with_and_without(bool EpisodeConfig::*option) {
   config.duration_s = 10.0;
   config.settle_s = 1.0;
   const fw::Pool pool = policies::load_pool_file(SB_STRAINING_POOL_FILE);
+  // An episode in which the pool strains its cables (5 % of the time over the stall; seed 5 did
+  // until the recoveries' unknown bound went to 0.5 s, then not at all in its 10 s).
+  constexpr std::uint64_t kSeed = 2;
   PlainAndPenalised out;
-  out.plain = evaluate_flop_team(pool, config, 5);
+  out.plain = evaluate_flop_team(pool, config, kSeed);
   config.*option = true;
-  out.penalised = evaluate_flop_team(pool, config, 5);
+  out.penalised = evaluate_flop_team(pool, config, kSeed);
   return out;
 }
 
