@@ -1,10 +1,12 @@
 # `superball flash` end to end (tests/flash/test_flash.sh): a real OpenSSH server on loopback,
 # boards as directories with a stand-in systemctl. The board package itself is checked by
 # package_deb_<arch> (cmake/Packaging.cmake).
-#   flash.loopback  on the host (no CAN): refusals, interrupted copy, a release that does not
-#                   start (rolled back), normal flash, re-flash, six boards, --all stopping
+#   flash.loopback  on the host (no CAN): refusals, interrupted copy, a killed run, a release
+#                   that does not start (rolled back), normal flash, re-flash, a user's ssh
+#                   master, no socket for ours, six boards, --all stopping
 #   vcan.flash      inside tools/vcan-sandbox: strut-fw on vcan0, flashes verified with --bus, a
-#                   release that never reports rolled back, re-flash
+#                   release that never reports rolled back, re-flash, six boards each verified
+#                   by its strut's frames (~130 s in all)
 if(CMAKE_CROSSCOMPILING OR NOT TARGET superball-protocol-gen)
   return()
 endif()

@@ -3,8 +3,10 @@
 # (vcan0). A real OpenSSH server on loopback (a throwaway key, a port of its own) stands for the
 # boards; each board is a directory, and its systemctl is tests/flash/fake-systemctl, which runs
 # the active release's strut-fw on vcan0. Cases: a normal flash verified over the bus, the wrong
-# architecture, a corrupt package, an interrupted copy, a version that never reports (rolled
-# back), re-flashing the installed version, and all six boards one after another.
+# architecture, a corrupt package, an interrupted copy, a run killed mid-copy, a version that never
+# reports (rolled back), re-flashing the installed version, a user's own ssh master, no socket for
+# ours, and all six boards one after another (verified on the bus too); each flash over one ssh
+# connection.
 set -euo pipefail
 build="$1"
 export SUPERBALL_PROTOCOL_GEN="$2"
@@ -132,6 +134,16 @@ new_board() {
   "$flash" --host "$user@127.0.0.1" --strut "$1" --board-root "$b" "${opts[@]}" "$t/old.deb" \
     >"$t/setup$1.log" 2>&1 || { cat "$t/setup$1.log"; fail "installing the old release on board $1"; }
 }
+# clone_board N: board N as new_board would leave it, copied from board 0's first state (a flash
+# costs ~8 s under user-mode-linux), its own settings and its unit started.
+clone_board() {
+  local b="$t/board$1"
+  cp -a "$t/board-old" "$b"
+  printf 'SUPERBALL_STRUT_ID=%s\nSUPERBALL_CAN_IFACE=vcan0\nSUPERBALL_STORE_DIR=/var/lib/superball\n' \
+    "$1" >"$b/etc/superball/strut.conf"
+  SUPERBALL_BOARD_ROOT="$b" FAKE_SYSTEMCTL_NO_CAN=$((1 - bus)) "$t/fakebin/systemctl" restart "strut-fw@$1" ||
+    fail "starting strut-fw on board $1"
+}
 active() { basename "$(readlink "$t/board$1/var/lib/superball/current")"; }
 pid() { cat "$t/board$1/run/strut-fw@$1.pid"; }
 run_flash() { # run_flash N PACKAGE [OPTION...]: flash board N, output in $t/out, status in $rc
@@ -143,6 +155,8 @@ run_flash() { # run_flash N PACKAGE [OPTION...]: flash board N, output in $t/out
 
 new_board 0
 [ "$(active 0)" = "0.0.9+old" ] || fail "the old release is not active on board 0"
+cp -a "$t/board0" "$t/board-old"
+rm -rf "$t/board-old/run" "$t/board-old/var/lib/superball/strut0"
 old_pid="$(pid 0)"
 
 # Refusals and the interrupted copy do not depend on the bus: the host run (flash.loopback) has
@@ -238,13 +252,12 @@ connections_since "$before" "the flash without a master" 5
 pass "without a socket for the master: one connection per step"
 fi
 
-six_s="not run"
-if [ "$bus" = 0 ]; then
-# Six boards, one after another; the hosts file's third column is the test's board root.
+# Six boards on the old release, flashed one after another (with the bus, each verified by its own
+# strut's frames); the hosts file's third column is the test's board root.
 kill "$(pid 0)"; rm -rf "$t/board0"
 : >"$t/hosts"
 for n in 0 1 2 3 4 5; do
-  new_board "$n"
+  clone_board "$n"
   echo "$n $user@127.0.0.1 $t/board$n" >>"$t/hosts"
 done
 before="$(accepted)"
@@ -254,11 +267,15 @@ rc=0
 six_s="$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a }')"
 cat "$t/out"
 [ "$rc" -eq 0 ] && grep -q "all 6 boards flashed" "$t/out" || fail "flashing six boards failed"
-for n in 0 1 2 3 4 5; do [ "$(active "$n")" = "$version" ] || fail "board $n not on $version"; done
+for n in 0 1 2 3 4 5; do
+  [ "$(active "$n")" = "$version" ] || fail "board $n not on $version"
+  grep -q "(strut $n): 0.0.9+old -> $version, $done_how" "$t/out" || fail "board $n was not $done_how"
+done
 connections_since "$before" "flashing six boards" 6
 pass "six boards flashed one after another ($done_how) in $six_s s"
 
-# --all stops at the first failure: board 2 refuses (silent release), 3..5 untouched.
+if [ "$bus" = 0 ]; then
+# --all stops at the first failure: board 0 fails (silent release), 1..5 untouched.
 rc=0
 "$flash" --all --hosts "$t/hosts" "${opts[@]}" "$t/silent.deb" >"$t/out" 2>&1 || rc=$?
 cat "$t/out"
