@@ -1,5 +1,6 @@
 # strut-fw: the board image's process. Embedded rules like the firmware (no exceptions, no RTTI);
 # beyond the firmware it links the Linux hal backends and the generated built-in pool table.
+
 # The config file reader on its own: the host's closed-loop runs read a board's file too.
 add_library(sb_fw_config_file STATIC config_file.cpp)
 superball_embedded_defaults(sb_fw_config_file)

@@ -6,7 +6,6 @@
 #include <stdexcept>
 
 #include "firmware/app/config_file.hpp"
-
 #include "firmware/topology/geometry.hpp"
 #include "policies/generated_pool.hpp"
 #include "policies/pool_file.hpp"
