@@ -4,7 +4,8 @@
 # boards; each board is a directory, and its systemctl is tests/flash/fake-systemctl, which runs
 # the active release's strut-fw on vcan0. Cases: a normal flash verified over the bus, the wrong
 # architecture, a corrupt package, an interrupted copy, a run killed mid-copy, a version that never
-# reports (rolled back), re-flashing the installed version, a user's own ssh master, no socket for
+# reports (rolled back), on the bus one that reports another pool than its manifest (rolled back),
+# re-flashing the installed version, a user's own ssh master, no socket for
 # ours, and all six boards one after another (verified on the bus too); each flash over one ssh
 # connection.
 set -euo pipefail
@@ -65,6 +66,14 @@ else
   silent_step="step switch"
 fi
 variant silent "0.2.0+silent" "$arch" "$t/silent-fw"
+# A release that reports, but not what its manifest promises: the real binary, the manifest's
+# pool CRC another one. Only the bus check can tell.
+variant liar "0.2.1+liar" "$arch"
+m_liar="$t/var-liar/usr/share/superball/strut-fw.manifest"
+liar_crc="$(printf '0x%08x' $(( ($(sed -n 's/^pool_crc32: //p' "$m_liar") ^ 0x5a) & 0xffffffff )))"
+sed -i "s/^pool_crc32: .*/pool_crc32: $liar_crc/" "$m_liar"
+(cd "$t/var-liar" && find usr etc lib -type f -exec md5sum {} + >DEBIAN/md5sums)
+dpkg-deb -b --root-owner-group "$t/var-liar" "$t/liar.deb" >/dev/null
 cp "$good" "$t/corrupt.deb"
 size="$(stat -c %s "$good")"
 printf 'garbage!' | dd of="$t/corrupt.deb" bs=1 seek=$((size / 2)) conv=notrunc status=none
@@ -209,6 +218,15 @@ run_flash 0 "$t/silent.deb"
 [ "$(active 0)" = "0.0.9+old" ] && kill -0 "$(pid 0)" || fail "after the rollback the old release is not running"
 connections_since "$before" "the rolled-back flash" 1
 pass "a release that never reports ($silent_step) is rolled back"
+
+if [ "$bus" = 1 ]; then
+  # A release that reports another pool than its manifest's: rolled back too.
+  run_flash 0 "$t/liar.deb"
+  [ "$rc" -ne 0 ] && grep -q "step verify" "$t/out" && grep -q "rolled back to 0.0.9+old" "$t/out" ||
+    fail "a release reporting another pool than its manifest was not rolled back: $(cat "$t/out")"
+  [ "$(active 0)" = "0.0.9+old" ] && kill -0 "$(pid 0)" || fail "after that rollback the old release is not running"
+  pass "a release that reports another pool than its manifest promises is rolled back"
+fi
 
 # The normal flash, verified over the bus.
 before="$(accepted)"
