@@ -32,6 +32,9 @@ constexpr int kSeed = 1;
 constexpr double kMinProgress_m = 0.5;
 // A target the robot reaches in about 15 s at the default pool's 30 m/min, with time to spare.
 constexpr const char* kNearTarget = "--targets 6,0";
+// Long enough that a run reaches it: in process with --jitter 97 of seeds 1-100 do in 30 s, all
+// 100 in 40 s; the test asks two HIL runs to.
+constexpr int kNearTargetDuration_s = 40;
 constexpr const char* kDriveBuses = "vcan1,vcan2,vcan3,vcan4,vcan5,vcan6";
 
 h::Result run(const fs::path& dir, double duration_s, const std::string& extra) {
@@ -115,7 +118,7 @@ int expect_drive_log_decodes(const fs::path& log) {
 TEST(HilCia402, SixBoardsOnCia402DrivesRollToTheTargetAsOnTheVirtualOnes) {
   const fs::path dir = h::make_temp_dir();
   ASSERT_FALSE(dir.empty());
-  const h::Result r = run(dir, 30, cia402(kNearTarget));
+  const h::Result r = run(dir, kNearTargetDuration_s, cia402(kNearTarget));
   ASSERT_TRUE(r.summary.is_object()) << "no JSON summary; stderr:\n" << r.stderr_text;
   h::print_figures("cia402", r.summary);
   print_drive_figures("cia402", r.summary);
@@ -153,7 +156,7 @@ TEST(HilCia402, SixBoardsOnCia402DrivesRollToTheTargetAsOnTheVirtualOnes) {
   // rolling is chaotic, so both must reach it; docs/RESULTS.md compares their progress over seeds.
   const fs::path ref_dir = dir / "virtual";
   fs::create_directories(ref_dir);
-  const h::Result ref = run(ref_dir, 30, kNearTarget);
+  const h::Result ref = run(ref_dir, kNearTargetDuration_s, kNearTarget);
   ASSERT_TRUE(ref.summary.is_object()) << ref.stderr_text;
   h::print_figures("virtual", ref.summary);
   const double virtual_m = ref.summary["progress_toward_goal_m"].get<double>();
