@@ -1,9 +1,9 @@
 // libFuzzer target (clang -fsanitize=fuzzer): random frame sequences into the board's
 // UploadServer. It must never crash, never write the active slot, and never store bytes that
 // were not sent: every 7-byte chunk of a stored record is the payload of a data frame with that
-// sequence number from the holder's session since its begin, and the whole is what upload_end's
-// CRC named. The input is a list of operations (see run_op); a genuine signed record is on hand
-// so that the fuzzer can reach the check-and-store path.
+// sequence number from the holder's session since the begin the server took, and the whole is what
+// upload_end's CRC named. The input is a list of operations (see run_op); a genuine signed record
+// is on hand so that the fuzzer can reach the check-and-store path.
 #include <algorithm>
 #include <array>
 #include <cstddef>
@@ -58,9 +58,15 @@ struct Harness {
     fw::proto::UploadBeginMsg b;
     fw::proto::UploadDataMsg d;
     fw::proto::UploadEndMsg e;
-    if (fw::proto::decode(f, b) && (b.targets & (1u << kStrut)) != 0) {
-      sent[b.session].assign(fw::kMaxUploadFrames + 1, {});
-    } else if (fw::proto::decode(f, d) && d.sequence <= fw::kMaxUploadFrames) {
+    const std::uint32_t begun = server.stats().begun;
+    if (fw::proto::decode(f, b)) {
+      // Only a begin the server takes starts a transfer afresh: one it ignores (a record of the
+      // same session already being checked and stored) leaves that record's chunks the ones sent.
+      server.on_frame(f, now);
+      if (server.stats().begun != begun) sent[b.session].assign(fw::kMaxUploadFrames + 1, {});
+      return;
+    }
+    if (fw::proto::decode(f, d) && d.sequence <= fw::kMaxUploadFrames) {
       if (sent[d.session].empty()) sent[d.session].assign(fw::kMaxUploadFrames + 1, {});
       sent[d.session][d.sequence].insert(d.data);
     } else if (fw::proto::decode(f, e)) {
