@@ -39,14 +39,16 @@ cpack --config "$build/CPackConfig.cmake" -B "$t/pkg" >"$t/cpack.log" 2>&1 || { 
 good="$(ls "$t"/pkg/strut-fw_*.deb)"
 arch="$(dpkg-deb -f "$good" Architecture)"
 version="$(dpkg-deb -f "$good" Version)"
-# variant NAME VERSION ARCH [BINARY]: the good package with another version, architecture or
-# binary; its manifest made consistent again (a well-formed package, only different).
+# variant NAME VERSION ARCH [BINARY [MANIFEST_SED]]: the good package with another version,
+# architecture or binary; its manifest made consistent again (a well-formed package, only
+# different), then edited by MANIFEST_SED if given.
 variant() {
   local d="$t/var-$1"
   dpkg-deb -R "$good" "$d"
   [ -z "${4:-}" ] || install -m 755 "$4" "$d/usr/bin/strut-fw"
   local m="$d/usr/share/superball/strut-fw.manifest"
   sed -i "s/^firmware_version: .*/firmware_version: $2/; s/^architecture: .*/architecture: $3/" "$m"
+  [ -z "${5:-}" ] || sed -i "$5" "$m"
   sed -i "s/^binary_sha256: .*/binary_sha256: $(sha256sum "$d/usr/bin/strut-fw" | cut -d' ' -f1)/" "$m"
   sed -i "s/^Version: .*/Version: $2/; s/^Architecture: .*/Architecture: $3/" "$d/DEBIAN/control"
   (cd "$d" && find usr etc lib -type f -exec md5sum {} + >DEBIAN/md5sums)
@@ -68,12 +70,10 @@ fi
 variant silent "0.2.0+silent" "$arch" "$t/silent-fw"
 # A release that reports, but not what its manifest promises: the real binary, the manifest's
 # pool CRC another one. Only the bus check can tell.
-variant liar "0.2.1+liar" "$arch"
-m_liar="$t/var-liar/usr/share/superball/strut-fw.manifest"
-liar_crc="$(printf '0x%08x' $(( ($(sed -n 's/^pool_crc32: //p' "$m_liar") ^ 0x5a) & 0xffffffff )))"
-sed -i "s/^pool_crc32: .*/pool_crc32: $liar_crc/" "$m_liar"
-(cd "$t/var-liar" && find usr etc lib -type f -exec md5sum {} + >DEBIAN/md5sums)
-dpkg-deb -b --root-owner-group "$t/var-liar" "$t/liar.deb" >/dev/null
+good_crc="$(dpkg-deb --fsys-tarfile "$good" | tar -xO ./usr/share/superball/strut-fw.manifest |
+  sed -n 's/^pool_crc32: //p')"
+liar_crc="$(printf '0x%08x' $(( (good_crc ^ 0x5a) & 0xffffffff )))"
+variant liar "0.2.1+liar" "$arch" "" "s/^pool_crc32: .*/pool_crc32: $liar_crc/"
 cp "$good" "$t/corrupt.deb"
 size="$(stat -c %s "$good")"
 printf 'garbage!' | dd of="$t/corrupt.deb" bs=1 seek=$((size / 2)) conv=notrunc status=none
