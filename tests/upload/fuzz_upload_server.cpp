@@ -58,21 +58,19 @@ struct Harness {
     fw::proto::UploadBeginMsg b;
     fw::proto::UploadDataMsg d;
     fw::proto::UploadEndMsg e;
-    const std::uint32_t begun = server.stats().begun;
-    if (fw::proto::decode(f, b)) {
-      // Only a begin the server takes starts a transfer afresh: one it ignores (a record of the
-      // same session already being checked and stored) leaves that record's chunks the ones sent.
-      server.on_frame(f, now);
-      if (server.stats().begun != begun) sent[b.session].assign(fw::kMaxUploadFrames + 1, {});
-      return;
-    }
     if (fw::proto::decode(f, d) && d.sequence <= fw::kMaxUploadFrames) {
       if (sent[d.session].empty()) sent[d.session].assign(fw::kMaxUploadFrames + 1, {});
       sent[d.session][d.sequence].insert(d.data);
     } else if (fw::proto::decode(f, e)) {
       end_crcs[e.session].insert(e.transfer_crc32);
     }
+    const std::uint32_t begun = server.stats().begun;
     server.on_frame(f, now);
+    // Only a begin the server takes starts a transfer afresh: one it ignores (a record of the
+    // same session already being checked and stored) leaves that record's chunks the ones sent.
+    if (server.stats().begun != begun && fw::proto::decode(f, b)) {
+      sent[b.session].assign(fw::kMaxUploadFrames + 1, {});
+    }
   }
 
   void step(std::uint64_t dt_us, bool may_write) {
