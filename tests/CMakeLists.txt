@@ -152,6 +152,9 @@ add_test(NAME tools.check_demo_summary
 add_test(NAME tools.run_firmware_config
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_run_firmware_config.sh
                  $<TARGET_FILE:superball_cli>)
+add_test(NAME tools.train_from_pool
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_train_from_pool.sh
+                 $<TARGET_FILE:superball_cli> ${PROJECT_SOURCE_DIR}/policies/pools/evolved_0.3mps.json)
 
 # The firmware in closed loop with the virtual robot (in-process lockstep runner).
 superball_test(test_closed_loop lockstep/test_closed_loop.cpp)

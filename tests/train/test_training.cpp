@@ -125,6 +125,37 @@ TEST(Training, CheckpointTextRoundTrips) {
   EXPECT_THROW(parse_checkpoint("{\"format\": 1}", "memory"), std::runtime_error);
 }
 
+TEST(Training, AFromPoolRunStartsEveryPopulationAroundThePoolAndRecordsIt) {
+  const fw::Pool pool = policies::load_pool_file(SB_STRAINING_POOL_FILE);
+  TrainOptions o = tiny(ControllerKind::kFlop, 1, 4, 3, 2.0);
+  o.initial_team = team_from_pool(pool);
+  o.initial_pool = SB_STRAINING_POOL_FILE;
+  const Trainer t(o);
+  const std::vector<Population>& pops = t.coevolution().populations();
+  ASSERT_EQ(pops.size(), o.initial_team.size());
+  int moved = 0;
+  for (std::size_t role = 0; role < pops.size(); ++role) {
+    EXPECT_EQ(pops[role][0].genes, o.initial_team[role]) << "member 0 is the pool's, role " << role;
+    for (std::size_t i = 1; i < pops[role].size(); ++i) {
+      for (std::size_t g = 0; g < pops[role][i].genes.size(); ++g) {
+        // Mutated by sigma (5 cm) around the pool's target, not drawn over the whole range.
+        EXPECT_NEAR(pops[role][i].genes[g], o.initial_team[role][g], 0.3);
+        moved += pops[role][i].genes[g] != o.initial_team[role][g] ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_GT(moved, 0) << "the other members are mutated";
+  EXPECT_EQ(pool_bytes(pool_from_team(o.initial_team)), pool_bytes(pool));
+  const std::string text = checkpoint_json(t.options(), t.state());
+  const Checkpoint c = parse_checkpoint(text, "memory");
+  EXPECT_EQ(c.options.initial_team, o.initial_team);
+  EXPECT_EQ(c.options.initial_pool, o.initial_pool);
+  EXPECT_EQ(checkpoint_json(c.options, c.state), text);
+  TrainOptions sine = tiny(ControllerKind::kSine, 1, 4, 3, 2.0);
+  sine.initial_team = o.initial_team;
+  EXPECT_THROW(sine.validate(), std::invalid_argument);
+}
+
 TEST(Training, AnEpisodeIsAPureFunctionOfPoolConfigAndSeed) {
   EpisodeConfig config;
   config.duration_s = 3.0;
@@ -213,6 +244,21 @@ TEST(Training, StopPenaltyScalesForwardProgressByTheBoundOverTheLongestStop) {
       penalised.fitness_m,
       stop_penalised_m(plain.fitness_m, plain.figures.stops.longest_without_state_change_s,
                        sim::kLongestAllowedStop_s));
+}
+
+TEST(Training, UnknownPenaltyScalesForwardProgressByTheKnownShareSquared) {
+  static_assert(unknown_penalised_m(10.0, 0.0, 60.0) == 10.0, "always on a face: unchanged");
+  static_assert(unknown_penalised_m(10.0, 30.0, 60.0) == 2.5, "half the time unknown: a quarter");
+  static_assert(unknown_penalised_m(10.0, 90.0, 60.0) == 0.0, "never below nothing");
+  static_assert(unknown_penalised_m(-2.0, 30.0, 60.0) == -2.0, "going the wrong way is kept");
+  static_assert(unknown_penalised_m(10.0, 30.0, 0.0) == 10.0, "no episode, no share");
+  const auto [plain, penalised] = with_and_without(&EpisodeConfig::penalise_unknown);
+  ASSERT_TRUE(plain.has_figures);
+  ASSERT_GT(plain.figures.stops.unknown_state_s, 0.0) << "the episode must lose its face at times";
+  EXPECT_EQ(penalised.progress_toward_goal_m, plain.progress_toward_goal_m);
+  EXPECT_LT(penalised.fitness_m, plain.fitness_m);
+  EXPECT_DOUBLE_EQ(penalised.fitness_m,
+                   unknown_penalised_m(plain.fitness_m, plain.figures.stops.unknown_state_s, 10.0));
 }
 
 TEST(Training, EpisodesRandomiseStartGoalAndOptionalFaults) {

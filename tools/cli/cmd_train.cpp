@@ -8,10 +8,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "policies/pool_file.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/progress.hpp"
 #include "tools/cli/sim_options.hpp"
 #include "tools/train/checkpoint.hpp"
+#include "tools/train/flop_team.hpp"
 #include "tools/train/learning_curve.hpp"
 #include "tools/train/parallel.hpp"
 #include "tools/train/train_run.hpp"
@@ -29,6 +31,7 @@ struct TrainArgs {
   double max_grade = 0.0;
   bool max_grade_given = false;
   std::string broken_muscle = "none";
+  std::string from_pool;
   double motor_speed_mps = 0.0;
   bool motor_speed_given = false;
   int threads = 0;
@@ -98,7 +101,9 @@ void refuse_with_resume(const CLI::App& cmd) {
                            "--sine-max-amplitude",
                            "--jitter",
                            "--randomise",
-                           "--penalise-stops"}) {
+                           "--penalise-stops",
+                           "--penalise-unknown",
+                           "--from-pool"}) {
     if (cmd.count(name) > 0) {
       throw std::runtime_error(
           std::string("--resume takes the run's options from its checkpoint; ") + name +
@@ -130,6 +135,10 @@ train::TrainOptions resolve_options(const TrainArgs& a, train::ControllerKind ki
     o.episode.sim.motor.speed_mps = a.motor_speed_mps;
   }
   o.episode.broken_muscle_random = a.broken_muscle == "random";
+  if (!a.from_pool.empty()) {
+    o.initial_team = train::team_from_pool(policies::load_pool_file(a.from_pool));
+    o.initial_pool = a.from_pool;
+  }
   o.command = command_line();
   try {
     o.validate();
@@ -333,6 +342,12 @@ void register_train_command(CLI::App& app) {
   cmd->add_flag("--penalise-stops", o.episode.penalise_stops,
                 "flop: scale forward progress by 5 s / the episode's longest stop when that is "
                 "longer than 5 s");
+  cmd->add_option("--from-pool", a->from_pool,
+                  "flop: start every population around this pool's targets instead of at random")
+      ->check(CLI::ExistingFile);
+  cmd->add_flag("--penalise-unknown", o.episode.penalise_unknown,
+                "flop: scale forward progress by the square of the share of the episode every "
+                "board named a face");
   cmd->add_flag("--penalise-over-stall", o.episode.penalise_over_stall,
                 "flop (sine ignores it): scale progress by the share of the episode within the "
                 "motors' stall tension");

@@ -21,6 +21,9 @@ struct EpisodeConfig {
   // Scale it by sim::kLongestAllowedStop_s / the longest stop when that stop is longer
   // (stop_penalised_m).
   bool penalise_stops = false;
+  // Scale it by the square of the share of the episode every board named a face
+  // (unknown_penalised_m).
+  bool penalise_unknown = false;
   // HIL's timing in the lockstep runner (sim::apply_jitter): board phases and late frames, so a
   // pool is not tuned to a perfectly lockstep bus.
   bool jitter = false;

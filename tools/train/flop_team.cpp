@@ -54,6 +54,10 @@ TeamResult evaluate_flop_episode(const fw::Pool& pool, const EpisodeConfig& conf
     r.fitness_m = stop_penalised_m(r.fitness_m, s.figures.stops.longest_without_state_change_s,
                                    sim::kLongestAllowedStop_s);
   }
+  if (config.penalise_unknown) {
+    r.fitness_m =
+        unknown_penalised_m(r.fitness_m, s.figures.stops.unknown_state_s, config.duration_s);
+  }
   r.speed_m_per_min = s.speed_toward_goal_m_per_min;
   r.progress_toward_goal_m = s.progress_toward_goal_m;
   r.displacement_m = s.displacement_m;

@@ -35,4 +35,17 @@ constexpr double stop_penalised_m(double fitness_m, double longest_stop_s, doubl
   return fitness_m * bound_s / longest_stop_s;
 }
 
+// The unknown penalty (train --penalise-unknown): forward progress scaled by the square of the
+// share of the episode in which every board named a face. A flop that throws the robot off its
+// face costs a recovery's seconds each time it happens, not only when two in a row make a stop
+// over the bound, so evolution selects against the failed flops themselves (13 % of the time
+// unknown: 0.76 of the progress; 3 %: 0.94).
+constexpr double unknown_penalised_m(double fitness_m, double unknown_s, double episode_s) {
+  if (fitness_m <= 0.0 || !(episode_s > 0.0)) return fitness_m;
+  double known = 1.0 - unknown_s / episode_s;
+  if (!(known > 0.0)) known = 0.0;
+  if (known > 1.0) known = 1.0;
+  return fitness_m * known * known;
+}
+
 }  // namespace sb::train

@@ -32,6 +32,8 @@ void TrainOptions::validate() const {
   require(sine.min_frequency_hz > 0.0 && sine.max_frequency_hz > sine.min_frequency_hz,
           "--sine-frequency-range: needs 0 < min < max");
   require(sine.shared_frequency_hz >= 0.0, "--sine-frequency: must be >= 0");
+  require(initial_team.empty() || controller == ControllerKind::kFlop,
+          "--from-pool: only a flop run starts from a pool");
   sim::validate(episode.sim);
 }
 
@@ -52,6 +54,7 @@ std::string to_json_text(const TrainOptions& o) {
         {"broken_muscle_random", o.episode.broken_muscle_random},
         {"penalise_over_stall", o.episode.penalise_over_stall},
         {"penalise_stops", o.episode.penalise_stops},
+        {"penalise_unknown", o.episode.penalise_unknown},
         {"jitter", o.episode.jitter},
         {"randomise", o.episode.randomise},
         {"sim", nlohmann::ordered_json::parse(sim::to_json_text(o.episode.sim))}}},
@@ -60,6 +63,8 @@ std::string to_json_text(const TrainOptions& o) {
         {"min_frequency_hz", o.sine.min_frequency_hz},
         {"max_frequency_hz", o.sine.max_frequency_hz},
         {"shared_frequency_hz", o.sine.shared_frequency_hz}}},
+      {"initial_team", o.initial_team},
+      {"initial_pool", o.initial_pool},
       {"command", o.command},
   };
   return j.dump();
@@ -84,6 +89,7 @@ TrainOptions parse_train_options(const std::string& json_text) {
   // Absent from checkpoints written before the option existed.
   o.episode.penalise_over_stall = e.value("penalise_over_stall", false);
   o.episode.penalise_stops = e.value("penalise_stops", false);
+  o.episode.penalise_unknown = e.value("penalise_unknown", false);
   o.episode.jitter = e.value("jitter", false);
   o.episode.randomise = e.value("randomise", false);
   o.episode.sim = sim::parse_sim_config(e.at("sim").dump());
@@ -92,6 +98,9 @@ TrainOptions parse_train_options(const std::string& json_text) {
   o.sine.min_frequency_hz = s.at("min_frequency_hz").get<double>();
   o.sine.max_frequency_hz = s.at("max_frequency_hz").get<double>();
   o.sine.shared_frequency_hz = s.at("shared_frequency_hz").get<double>();
+  // Absent from checkpoints written before the option existed.
+  o.initial_team = j.value("initial_team", std::vector<std::vector<double>>{});
+  o.initial_pool = j.value("initial_pool", std::string{});
   o.command = j.at("command").get<std::string>();
   return o;
 }

@@ -4,6 +4,7 @@
 // documented choices (tools/train/README.md).
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "tools/train/episode_spec.hpp"
 #include "tools/train/sine_team.hpp"
@@ -26,7 +27,12 @@ struct TrainOptions {
   int validation_episodes = 8;
   EpisodeConfig episode;
   SineRanges sine;
-  std::string command;  // the command line, recorded in outputs
+  // Flop: every population starts around this team (train --from-pool: a pool's two targets
+  // per role, role by role; member 0 the team itself, the others mutated from it) instead of
+  // uniformly at random, so a pool can be trained on under a new measure. Empty: at random.
+  std::vector<std::vector<double>> initial_team;
+  std::string initial_pool;  // the file initial_team was read from, for the record
+  std::string command;       // the command line, recorded in outputs
 
   // Throws std::invalid_argument naming the first bad option ("--teams: must be >= 1").
   void validate() const;

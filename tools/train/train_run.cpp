@@ -71,6 +71,7 @@ json fitness_json(const TrainOptions& o, const TrainState& s, const Validation& 
          {"jitter", o.episode.jitter},
          {"randomise", o.episode.randomise},
          {"penalise_stops", o.episode.penalise_stops},
+         {"penalise_unknown", o.episode.penalise_unknown},
          {"other", v.other.name},
          {"other_validation_fitness_m", v.other.fitness_m},
          {"generations", s.generations_done},
@@ -108,6 +109,7 @@ std::filesystem::path write_flop_pool(const std::filesystem::path& dir, const Tr
                   v.chosen.speed_m_per_min, o.validation_episodes);
   }
   meta.description = description;
+  if (!o.initial_pool.empty()) meta.description += " Started from " + o.initial_pool + ".";
   meta.origin.kind = "evolved";
   meta.origin.command = o.command;
   meta.origin.seed = o.seed;

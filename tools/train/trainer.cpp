@@ -49,7 +49,11 @@ Trainer::Trainer(TrainOptions options)
     : options_(std::move(options)), coevolution_(coevolution_params(options_)) {
   options_.validate();
   state_.rng = TrainRng(sim::mix_seed(options_.seed, kPopulationStream));
-  coevolution_.initialise_random(state_.rng);
+  if (options_.initial_team.empty()) {
+    coevolution_.initialise_random(state_.rng);
+  } else {
+    coevolution_.initialise_around(options_.initial_team, state_.rng);
+  }
 }
 
 Trainer::Trainer(TrainOptions options, TrainState state)
