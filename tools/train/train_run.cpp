@@ -56,11 +56,16 @@ json candidate_json(const Candidate& c) {
 // What the pool file's origin.fitness records: the validation of the chosen pool and how the
 // training ended.
 json fitness_json(const TrainOptions& o, const TrainState& s, const Validation& v) {
-  const char* flop_measure =
-      o.episode.penalise_over_stall
-          ? "progress toward the goal (m) per episode, scaled by the share of cycles within the "
-            "motors' stall tension"
-          : "progress toward the goal (m) per episode";
+  std::string flop_measure = "progress toward the goal (m) per episode";
+  if (o.episode.penalise_over_stall) {
+    flop_measure += ", scaled by the share of cycles within the motors' stall tension";
+  }
+  if (o.episode.penalise_stops) {
+    flop_measure += ", scaled by 5 s / the longest stop when that is longer";
+  }
+  if (o.episode.penalise_unknown) {
+    flop_measure += ", scaled by the squared share of the episode on a named face";
+  }
   json j{{"measure", o.controller == ControllerKind::kFlop
                          ? flop_measure
                          : "horizontal distance in any direction (m) per episode"},
@@ -90,24 +95,19 @@ json fitness_json(const TrainOptions& o, const TrainState& s, const Validation& 
 std::filesystem::path write_flop_pool(const std::filesystem::path& dir, const TrainOptions& o,
                                       const TrainState& s, const Validation& v) {
   policies::PoolMetadata meta;
+  const bool penalised =
+      o.episode.penalise_over_stall || o.episode.penalise_stops || o.episode.penalise_unknown;
   char description[400];
-  if (o.episode.penalise_over_stall) {
-    std::snprintf(description, sizeof description,
-                  "Evolved by flop-and-roll coevolution, progress scaled by the time within the "
-                  "motors' stall tension: %d generations x %d teams x %g s episodes, seed %llu; "
-                  "validation fitness %.2f m, %.1f m/min toward the goal, over %d episodes.",
-                  s.generations_done, o.teams, o.episode.duration_s,
-                  static_cast<unsigned long long>(o.seed), v.chosen.fitness_m,
-                  v.chosen.speed_m_per_min, o.validation_episodes);
-  } else {
-    std::snprintf(description, sizeof description,
-                  "Evolved by flop-and-roll coevolution: %d generations x %d teams x %g s "
-                  "episodes, seed %llu; validation %.2f m toward the goal (%.1f m/min) over %d "
-                  "episodes.",
-                  s.generations_done, o.teams, o.episode.duration_s,
-                  static_cast<unsigned long long>(o.seed), v.chosen.fitness_m,
-                  v.chosen.speed_m_per_min, o.validation_episodes);
-  }
+  std::snprintf(description, sizeof description,
+                "Evolved by flop-and-roll coevolution%s: %d generations x %d teams x %g s "
+                "episodes, seed %llu; validation %s%.2f m, %.1f m/min toward the goal, over %d "
+                "episodes.",
+                o.episode.penalise_over_stall
+                    ? ", progress scaled by the time within the motors' stall tension"
+                    : "",
+                s.generations_done, o.teams, o.episode.duration_s,
+                static_cast<unsigned long long>(o.seed), penalised ? "fitness " : "",
+                v.chosen.fitness_m, v.chosen.speed_m_per_min, o.validation_episodes);
   meta.description = description;
   if (!o.initial_pool.empty()) meta.description += " Started from " + o.initial_pool + ".";
   meta.origin.kind = "evolved";
