@@ -201,10 +201,12 @@ struct PlainAndPenalised {
   TeamResult penalised;
 };
 
-PlainAndPenalised with_and_without(bool EpisodeConfig::*option) {
+PlainAndPenalised with_and_without(bool EpisodeConfig::*option,
+                                   double stop_penalty_bound_s = sim::kLongestAllowedStop_s) {
   EpisodeConfig config;
   config.duration_s = 10.0;
   config.settle_s = 1.0;
+  config.stop_penalty_bound_s = stop_penalty_bound_s;
   const fw::Pool pool = policies::load_pool_file(SB_STRAINING_POOL_FILE);
   // An episode in which the pool strains its cables (5 % of the time over the stall; seed 5 did
   // until the recoveries' unknown bound went to 0.5 s, then not at all in its 10 s).
@@ -244,6 +246,13 @@ TEST(Training, StopPenaltyScalesForwardProgressByTheBoundOverTheLongestStop) {
       penalised.fitness_m,
       stop_penalised_m(plain.fitness_m, plain.figures.stops.longest_without_state_change_s,
                        sim::kLongestAllowedStop_s));
+  // A lower bound (--stop-penalty-bound) reaches a stop the 5 s one lets pass.
+  const double longest_s = plain.figures.stops.longest_without_state_change_s;
+  ASSERT_GT(longest_s, 1.0) << "the episode must have a stop to count from";
+  const auto [plain_again, lower] = with_and_without(&EpisodeConfig::penalise_stops, 1.0);
+  EXPECT_EQ(plain_again.fitness_m, plain.fitness_m);
+  EXPECT_DOUBLE_EQ(lower.fitness_m, stop_penalised_m(plain.fitness_m, longest_s, 1.0));
+  EXPECT_LT(lower.fitness_m, plain.fitness_m);
 }
 
 TEST(Training, UnknownPenaltyScalesForwardProgressByTheKnownShareSquared) {

@@ -103,6 +103,7 @@ void refuse_with_resume(const CLI::App& cmd) {
                            "--randomise",
                            "--penalise-stops",
                            "--penalise-unknown",
+                           "--stop-penalty-bound",
                            "--from-pool"}) {
     if (cmd.count(name) > 0) {
       throw std::runtime_error(
@@ -340,8 +341,11 @@ void register_train_command(CLI::App& app) {
                 "motor model per episode from the config's randomise ranges (validation stays "
                 "nominal)");
   cmd->add_flag("--penalise-stops", o.episode.penalise_stops,
-                "flop: scale forward progress by 5 s / the episode's longest stop when that is "
-                "longer than 5 s");
+                "flop: scale forward progress by the bound (--stop-penalty-bound, 5 s) / the "
+                "episode's longest stop when that is longer");
+  cmd->add_option("--stop-penalty-bound", o.episode.stop_penalty_bound_s,
+                  "flop: the stop --penalise-stops counts from (s)")
+      ->capture_default_str();
   cmd->add_option("--from-pool", a->from_pool,
                   "flop: start every population around this pool's targets instead of at random")
       ->check(CLI::ExistingFile);

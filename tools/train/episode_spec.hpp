@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "sim_hal/config/sim_config.hpp"
+#include "sim_hal/lockstep/run_figures.hpp"
 
 namespace sb::train {
 
@@ -18,9 +19,11 @@ struct EpisodeConfig {
   // Scale a flop team's forward progress by the share of the episode its cables spent within the
   // motors' stall tension, so pools that roll by straining the cables lose to ones that do not.
   bool penalise_over_stall = false;
-  // Scale it by sim::kLongestAllowedStop_s / the longest stop when that stop is longer
-  // (stop_penalised_m).
+  // Scale it by stop_penalty_bound_s / the longest stop when that stop is longer
+  // (stop_penalised_m). A bound below the 5 s a stop is a failure at acts on the episodes that
+  // come close to one, which are many more than those that fail.
   bool penalise_stops = false;
+  double stop_penalty_bound_s = sim::kLongestAllowedStop_s;
   // Scale it by the square of the share of the episode every board named a face
   // (unknown_penalised_m).
   bool penalise_unknown = false;

@@ -52,7 +52,7 @@ TeamResult evaluate_flop_episode(const fw::Pool& pool, const EpisodeConfig& conf
                                config.penalise_over_stall);
   if (config.penalise_stops) {
     r.fitness_m = stop_penalised_m(r.fitness_m, s.figures.stops.longest_without_state_change_s,
-                                   sim::kLongestAllowedStop_s);
+                                   config.stop_penalty_bound_s);
   }
   if (config.penalise_unknown) {
     r.fitness_m =

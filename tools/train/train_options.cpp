@@ -28,6 +28,7 @@ void TrainOptions::validate() const {
   require(episode.duration_s > 0.0, "--episode-s: must be > 0");
   require(episode.settle_s >= 0.0, "--settle-s: must be >= 0");
   require(episode.goal_distance_m > 0.0, "--goal-distance: must be > 0");
+  require(episode.stop_penalty_bound_s > 0.0, "--stop-penalty-bound: must be > 0 s");
   require(sine.max_amplitude_m > 0.0, "--sine-max-amplitude: must be > 0");
   require(sine.min_frequency_hz > 0.0 && sine.max_frequency_hz > sine.min_frequency_hz,
           "--sine-frequency-range: needs 0 < min < max");
@@ -54,6 +55,7 @@ std::string to_json_text(const TrainOptions& o) {
         {"broken_muscle_random", o.episode.broken_muscle_random},
         {"penalise_over_stall", o.episode.penalise_over_stall},
         {"penalise_stops", o.episode.penalise_stops},
+        {"stop_penalty_bound_s", o.episode.stop_penalty_bound_s},
         {"penalise_unknown", o.episode.penalise_unknown},
         {"jitter", o.episode.jitter},
         {"randomise", o.episode.randomise},
@@ -89,6 +91,7 @@ TrainOptions parse_train_options(const std::string& json_text) {
   // Absent from checkpoints written before the option existed.
   o.episode.penalise_over_stall = e.value("penalise_over_stall", false);
   o.episode.penalise_stops = e.value("penalise_stops", false);
+  o.episode.stop_penalty_bound_s = e.value("stop_penalty_bound_s", sim::kLongestAllowedStop_s);
   o.episode.penalise_unknown = e.value("penalise_unknown", false);
   o.episode.jitter = e.value("jitter", false);
   o.episode.randomise = e.value("randomise", false);

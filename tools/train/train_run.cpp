@@ -61,7 +61,10 @@ json fitness_json(const TrainOptions& o, const TrainState& s, const Validation& 
     flop_measure += ", scaled by the share of cycles within the motors' stall tension";
   }
   if (o.episode.penalise_stops) {
-    flop_measure += ", scaled by 5 s / the longest stop when that is longer";
+    char bound[80];
+    std::snprintf(bound, sizeof bound, ", scaled by %g s / the longest stop when that is longer",
+                  o.episode.stop_penalty_bound_s);
+    flop_measure += bound;
   }
   if (o.episode.penalise_unknown) {
     flop_measure += ", scaled by the squared share of the episode on a named face";
@@ -76,6 +79,7 @@ json fitness_json(const TrainOptions& o, const TrainState& s, const Validation& 
          {"jitter", o.episode.jitter},
          {"randomise", o.episode.randomise},
          {"penalise_stops", o.episode.penalise_stops},
+         {"stop_penalty_bound_s", o.episode.stop_penalty_bound_s},
          {"penalise_unknown", o.episode.penalise_unknown},
          {"other", v.other.name},
          {"other_validation_fitness_m", v.other.fitness_m},
