@@ -17,7 +17,8 @@ tenths_mm='map(map(. * 10000 | round))'
 want="$(jq -c "[.targets_m.closed, .targets_m.open] | transpose | $tenths_mm" "$pool")"
 got="$(jq -c ".options.initial_team | $tenths_mm" "$d/run/checkpoint.json")"
 [ "$got" = "$want" ] || fail "checkpoint's initial team $got is not the pool's $want"
-[ "$(jq -r '.options.initial_pool' "$d/run/checkpoint.json")" = "$pool" ] || fail "pool file not recorded"
+crc="$(jq -r .crc32 "$pool")"
+[ "$(jq -r '.options.initial_pool' "$d/run/checkpoint.json")" = "$pool (CRC $crc)" ] || fail "pool file and CRC not recorded"
 jq -e '.origin.config.initial_pool' "$d/run/pool.json" >/dev/null || fail "the new pool's origin does not say where it started"
 
 rc=0
