@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# `superball train flop --from-pool POOL`: the run starts from the pool (the pool file and its
-# targets recorded in the checkpoint and the new pool's origin), and --resume refuses it (a
-# resumed run takes its start from its checkpoint).
+# `superball train flop --from-pool POOL`: the run starts from the pool (the pool file, its CRC
+# and its targets recorded in the checkpoint and the new pool's origin), and --resume refuses it
+# (a resumed run takes its start from its checkpoint); --stop-penalty-bound needs --penalise-stops.
 #   test_train_from_pool.sh SUPERBALL POOL
 set -euo pipefail
 superball="$1" pool="$2"
@@ -29,4 +29,8 @@ rc=0
 msg="$("$superball" train sine --out "$d/sine" --from-pool "$pool" "${tiny[@]}" 2>&1)" || rc=$?
 [ "$rc" -ne 0 ] || fail "a sine run took a pool"
 [ "$(printf '%s\n' "$msg" | wc -l)" -eq 1 ] || fail "not one line: $msg"
-echo "ok: started from the pool and recorded it; --resume and sine refuse --from-pool"
+rc=0
+msg="$("$superball" train flop --out "$d/bound" --stop-penalty-bound 3 "${tiny[@]}" 2>&1)" || rc=$?
+[ "$rc" -ne 0 ] || fail "--stop-penalty-bound without --penalise-stops was run"
+[[ $msg == *"requires --penalise-stops"* ]] || fail "no clear refusal: $msg"
+echo "ok: started from the pool and recorded it; --resume and sine refuse --from-pool; a stop bound needs --penalise-stops"

@@ -344,12 +344,14 @@ void register_train_command(CLI::App& app) {
                 "flop: draw damping, stiffness, endcap masses, friction, sensor noise and the "
                 "motor model per episode from the config's randomise ranges (validation stays "
                 "nominal)");
-  cmd->add_flag("--penalise-stops", o.episode.penalise_stops,
-                "flop: scale forward progress by the bound (--stop-penalty-bound, 5 s) / the "
-                "episode's longest stop when that is longer");
+  CLI::Option* penalise_stops =
+      cmd->add_flag("--penalise-stops", o.episode.penalise_stops,
+                    "flop: scale forward progress by the bound (--stop-penalty-bound, 5 s) / the "
+                    "episode's longest stop when that is longer");
   cmd->add_option("--stop-penalty-bound", o.episode.stop_penalty_bound_s,
                   "flop: the stop --penalise-stops counts from (s)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->needs(penalise_stops);
   cmd->add_option("--from-pool", a->from_pool,
                   "flop: start every population around this pool's targets instead of at random")
       ->check(CLI::ExistingFile);
