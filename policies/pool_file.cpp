@@ -42,12 +42,6 @@ std::string shortest(T v) {
   return std::string(buf.data(), r.ptr);
 }
 
-std::string hex32(std::uint32_t v) {
-  std::array<char, 11> buf{};
-  std::snprintf(buf.data(), buf.size(), "0x%08x", v);
-  return buf.data();
-}
-
 // "a string (\"nan\")", "null", "an array", ... for wrong-type messages.
 std::string describe(const Json& j) {
   switch (j.type()) {
@@ -235,6 +229,12 @@ std::string indent(const std::string& text, const std::string& pad) {
 
 }  // namespace
 
+std::string crc32_text(std::uint32_t crc32) {
+  std::array<char, 11> buf{};
+  std::snprintf(buf.data(), buf.size(), "0x%08x", crc32);
+  return buf.data();
+}
+
 PoolFile parse_pool_file(std::string_view json_text, std::string_view source) {
   const Reader in(source);
   Json doc;
@@ -275,8 +275,8 @@ PoolFile parse_pool_file(std::string_view json_text, std::string_view source) {
   file.pool = fw::make_pool(version, targets_m);
   const std::uint32_t written = in.crc(doc);
   if (written != file.pool.crc32) {
-    in.fail("crc32 " + hex32(written) + " does not match the targets (" + hex32(file.pool.crc32) +
-            ")");
+    in.fail("crc32 " + crc32_text(written) + " does not match the targets (" +
+            crc32_text(file.pool.crc32) + ")");
   }
   if (const auto it = doc.find("signature"); it != doc.end()) {
     in.expect_object(*it, "signature");
@@ -350,7 +350,7 @@ std::string format_checked(const fw::Pool& pool, const PoolMetadata& metadata,
     out += std::string("\n    ]") + (k + 1 < sb::pool::kCanonicalStates ? "," : "") + "\n";
   }
   out += "  },\n";
-  out += "  \"crc32\": \"" + hex32(q.crc32) + "\"";
+  out += "  \"crc32\": \"" + crc32_text(q.crc32) + "\"";
   if (signature) {
     out += ",\n  \"signature\": {\n";
     out += "    \"key_id\": \"" + hex_bytes(signature->key_id) + "\",\n";

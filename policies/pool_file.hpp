@@ -50,6 +50,9 @@ class PoolFileError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A pool's CRC-32 as the file's "crc32" field writes it: "0x2ebcf2b1".
+std::string crc32_text(std::uint32_t crc32);
+
 // Reads and validates a pool file; throws PoolFileError ("<path>: <problem>") on any defect.
 PoolFile read_pool_file(const std::filesystem::path& path);
 fw::Pool load_pool_file(const std::filesystem::path& path);

@@ -139,10 +139,8 @@ train::TrainOptions resolve_options(const TrainArgs& a, train::ControllerKind ki
   if (!a.from_pool.empty()) {
     const fw::Pool from = policies::load_pool_file(a.from_pool);
     o.initial_team = train::team_from_pool(from);
-    char crc[16];
-    std::snprintf(crc, sizeof crc, "0x%08x", static_cast<unsigned>(from.crc32));
     // The file's name and its targets' CRC: a committed pool retrained in place is still named.
-    o.initial_pool = a.from_pool + " (CRC " + crc + ")";
+    o.initial_pool = a.from_pool + " (CRC " + policies::crc32_text(from.crc32) + ")";
   }
   o.command = command_line();
   try {

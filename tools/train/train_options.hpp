@@ -31,7 +31,7 @@ struct TrainOptions {
   // per role, role by role; member 0 the team itself, the others mutated from it) instead of
   // uniformly at random, so a pool can be trained on under a new measure. Empty: at random.
   std::vector<std::vector<double>> initial_team;
-  std::string initial_pool;  // the file initial_team was read from, for the record
+  std::string initial_pool;  // the file initial_team was read from and its CRC, for the record
   std::string command;       // the command line, recorded in outputs
 
   // Throws std::invalid_argument naming the first bad option ("--teams: must be >= 1").
