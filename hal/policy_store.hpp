@@ -19,6 +19,8 @@ inline constexpr int kPolicySlots = 2;
 inline constexpr std::size_t kPolicySlotBytes = 512;
 // The key record (firmware/control/key_record.hpp, 120 bytes) fits the same bound.
 inline constexpr std::size_t kKeyRecordMaxBytes = kPolicySlotBytes;
+// Room for the board's safety record (firmware/safety/safety_record.hpp, 12 bytes).
+inline constexpr std::size_t kSafetyRecordMaxBytes = 64;
 
 class PolicyStore {
  public:
@@ -50,6 +52,13 @@ class PolicyStore {
   // Replaces it durably; false on a storage failure, the old value kept. A store that cannot
   // keep it makes the board refuse every signed command.
   virtual bool write_command_counter(std::uint32_t /*counter*/) { return false; }
+  // The safety record (the e-stop latch), as read() (0: none) and write(), kept on failure. Its
+  // content is the firmware's to judge; a store that cannot keep it leaves the board stopped.
+  virtual std::size_t read_safety_record(std::span<std::uint8_t> /*out*/) const { return 0; }
+  virtual bool write_safety_record(std::span<const std::uint8_t> /*bytes*/) { return false; }
+  // Nothing had ever been written to the store when it was opened: a new board, whose missing
+  // safety record is not a lost one.
+  virtual bool blank() const { return false; }
 };
 
 }  // namespace sb::hal

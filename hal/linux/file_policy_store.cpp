@@ -20,6 +20,11 @@ constexpr const char* kKeyName = "key.bin";
 constexpr const char* kKeyTempName = "key.bin.tmp";
 constexpr const char* kCounterName = "counter";
 constexpr const char* kCounterTempName = "counter.tmp";
+constexpr const char* kSafetyName = "safety";
+constexpr const char* kSafetyTempName = "safety.tmp";
+// Every file the store keeps: a directory with none of them is a new board's.
+constexpr std::array<const char*, 6> kStoreFiles = {kSlotNames[0], kSlotNames[1], kMarkerName,
+                                                    kKeyName,      kCounterName,  kSafetyName};
 constexpr std::size_t kCounterBytes = 4;
 // The longest valid marker, "1 0\n", and one byte more to tell a longer file from it.
 constexpr std::size_t kMarkerReadBytes = 5;
@@ -91,6 +96,7 @@ FilePolicyStoreOpenResult FilePolicyStore::open(const char* directory, FileOps& 
   ops.unlinkat(fd, kMarkerTempName);
   ops.unlinkat(fd, kKeyTempName);
   ops.unlinkat(fd, kCounterTempName);
+  ops.unlinkat(fd, kSafetyTempName);
 
   result.store.reset(new (std::nothrow) FilePolicyStore(ops, fd));
   if (!result.store) {
@@ -100,6 +106,13 @@ FilePolicyStoreOpenResult FilePolicyStore::open(const char* directory, FileOps& 
   }
   result.store->read_marker();
   result.store->read_counter();
+  result.store->blank_ = true;
+  for (const char* name : kStoreFiles) {
+    const int f = ops.openat(fd, name, O_RDONLY, 0);
+    // Anything but "not there" (a file we cannot open, say) is not a blank store.
+    if (f >= 0 || errno != ENOENT) result.store->blank_ = false;
+    if (f >= 0) ops.close(f);
+  }
   return result;
 }
 
@@ -218,6 +231,19 @@ bool FilePolicyStore::write_order(int newest, int previous) {
     // the new one: believe the disk.
     read_marker();
   }
+  return last_errno_ == 0;
+}
+
+std::size_t FilePolicyStore::read_safety_record(std::span<std::uint8_t> out) const {
+  return read_file(kSafetyName, out);
+}
+
+bool FilePolicyStore::write_safety_record(std::span<const std::uint8_t> bytes) {
+  if (bytes.size() > kSafetyRecordMaxBytes) {
+    last_errno_ = EFBIG;
+    return false;
+  }
+  last_errno_ = replace_file(kSafetyName, kSafetyTempName, bytes);
   return last_errno_ == 0;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // hal::PolicyStore backed by a directory: slot0.bin, slot1.bin, key.bin, counter (the signed
-// commands' counter, 4 bytes little-endian) and an `active` marker
+// commands' counter, 4 bytes little-endian), safety (the e-stop latch's record, the firmware's
+// format) and an `active` marker
 // holding the activation order, newest first: "1 0\n" (slot 1 active, slot 0 before it), "0\n",
 // or "\n" (nothing active: the built-in pool).
 //
@@ -56,6 +57,10 @@ class FilePolicyStore final : public PolicyStore {
   // Read at open() (a missing or malformed file is 0) and kept, like the marker.
   std::uint32_t command_counter() const override { return counter_; }
   bool write_command_counter(std::uint32_t counter) override;
+  std::size_t read_safety_record(std::span<std::uint8_t> out) const override;
+  bool write_safety_record(std::span<const std::uint8_t> bytes) override;
+  // None of the store's files was there at open(): a new board's directory.
+  bool blank() const override { return blank_; }
 
   // The errno of the last failed write()/activate(), for diagnostics.
   int last_errno() const { return last_errno_; }
@@ -75,6 +80,7 @@ class FilePolicyStore final : public PolicyStore {
   int order_[2] = {-1, -1};  // activation order, newest first; -1: none
   int last_errno_ = 0;
   std::uint32_t counter_ = 0;
+  bool blank_ = false;
 };
 
 }  // namespace sb::hal

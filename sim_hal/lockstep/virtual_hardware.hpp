@@ -9,6 +9,7 @@
 #include "hal/endcap_sensor.hpp"
 #include "hal/muscle_drive.hpp"
 #include "hal/policy_store.hpp"
+#include "hal/ram_record.hpp"
 #include "sim_hal/virtual_robot.hpp"
 
 namespace sb::sim {
@@ -44,18 +45,27 @@ class VirtualEndcapSensor final : public hal::EndcapSensor {
   int node_;
 };
 
-// A board's A/B pool storage held in memory (a simulated board starts with an empty store and so
-// runs its built-in pool unless a test fills a slot).
+// A board's store held in memory (a simulated board starts with a blank store and so runs its
+// built-in pool unless a test fills a slot). It outlives a board killed and restarted in a run,
+// as a real board's flash does.
 class MemoryPolicyStore final : public hal::PolicyStore {
  public:
   int active_slot() const override { return active_; }
   std::size_t read(int slot, std::span<std::uint8_t> out) const override;
   bool write(int slot, std::span<const std::uint8_t> bytes) override;
   bool activate(int slot) override;
+  std::size_t read_safety_record(std::span<std::uint8_t> out) const override {
+    return safety_.read(out);
+  }
+  bool write_safety_record(std::span<const std::uint8_t> bytes) override {
+    return safety_.write(bytes);
+  }
+  bool blank() const override { return !safety_.written(); }
 
  private:
   std::array<std::vector<std::uint8_t>, hal::kPolicySlots> slots_{};
   int active_ = -1;
+  hal::RamRecord<hal::kSafetyRecordMaxBytes> safety_;
 };
 
 }  // namespace sb::sim

@@ -444,6 +444,87 @@ TEST(FilePolicyStoreCrash, UploadCutAtEveryByteLeavesTheOldOrTheNewPool) {
   }
 }
 
+std::vector<std::uint8_t> read_safety(const PolicyStore& store) {
+  std::array<std::uint8_t, kSafetyRecordMaxBytes> buffer{};
+  const std::size_t n = store.read_safety_record(buffer);
+  return {buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(std::min(n, buffer.size()))};
+}
+
+// The safety record (the e-stop latch, firmware/safety/safety_record.hpp): kept across instances;
+// a directory with none of the store's files is blank, one with any of them is not.
+TEST(FilePolicyStore, SafetyRecordPersistsAndOnlyANewDirectoryIsBlank) {
+  TempDir dir;
+  {
+    auto store = open_store(dir);
+    ASSERT_TRUE(store);
+    EXPECT_TRUE(store->blank());
+    EXPECT_TRUE(read_safety(*store).empty());
+    ASSERT_TRUE(store->write_safety_record(bytes(12, 0x5A)));
+    EXPECT_TRUE(store->blank()) << "as it was when opened";
+    EXPECT_FALSE(store->write_safety_record(bytes(kSafetyRecordMaxBytes + 1, 1)));
+    EXPECT_EQ(store->last_errno(), EFBIG);
+  }
+  {
+    auto store = open_store(dir);
+    ASSERT_TRUE(store);
+    EXPECT_FALSE(store->blank());
+    EXPECT_EQ(read_safety(*store), bytes(12, 0x5A));
+  }
+  // A store with history whose record is gone is not blank: the firmware calls that lost.
+  for (const char* name : {"slot0.bin", "slot1.bin", "active", "key.bin", "counter", "safety"}) {
+    TempDir other;
+    put_file(other.file(name), "x");
+    auto store = open_store(other);
+    ASSERT_TRUE(store);
+    EXPECT_FALSE(store->blank()) << name;
+  }
+}
+
+// The latched record replaces the unlatched one, cut at every unit with the page cache lost: the
+// store holds one of the two records, whole.
+TEST(FilePolicyStoreCrash, SafetyRecordCutAtEveryByteIsTheOldOrTheNew) {
+  const auto old_record = bytes(12, 0x11);
+  const auto new_record = bytes(12, 0x22);
+  test::CrashDisk base;
+  {
+    auto s = FilePolicyStore::open("disk", base);
+    ASSERT_TRUE(s.store);
+    ASSERT_TRUE(s.store->write_safety_record(old_record));
+  }
+  base.power_cycle();
+  long total = 0;
+  {
+    test::CrashDisk probe = base;
+    auto s = FilePolicyStore::open("disk", probe);
+    ASSERT_TRUE(s.store);
+    probe.arm(-1);
+    ASSERT_TRUE(s.store->write_safety_record(new_record));
+    total = probe.units_used();
+  }
+  int saw_old = 0, saw_new = 0;
+  for (long n = 0; n <= total; ++n) {
+    test::CrashDisk disk = base;
+    {
+      auto s = FilePolicyStore::open("disk", disk);
+      ASSERT_TRUE(s.store);
+      disk.arm(n);
+      s.store->write_safety_record(new_record);
+    }
+    disk.power_cycle(false);
+    auto s = FilePolicyStore::open("disk", disk);
+    ASSERT_TRUE(s.store);
+    const auto got = read_safety(*s.store);
+    if (got == old_record) {
+      ++saw_old;
+    } else {
+      EXPECT_EQ(got, new_record) << "cut at unit " << n;
+      ++saw_new;
+    }
+  }
+  EXPECT_GE(saw_old, 12);
+  EXPECT_GE(saw_new, 1);
+}
+
 // Slot 1 active over slot 0; rewriting slot 0 (the fallback) is cut at every unit. Slot 1 stays
 // active and whole; slot 0 is the fallback only while it still holds exactly the old pool.
 TEST(FilePolicyStoreCrash, RewritingTheFallbackCutAtEveryByteNeverMakesNewContentAFallback) {

@@ -7,11 +7,13 @@
 #include <cstring>
 #include <span>
 
+#include "hal/background_worker.hpp"
 #include "hal/can_port.hpp"
 #include "hal/clock.hpp"
 #include "hal/endcap_sensor.hpp"
 #include "hal/muscle_drive.hpp"
 #include "hal/policy_store.hpp"
+#include "hal/ram_record.hpp"
 
 namespace sb::fw::test {
 
@@ -194,14 +196,47 @@ class FakeStore : public hal::PolicyStore {
     return true;
   }
 
+  std::size_t read_safety_record(std::span<std::uint8_t> out) const override {
+    return safety.read(out);
+  }
+  bool write_safety_record(std::span<const std::uint8_t> bytes) override {
+    return !fail_safety && safety.write(bytes);
+  }
+  bool blank() const override { return blank_store && !safety.written(); }
+
   int active = -1;
   int previous = -1;
   std::uint32_t counter = 0;
   bool fail_counter = false;
+  hal::RamRecord<hal::kSafetyRecordMaxBytes> safety;
+  bool fail_safety = false;
+  bool blank_store = true;  // false: a store with history, whose missing record was lost
   std::array<std::array<std::uint8_t, hal::kPolicySlotBytes>, hal::kPolicySlots> slots{};
   std::array<std::size_t, hal::kPolicySlots> sizes{};
   std::array<std::uint8_t, hal::kKeyRecordMaxBytes> key_record{};
   std::size_t key_size = 0;
+};
+
+// A worker that runs its job only when the test says so: step() goes on meanwhile.
+class ManualWorker final : public hal::BackgroundWorker {
+ public:
+  bool start(hal::BackgroundJob& job) override {
+    if (pending_ != nullptr) return false;
+    pending_ = &job;
+    ++started;
+    return true;
+  }
+  bool idle() const override { return pending_ == nullptr; }
+  bool pending() const { return pending_ != nullptr; }
+  void run_pending() {
+    if (pending_ == nullptr) return;
+    pending_->run();
+    pending_ = nullptr;
+  }
+  int started = 0;
+
+ private:
+  hal::BackgroundJob* pending_ = nullptr;
 };
 
 }  // namespace sb::fw::test

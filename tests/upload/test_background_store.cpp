@@ -15,26 +15,6 @@
 namespace sb::fw::test {
 namespace {
 
-class ManualWorker final : public hal::BackgroundWorker {
- public:
-  bool start(hal::BackgroundJob& job) override {
-    if (pending_ != nullptr) return false;
-    pending_ = &job;
-    ++started;
-    return true;
-  }
-  bool idle() const override { return pending_ == nullptr; }
-  void run_pending() {
-    ASSERT_NE(pending_, nullptr);
-    pending_->run();
-    pending_ = nullptr;
-  }
-  int started = 0;
-
- private:
-  hal::BackgroundJob* pending_ = nullptr;
-};
-
 constexpr int kStrut = 1;
 const hal::PublicKey kRobot = fake_key(1);
 
