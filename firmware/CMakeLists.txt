@@ -12,6 +12,7 @@ add_library(sb_firmware STATIC
   control/pool_trust.cpp
   control/recovery.cpp
   protocol/messages.cpp
+  safety/safety_record.cpp
   safety/target_guard.cpp
   state/contact_assembler.cpp
   state/face_estimator.cpp

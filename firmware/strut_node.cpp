@@ -56,6 +56,7 @@ StrutNode::StrutNode(int strut_id, const StrutHardware& hardware, const Pool& bu
       contacts_(strut_id, config.status_timeout_us),
       faces_(FaceEstimatorConfig{config.face_debounce_samples, config.face_hold_timeout_us,
                                  config.face_landing_window_us}),
+      safety_job_(hardware.store),
       guard_(config.rest_length, config.max_target_step_m, config.feedback_timeout_us),
       recovery_(config.recovery),
       upload_(strut_id, hardware.can, hardware.store, trust_, config.rest_length, config.upload),
@@ -101,7 +102,8 @@ bool StrutNode::init() {
   load_pool();
   last_counters_ = hw_.can.error_counters();
   init_us_ = hw_.clock.now_us();
-  estop_.on_boot(init_us_);
+  estop_.on_boot(init_us_, read_persisted_estop(hw_.store));
+  telemetry_.safety_boot_state = estop_.boot_state();
   next_heartbeat_us_ = init_us_ + kHeartbeatPeriod_us;
   initialised_ = true;
   return filtered;
@@ -130,38 +132,58 @@ void StrutNode::apply_boot_pool(const BootPool& boot) {
 }
 
 void StrutNode::clear_faults() {
-  estop_.clear();
+  // An e-stop frame heard after the clear was judged survives it.
+  if (!estop_.clear(command_.clear_judged_events())) ++telemetry_.clears_overtaken;
   telemetry_.fault_history = 0;
   bus_error_ = false;
   recovery_.reset();
+}
+
+// Fail-safe: a frame of the e-stop class that cannot be read (another id of the class, short,
+// a reserved source) may have been a stop, so it latches and is counted.
+void StrutNode::on_estop_frame(const hal::CanFrame& frame, std::uint64_t rx_us) {
+  proto::EstopMsg msg;
+  if (frame.id != proto::message(proto::MsgId::kEstop).can_id(0) || !proto::decode(frame, msg) ||
+      msg.source_node >= kEstopSourceFirstReserved) {
+    ++telemetry_.estop_unreadable;
+    estop_.on_unreadable(rx_us);
+    return;
+  }
+  if (msg.source_node != estop_seq_source_) {
+    estop_seq_ = SequenceCheck{};
+    estop_seq_source_ = msg.source_node;
+  }
+  estop_.on_estop(msg, rx_us);
+  estop_seq_.on(msg.sequence, telemetry_.estop_sequence);
+}
+
+void StrutNode::persist_estop(std::uint64_t now_us) {
+  if (safety_job_started_) {
+    if (!worker_->idle()) return;
+    safety_job_started_ = false;
+    estop_.on_persisted(safety_job_.generation, safety_job_.ok, now_us);
+  }
+  if (!estop_.persist_due(now_us) || !worker_->idle()) return;
+  safety_job_.record = estop_.record();
+  safety_job_.generation = estop_.generation();
+  if (!worker_->start(safety_job_)) return;
+  safety_job_started_ = true;
+  if (worker_->idle()) persist_estop(now_us);  // an inline worker: done already
 }
 
 void StrutNode::handle_frame(const hal::CanFrame& frame) {
   // Every age is counted from the port's receive stamp (the kernel's, on SocketCAN), not from the
   // cycle start: a frame that waited in the queue is that much older.
   const std::uint64_t rx_us = frame.timestamp_us;
+  if (proto::class_of(frame.id) == proto::MsgClass::kEstop) {
+    on_estop_frame(frame, rx_us);
+    return;
+  }
   int instance = -1;
   const proto::MessageDesc* m = proto::find_message(frame.id, &instance);
   if (m == nullptr) return;
   bool ok = true;
   switch (m->key) {
-    case proto::MsgId::kEstop: {
-      proto::EstopMsg msg;
-      ok = proto::decode(frame, msg);
-      if (!ok) break;
-      // 254 and 255 mean "boot held" and "not held" wherever the source is reported.
-      if (msg.source_node >= kEstopSourceBootHold) {
-        ++telemetry_.rx_out_of_range;
-        break;
-      }
-      if (msg.source_node != estop_seq_source_) {
-        estop_seq_ = SequenceCheck{};
-        estop_seq_source_ = msg.source_node;
-      }
-      estop_seq_.on(msg.sequence, telemetry_.estop_sequence);
-      estop_.on_estop(msg, rx_us);
-      break;
-    }
     case proto::MsgId::kStrutStatus: {
       proto::StrutStatusMsg msg;
       ok = proto::decode(frame, msg);
@@ -214,6 +236,9 @@ void StrutNode::on_status(const proto::StrutStatusMsg& msg, std::uint64_t rx_us)
     ++telemetry_.rx_out_of_range;
     return;
   }
+  // Before the sequence check: a node forging a peer's stream can make the real frames look like
+  // repeats, but cannot unsend them, so a booting board hears the e-stop bit whatever it forges.
+  if ((msg.fault_word & kFaultEstop) != 0) peer_estop_rx_.note(rx_us);
   const auto s = static_cast<std::size_t>(msg.strut);
   if (!SequenceCheck::taken(status_seq_[s].on(msg.sequence, telemetry_.peer_status_sequence)))
     return;
@@ -221,7 +246,6 @@ void StrutNode::on_status(const proto::StrutStatusMsg& msg, std::uint64_t rx_us)
   reported_face_[s] = msg.face == proto::kUnknown8 ? kNoFace : msg.face;
   reported_rx_[s].note(rx_us);
   reported_settled_[s] = msg.drives_settled;
-  reported_estop_[s] = (msg.fault_word & kFaultEstop) != 0;
   reported_recovery_[s] =
       msg.recovery < kRecoveryKinds ? static_cast<RecoveryKind>(msg.recovery) : RecoveryKind::kNone;
   reported_flop_state_[s] = msg.flop_state == proto::kUnknown8 ? kNoFlopState : msg.flop_state;
@@ -377,10 +401,7 @@ bool StrutNode::any_peer_fresh(std::uint64_t now_us) const {
 }
 
 bool StrutNode::peer_reports_estop(std::uint64_t now_us) const {
-  for (int s = 0; s < topo::kRods; ++s) {
-    if (s != strut_ && peer_fresh(s, now_us) && reported_estop_[s]) return true;
-  }
-  return false;
+  return peer_estop_rx_.fresh(now_us, config_.status_timeout_us);
 }
 
 bool StrutNode::all_settled(std::uint64_t now_us) const {
@@ -457,6 +478,7 @@ void StrutNode::step() {
 
   drain_bus();
   estop_.update(now_us, any_peer_fresh(now_us), peer_reports_estop(now_us));
+  persist_estop(now_us);
   // The own bits in the word are the ones this board published last cycle, not the fresh sample:
   // the other boards hold exactly those, so on a clean bus all six evaluate the same 12-bit word in
   // the same cycle and never disagree about the state, even while the robot lands on a new face.
@@ -520,7 +542,7 @@ void StrutNode::step() {
   // neutral shape is the one motion allowed without a face, and only on fresh data.
   const unsigned excused =
       decision.action == RecoveryAction::kNeutral ? unsigned{kFaultUnknownState} : 0u;
-  const bool may_move = decision.action != RecoveryAction::kHold && !estop_.boot_held() &&
+  const bool may_move = decision.action != RecoveryAction::kHold && !estop_.holds() &&
                         may_roll(static_cast<std::uint8_t>(fault_word & ~excused));
 
   const MuscleCommands cmd = guard_.apply(now_us, may_move, policy, feedback);
@@ -541,7 +563,9 @@ void StrutNode::step() {
   telemetry_.fault_history = static_cast<std::uint8_t>(telemetry_.fault_history | fault_word);
   telemetry_.estop_latched = estop_.latched();
   telemetry_.estop_boot_held = estop_.boot_held();
+  telemetry_.estop_holds = estop_.holds();
   telemetry_.estop_source = estop_.source();
+  telemetry_.safety_write_failed = estop_.write_failed();
   telemetry_.recovery = recovery_.kind();
   telemetry_.recovery_gave_up = recovery_.gave_up();
   telemetry_.recovery_attempt = recovery_.attempt();
@@ -559,7 +583,7 @@ void StrutNode::step() {
   // After the status frame, so a pool write (storage, signature) never delays it; only while no
   // muscle is driven.
   upload_.step(now_us, !may_move);
-  switch (command_.step(now_us, !may_move, estop_.asserted(now_us))) {
+  switch (command_.step(now_us, !may_move, estop_.asserted(now_us), estop_.events())) {
     case CommandEffect::kPoolChanged:
       apply_boot_pool(command_.boot_pool());  // what a reboot would run now
       break;

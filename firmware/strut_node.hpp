@@ -66,7 +66,12 @@ struct StrutTelemetry {
   std::uint8_t fault_history = 0;               // every bit seen since the last clear faults
   bool estop_latched = false;                   // by an estop frame, until a signed clear faults
   bool estop_boot_held = false;  // held since boot until the robot is seen clear (estop_latch.hpp)
+  bool estop_holds = false;      // latched, boot-held, or the store does not hold the state yet
   std::uint8_t estop_source = kEstopSourceNone;  // who stopped it, as in the heartbeat
+  SafetyState safety_boot_state = SafetyState::kRecordMissing;  // the store's record at init()
+  bool safety_write_failed = false;    // the last write of the safety record failed
+  std::uint32_t estop_unreadable = 0;  // e-stop-class frames that could not be read (they latch)
+  std::uint32_t clears_overtaken = 0;  // clears carried out while an e-stop frame came: held
   PoolSource pool_source = PoolSource::kBuiltIn;
   PoolError pool_error = PoolError::kNoActiveSlot;  // why the store's pool is not in use, or kOk
   std::uint32_t pool_version = 0;
@@ -136,13 +141,26 @@ class StrutNode {
   // Where store writes and signature checks run, away from step() (default: inline, for tests and
   // simulated time). Set it before init().
   void set_background_worker(hal::BackgroundWorker& worker) {
+    worker_ = &worker;
     upload_.set_worker(worker);
     command_.set_worker(worker);
   }
 
  private:
+  // Writes the e-stop latch's record on the worker when the store does not hold it yet.
+  struct SafetyWriteJob final : hal::BackgroundJob {
+    explicit SafetyWriteJob(hal::PolicyStore& s) : store(s) {}
+    void run() override { ok = write_persisted_estop(store, record); }
+    hal::PolicyStore& store;
+    EstopRecord record{};
+    std::uint32_t generation = 0;
+    bool ok = false;
+  };
+
   void drain_bus();
   void handle_frame(const hal::CanFrame& frame);
+  void on_estop_frame(const hal::CanFrame& frame, std::uint64_t rx_us);
+  void persist_estop(std::uint64_t now_us);
   void on_status(const proto::StrutStatusMsg& msg, std::uint64_t rx_us);
   void on_goal(const proto::GoalMsg& msg, std::uint64_t rx_us);
   bool read_endcaps(std::uint64_t now_us);
@@ -162,7 +180,7 @@ class StrutNode {
   // RecoveryInputs::join_stall_rank: the stalled-flop attempt on `face` that more boards reported
   // last cycle than reported this board's own (recovery, flop state), or -1.
   int stall_rank_to_join(int face, std::uint64_t now_us) const;
-  // Some fresh peer's last status frame carried the e-stop bit.
+  // A peer's status frame with the e-stop bit arrived within status_timeout_us.
   bool peer_reports_estop(std::uint64_t now_us) const;
   void load_pool();
   void apply_boot_pool(const BootPool& boot);
@@ -189,6 +207,9 @@ class StrutNode {
   ContactAssembler contacts_;
   FaceEstimator faces_;
   EstopLatch estop_;
+  hal::BackgroundWorker* worker_ = &hal::inline_worker();
+  SafetyWriteJob safety_job_;
+  bool safety_job_started_ = false;
   TargetGuard guard_;
   RecoverySupervisor recovery_;
   FrameSink* sink_ = nullptr;
@@ -212,7 +233,7 @@ class StrutNode {
   std::array<int, topo::kRods> reported_face_{kNoFace, kNoFace, kNoFace, kNoFace, kNoFace, kNoFace};
   std::array<RxStamp, topo::kRods> reported_rx_{};
   std::array<bool, topo::kRods> reported_settled_{};
-  std::array<bool, topo::kRods> reported_estop_{};
+  RxStamp peer_estop_rx_;  // a peer's status frame with the e-stop bit, taken or not
   std::array<RecoveryKind, topo::kRods> reported_recovery_{};
   std::array<int, topo::kRods> reported_flop_state_{kNoFlopState, kNoFlopState, kNoFlopState,
                                                     kNoFlopState, kNoFlopState, kNoFlopState};

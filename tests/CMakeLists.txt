@@ -26,6 +26,8 @@ superball_test(test_strut_node_recovery unit/test_strut_node_recovery.cpp)
 target_link_libraries(test_strut_node_recovery PRIVATE sb_firmware)
 superball_test(test_safety unit/test_safety.cpp)
 target_link_libraries(test_safety PRIVATE sb_firmware)
+superball_test(test_safety_record unit/test_safety_record.cpp)
+target_link_libraries(test_safety_record PRIVATE sb_firmware)
 # The drive bus's CANopen / CiA 402 numbers against the specs' tables, written out literally.
 superball_test(test_canopen_tables unit/test_canopen_tables.cpp)
 target_link_libraries(test_canopen_tables PRIVATE sb_firmware)

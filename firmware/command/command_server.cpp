@@ -3,6 +3,8 @@
 #include <span>
 
 #include "firmware/common/freshness.hpp"
+#include "firmware/safety/estop_latch.hpp"
+#include "firmware/safety/safety_record.hpp"
 
 namespace sb::fw {
 
@@ -103,7 +105,8 @@ bool CommandServer::complete() const {
   return state_ == State::kReceiving && have_args_ && parts_ == kAllParts;
 }
 
-CommandEffect CommandServer::step(std::uint64_t now_us, bool holding, bool estop_asserted) {
+CommandEffect CommandServer::step(std::uint64_t now_us, bool holding, bool estop_asserted,
+                                  std::uint32_t estop_events) {
   if (state_ == State::kExecuting) return worker_->idle() ? finish() : CommandEffect::kNone;
   if (complete()) {
     if (!worker_->idle()) return CommandEffect::kNone;  // the upload's write: next cycle
@@ -111,6 +114,7 @@ CommandEffect CommandServer::step(std::uint64_t now_us, bool holding, bool estop
     job_signature_ = signature_;
     job_holding_ = holding;
     job_estop_asserted_ = estop_asserted;
+    job_estop_events_ = estop_events;
     if (!worker_->start(job_)) return CommandEffect::kNone;
     state_ = State::kExecuting;
     return worker_->idle() ? finish() : CommandEffect::kNone;  // an inline worker
@@ -219,6 +223,9 @@ Result CommandServer::carry_out(CommandEffect& effect, std::uint8_t& detail) {
       return Result::kDone;
     }
     case Command::kClearFaults:
+      // Released only once a restart would find it released too.
+      if (!write_persisted_estop(store_, EstopRecord{.latched = false, .source = kEstopSourceNone}))
+        return Result::kStoreFailed;
       effect = CommandEffect::kClearFaults;
       detail = 1;
       return Result::kDone;

@@ -25,7 +25,7 @@
 // every boot check (pool_trust.hpp); roll back and built-in change the activation order. All
 // three only while the robot holds (no muscle driven), as the upload. What the board runs then is
 // what it would run after a reboot: step() tells the node to reload its pool. Clear faults is
-// honoured at any time.
+// honoured at any time, once the store holds the unlatched safety record (safety_record.hpp).
 //
 // One command at a time: a second session's gets "busy" with the holder's session. The checks and
 // the store writes (counter, activation order) and the new boot-pool choice run on the
@@ -70,8 +70,14 @@ class CommandServer {
   // Once per control cycle: a complete command is handed to the worker and, once the worker is
   // done, answered; a stalled one is timed out. `holding`: no muscle is driven, so the pool may
   // change (judged when the command is handed over). `estop_asserted`: a stop source's frame was
-  // heard within its timeout, so a clear faults is refused (judged likewise).
-  CommandEffect step(std::uint64_t now_us, bool holding, bool estop_asserted);
+  // heard within its timeout, so a clear faults is refused (judged likewise). `estop_events`:
+  // the e-stop frames heard so far (EstopLatch::events()), kept with a clear for the node to
+  // tell whether one came while it was carried out.
+  CommandEffect step(std::uint64_t now_us, bool holding, bool estop_asserted,
+                     std::uint32_t estop_events = 0);
+
+  // After kClearFaults: the e-stop frames heard when the clear was judged.
+  std::uint32_t clear_judged_events() const { return job_estop_events_; }
 
   // After kPoolChanged: what the board runs now, chosen as a boot would choose it.
   const BootPool& boot_pool() const { return job_boot_; }
@@ -136,6 +142,7 @@ class CommandServer {
   hal::Signature job_signature_{};
   bool job_holding_ = false;
   bool job_estop_asserted_ = false;
+  std::uint32_t job_estop_events_ = 0;
   command::Result job_result_ = command::Result::kNone;
   std::uint8_t job_detail_ = 0;
   std::uint32_t job_reply_counter_ = 0;

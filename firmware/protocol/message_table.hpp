@@ -188,10 +188,12 @@ inline constexpr std::array<MessageDesc, kMessageCount> kMessages{{
      .signals = {{
          flag("stop", 0, "1: stop now; every board holds its lengths until cleared"),
          uint_sig("sequence", 8, 8, "incremented by the sender per frame"),
-         uint_sig("source_node", 16, 8, "node id of the sender; the boards latch and report it"),
+         uint_sig("source_node", 16, 8, "node id of the sender, 0..250; the boards latch and "
+                                        "report it (251..255: unreadable, and latches)"),
      }},
-     .comment = "Emergency stop, repeated while the source asserts; latched by every board until "
-                "a signed clear_faults command, which is refused while a repeat is heard"},
+     .comment = "Emergency stop, repeated while the source asserts; latched by every board, in "
+                "its store, until a signed clear_faults command, which is refused while a repeat "
+                "is heard. Any other frame of class 0 latches too"},
 
     {.key = MsgId::kStrutStatus, .name = "strut_status", .msg_class = MsgClass::kStrutStatus,
      .node_count = 6, .sender = Sender::kStrutBoard, .period_ms = 10, .dlc = 8,
@@ -275,7 +277,9 @@ inline constexpr std::array<MessageDesc, kMessageCount> kMessages{{
          uint_sig("sequence", 8, 8, "incremented per frame"),
          scaled("uptime", 16, 24, false, 1.0, "s", "time since the node started"),
          uint_sig("estop_source", 40, 8, "strut boards: source_node of the e-stop that latched "
-                                         "it, 254 held at boot, 255 not held"),
+                                         "it; 251 a peer's e-stop bit at boot, 252 safety record "
+                                         "lost, 253 an unreadable e-stop frame, 254 held at "
+                                         "boot, 255 not held"),
          uint_sig("firmware_version", 48, 16, "strut boards: the first 4 hex digits of the "
                                               "image's git commit (strut-fw --version); else 0"),
      }},

@@ -386,14 +386,20 @@ TEST(Ranges, AGoalToRollTowardIsAUnitVector) {
   }
 }
 
+// A source outside the node ids cannot be read, and an e-stop frame that cannot be read latches
+// (fail-safe), named as unreadable and counted there, not as out of range.
 TEST(Ranges, AnEstopSourceMustBeANodeNotAReportedValue) {
-  for (const std::uint8_t source : {std::uint8_t{253}, kEstopSourceBootHold, kEstopSourceNone}) {
+  for (const std::uint8_t source :
+       {std::uint8_t{250}, kEstopSourceFirstReserved, kEstopSourceUnreadable, kEstopSourceBootHold,
+        kEstopSourceNone}) {
     Rolling r;
     r.b.push_msg(proto::EstopMsg{.stop = true, .sequence = 0, .source_node = source});
     r.b.cycle();
-    const bool in_range = source < kEstopSourceBootHold;
-    EXPECT_EQ(r.t().estop_latched, in_range) << int{source};
-    EXPECT_EQ(r.t().rx_out_of_range, in_range ? 0u : 1u) << int{source};
+    const bool node = source < kEstopSourceFirstReserved;
+    EXPECT_TRUE(r.t().estop_latched) << int{source};
+    EXPECT_EQ(r.t().estop_source, node ? source : kEstopSourceUnreadable) << int{source};
+    EXPECT_EQ(r.t().estop_unreadable, node ? 0u : 1u) << int{source};
+    EXPECT_EQ(r.t().rx_out_of_range, 0u) << int{source};
   }
 }
 

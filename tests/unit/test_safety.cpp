@@ -320,31 +320,54 @@ TEST(TargetGuardInTheNode, ADriveBootingOutsideItsTravelHoldsTheBoardUntilItRepo
   EXPECT_NE(b.drives[0].last_command_m, 0.85f) << "the board rolls";
 }
 
-TEST(EstopLatch, LatchesUntilAKeyedClearForThisBoard) {
+// A latch booted from a valid record, not latched, its record written again (every boot proves
+// the store writable) and released from its boot hold.
+EstopLatch running_latch(std::uint64_t boot_us = 0) {
   EstopLatch e;
-  EXPECT_FALSE(e.latched());
+  e.on_boot(boot_us, {.state = SafetyState::kOk, .record = {}});
+  e.on_persisted(e.generation(), true, boot_us);
+  e.update(boot_us + 10'000, true, false);
+  return e;
+}
+
+TEST(EstopLatch, LatchesUntilAClearJudgedAfterTheLastFrame) {
+  EstopLatch e = running_latch();
+  EXPECT_FALSE(e.holds());
   e.on_estop({.stop = false}, 1000);
   EXPECT_FALSE(e.latched());
   EXPECT_FALSE(e.asserted(1000)) << "stop = 0 asserts nothing";
   e.on_estop({.stop = true, .source_node = 10}, 2000);
   EXPECT_TRUE(e.latched());
   EXPECT_EQ(e.source(), 10);
+  EXPECT_FALSE(e.persisted()) << "held at once; the store is written after";
   e.on_estop({.stop = true, .source_node = 11}, 3000);
   EXPECT_EQ(e.source(), 10) << "the first source is the one that stopped the board";
   e.on_estop({.stop = false}, 4000);
   EXPECT_TRUE(e.latched()) << "stop = 0 is not a release";
   // Who may clear it (a signed clear faults command) is the CommandServer's to check.
-  e.clear();
+  EXPECT_TRUE(e.clear(e.events()));
   EXPECT_FALSE(e.latched());
+  EXPECT_TRUE(e.persisted()) << "the clear wrote the unlatched record";
   EXPECT_EQ(e.source(), kEstopSourceNone);
-  e.clear();
-  EXPECT_FALSE(e.latched());
+}
+
+TEST(EstopLatch, AFrameHeardAfterTheClearWasJudgedSurvivesIt) {
+  EstopLatch e = running_latch();
+  e.on_estop({.stop = true, .source_node = 10}, 2000);
+  e.on_persisted(e.generation(), true, 3000);
+  const std::uint32_t judged = e.events();
+  e.on_estop({.stop = true, .source_node = 12}, 4000);  // while the clear is carried out
+  EXPECT_FALSE(e.clear(judged));
+  EXPECT_TRUE(e.latched());
+  EXPECT_EQ(e.source(), 10);
+  EXPECT_FALSE(e.persisted()) << "the clear wrote 'unlatched': the latch is written again";
+  EXPECT_TRUE(e.persist_due(4000));
 }
 
 TEST(EstopLatch, AssertsForThreeRepeatPeriodsAfterTheLastFrame) {
   static_assert(kEstopRepeatPeriod_us == 100'000u, "the message table's estop period");
   static_assert(kEstopAssertTimeout_us == 300'000u);
-  EstopLatch e;
+  EstopLatch e = running_latch();
   constexpr std::uint64_t t0 = 5'000'000;
   e.on_estop({.stop = true, .source_node = 3}, t0);
   EXPECT_TRUE(e.asserted(t0));
@@ -352,33 +375,120 @@ TEST(EstopLatch, AssertsForThreeRepeatPeriodsAfterTheLastFrame) {
   EXPECT_FALSE(e.asserted(t0 + kEstopAssertTimeout_us + 1)) << "past it: ended";
   e.on_estop({.stop = true, .source_node = 3}, t0 + 250'000);
   EXPECT_TRUE(e.asserted(t0 + kEstopAssertTimeout_us + 1)) << "a repeat renews it";
-  e.clear();
+  e.clear(e.events());
   EXPECT_TRUE(e.asserted(t0 + 300'000)) << "a clear does not end a source that repeats";
+}
+
+// What the store held at boot, and what the board does with it (ARCHITECTURE, E-stop semantics).
+TEST(EstopLatch, BootsFromItsStoredRecord) {
+  struct Case {
+    PersistedEstop stored;
+    bool latched;
+    std::uint8_t source;
+    bool persisted;
+  };
+  const Case cases[] = {
+      {{SafetyState::kOk, {.latched = false}}, false, kEstopSourceBootHold, false},
+      {{SafetyState::kOk, {.latched = true, .source = 42}}, true, 42, false},
+      {{SafetyState::kBlank, {}}, false, kEstopSourceBootHold, false},
+      {{SafetyState::kStoreUnavailable, {}}, true, kEstopSourceSafetyLost, false},
+      {{SafetyState::kRecordMissing, {}}, true, kEstopSourceSafetyLost, false},
+      {{SafetyState::kRecordDamaged, {}}, true, kEstopSourceSafetyLost, false},
+  };
+  for (const Case& c : cases) {
+    EstopLatch e;
+    e.on_boot(1000, c.stored);
+    EXPECT_EQ(e.latched(), c.latched) << to_string(c.stored.state);
+    EXPECT_EQ(e.source(), c.source) << to_string(c.stored.state);
+    EXPECT_EQ(e.persisted(), c.persisted) << to_string(c.stored.state);
+    EXPECT_TRUE(e.holds()) << to_string(c.stored.state);
+    e.update(20'000, true, false);
+    EXPECT_TRUE(e.holds()) << to_string(c.stored.state) << ": its record is not written yet";
+    e.on_persisted(e.generation(), true, 30'000);
+    EXPECT_EQ(e.holds(), c.latched) << to_string(c.stored.state);
+  }
+}
+
+TEST(EstopLatch, ABlankStoreRollsOnlyOnceItsRecordIsWritten) {
+  EstopLatch e;
+  e.on_boot(0, {.state = SafetyState::kBlank});
+  e.update(10'000, true, false);
+  EXPECT_TRUE(e.holds());
+  ASSERT_TRUE(e.persist_due(10'000));
+  EXPECT_EQ(e.record(), (EstopRecord{.latched = false, .source = kEstopSourceNone}));
+  e.on_persisted(e.generation(), true, 20'000);
+  EXPECT_FALSE(e.holds());
+}
+
+TEST(EstopLatch, ARecordTheStoreCannotKeepLatchesAndIsRetriedEverySecond) {
+  EstopLatch e;
+  e.on_boot(0, {.state = SafetyState::kBlank});
+  e.update(10'000, true, false);
+  e.on_persisted(e.generation(), false, 20'000);
+  EXPECT_TRUE(e.latched());
+  EXPECT_EQ(e.source(), kEstopSourceSafetyLost);
+  EXPECT_TRUE(e.write_failed());
+  EXPECT_FALSE(e.persist_due(20'000 + kSafetyWriteRetry_us));
+  EXPECT_TRUE(e.persist_due(20'000 + kSafetyWriteRetry_us + 1));
+  EXPECT_EQ(e.record(), (EstopRecord{.latched = true, .source = kEstopSourceSafetyLost}));
+  e.on_persisted(e.generation(), true, 30'000 + kSafetyWriteRetry_us);
+  EXPECT_TRUE(e.latched()) << "kept: only a signed clear releases";
+  EXPECT_FALSE(e.write_failed());
+}
+
+TEST(EstopLatch, AWriteOfAnOlderStateDoesNotCountAsPersisted) {
+  EstopLatch e = running_latch();
+  e.on_estop({.stop = true, .source_node = 7}, 1000);
+  const std::uint32_t written = e.generation();
+  e.clear(e.events());
+  e.on_estop({.stop = true, .source_node = 8}, 2000);  // latched again before the write ended
+  e.on_persisted(written, true, 3000);
+  EXPECT_FALSE(e.persisted());
+  EXPECT_EQ(e.record().source, 8);
+}
+
+TEST(EstopLatch, AnUnreadableFrameOfTheClassLatches) {
+  EstopLatch e = running_latch();
+  e.on_unreadable(1000);
+  EXPECT_TRUE(e.latched());
+  EXPECT_EQ(e.source(), kEstopSourceUnreadable);
+  EXPECT_TRUE(e.asserted(1000)) << "it may have been a repeating source's frame";
 }
 
 TEST(EstopLatch, BootHoldEndsInTheFirstCycleThatHearsTheRobotClear) {
   constexpr std::uint64_t boot = 1'000'000;
   EstopLatch e;
-  e.on_boot(boot);
+  e.on_boot(boot, {.state = SafetyState::kOk});
+  e.on_persisted(e.generation(), true, boot);
   EXPECT_TRUE(e.holds());
   EXPECT_TRUE(e.boot_held());
   EXPECT_FALSE(e.latched()) << "not the e-stop bit: six boards booting together must release";
   EXPECT_EQ(e.source(), kEstopSourceBootHold);
   e.update(boot + 10'000, false, false);
   EXPECT_TRUE(e.boot_held()) << "no peer heard yet";
-  e.update(boot + 20'000, true, true);
-  EXPECT_TRUE(e.boot_held()) << "a fresh peer reports the e-stop bit";
-  e.update(boot + 30'000, true, false);
+  e.update(boot + 20'000, true, false);
   EXPECT_FALSE(e.holds()) << "first clear cycle";
   EXPECT_EQ(e.source(), kEstopSourceNone);
-  e.update(boot + 40'000, true, true);
+  e.update(boot + 30'000, true, true);
   EXPECT_FALSE(e.holds()) << "released: a peer's (stale) e-stop bit never holds it again";
+}
+
+TEST(EstopLatch, ABootingBoardThatMissedTheStopLatchesOnAPeersEstopBit) {
+  constexpr std::uint64_t boot = 1'000'000;
+  EstopLatch e;
+  e.on_boot(boot, {.state = SafetyState::kOk});
+  e.update(boot + 10'000, true, true);
+  EXPECT_TRUE(e.latched()) << "the peers are latched: so is it, until a signed clear";
+  EXPECT_EQ(e.source(), kEstopSourcePeer);
+  EXPECT_FALSE(e.persisted());
+  e.update(boot + 20'000, true, false);
+  EXPECT_TRUE(e.latched()) << "no status frame, forged or not, releases a latch";
 }
 
 TEST(EstopLatch, ALoneBoardListensAWholeAssertTimeout) {
   constexpr std::uint64_t boot = 1'000'000;
   EstopLatch e;
-  e.on_boot(boot);
+  e.on_boot(boot, {.state = SafetyState::kOk});
   e.update(boot + kEstopAssertTimeout_us - 1, false, false);
   EXPECT_TRUE(e.boot_held());
   e.update(boot + kEstopAssertTimeout_us, false, false);
@@ -388,7 +498,7 @@ TEST(EstopLatch, ALoneBoardListensAWholeAssertTimeout) {
 TEST(EstopLatch, BootHoldLastsWhileARepeatedFrameIsHeard) {
   constexpr std::uint64_t boot = 1'000'000;
   EstopLatch e;
-  e.on_boot(boot);
+  e.on_boot(boot, {.state = SafetyState::kOk});
   e.on_estop({.stop = true, .source_node = 10}, boot + 50'000);
   EXPECT_EQ(e.source(), 10) << "a frame latches and names its source";
   const std::uint64_t quiet = boot + 50'000 + kEstopAssertTimeout_us;
@@ -401,8 +511,9 @@ TEST(EstopLatch, BootHoldLastsWhileARepeatedFrameIsHeard) {
 
 TEST(EstopLatch, AClearAlsoEndsTheBootHold) {
   EstopLatch e;
-  e.on_boot(0);
-  e.clear();
+  e.on_boot(0, {.state = SafetyState::kOk});
+  e.on_persisted(e.generation(), true, 0);
+  e.clear(e.events());
   EXPECT_FALSE(e.holds());
   e.update(10'000, true, true);
   EXPECT_FALSE(e.holds()) << "a board that saw the robot cleared ignores the peers' old bits";
