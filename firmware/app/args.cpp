@@ -12,7 +12,8 @@
 namespace sb::fw::app {
 
 const char* const kUsage =
-    "usage: strut-fw --bus IFACE --strut N [--store DIR] [--duration S] [--stats-json FILE]\n"
+    "usage: strut-fw --bus IFACE --strut N [--store DIR | --volatile-safety] [--duration S]\n"
+    "                [--stats-json FILE]\n"
     "                [--watchdog MODE] [--rt-priority N] [--config FILE]\n"
     "                [--drives virtual|cia402 [--drive-bus IFACE]]\n"
     "       strut-fw [--config FILE] --print-config\n"
@@ -20,7 +21,10 @@ const char* const kUsage =
     "  --bus IFACE        SocketCAN interface (can0 on a board, vcan0 in HIL)\n"
     "  --strut N          this board's strut id, 0..5\n"
     "  --store DIR        directory of the A/B policy-pool store (default: built-in pool only;\n"
-    "                     one that cannot be opened: built-in pool and the pool fault bit)\n"
+    "                     one that cannot be opened: built-in pool and the pool fault bit); it\n"
+    "                     also keeps the e-stop latch: without one the board stays stopped\n"
+    "  --volatile-safety  a bench without --store: the e-stop latch lives in RAM, so a restart\n"
+    "                     forgets an e-stop (never on a robot)\n"
     "  --duration S       run S seconds, then stop (default: until SIGTERM/SIGINT)\n"
     "  --stats-json FILE  write the final statistics there (default: standard error)\n"
     "  --watchdog MODE    none (default), auto (/dev/watchdog, else systemd's), systemd\n"
@@ -82,6 +86,10 @@ ArgsOutcome parse_args(int argc, const char* const* argv, StrutFwArgs& out, char
     if (std::strcmp(arg, "--version") == 0) return ArgsOutcome::kVersion;
     if (std::strcmp(arg, "--print-config") == 0) {
       print_config = true;
+      continue;
+    }
+    if (std::strcmp(arg, "--volatile-safety") == 0) {
+      out.volatile_safety = true;
       continue;
     }
     // Both "--opt value" and "--opt=value".
@@ -152,6 +160,10 @@ ArgsOutcome parse_args(int argc, const char* const* argv, StrutFwArgs& out, char
   if (print_config) return ArgsOutcome::kPrintConfig;
   if (out.bus == nullptr) return fail("%s", "missing --bus IFACE (see --help)");
   if (out.strut < 0) return fail("%s", "missing --strut N (see --help)");
+  if (out.volatile_safety && out.store_dir != nullptr) {
+    std::snprintf(error, error_size, "--volatile-safety is for a board without --store");
+    return ArgsOutcome::kError;
+  }
   if (out.drives == DriveBackend::kCia402 && out.drive_bus == nullptr) {
     return fail("%s", "--drives cia402 needs --drive-bus IFACE (the strut's own drive bus)");
   }

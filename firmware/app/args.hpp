@@ -14,6 +14,7 @@ struct StrutFwArgs {
   const char* bus = nullptr;          // --bus IFACE (required)
   int strut = -1;                     // --strut N, 0..5 (required)
   const char* store_dir = nullptr;    // --store DIR: file-backed pool store; none: built-in pool
+  bool volatile_safety = false;       // --volatile-safety: no --store, the e-stop latch in RAM
   double duration_s = 0.0;            // --duration S: stop after S seconds; 0: until a signal
   const char* stats_json = nullptr;   // --stats-json FILE: final stats; none: standard error
   WatchdogChoice watchdog{};          // --watchdog MODE (default none)

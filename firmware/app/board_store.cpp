@@ -2,7 +2,8 @@
 
 namespace sb::fw::app {
 
-BoardStore::BoardStore(const char* store_dir, std::FILE* log) {
+BoardStore::BoardStore(const char* store_dir, bool volatile_safety, std::FILE* log)
+    : none_(volatile_safety) {
   if (store_dir == nullptr) return;
   hal::FilePolicyStoreOpenResult opened = hal::FilePolicyStore::open(store_dir);
   if (opened.store) {
@@ -10,7 +11,7 @@ BoardStore::BoardStore(const char* store_dir, std::FILE* log) {
     store_ = file_.get();
     return;
   }
-  std::fprintf(log, "strut-fw: %s; running the built-in pool\n", opened.error.message());
+  std::fprintf(log, "strut-fw: %s; running the built-in pool, stopped\n", opened.error.message());
   store_ = &unavailable_;
 }
 

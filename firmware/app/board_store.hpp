@@ -1,8 +1,9 @@
 #pragma once
 // The policy store strut-fw runs on, chosen once at start: none without --store (the built-in
-// pool, no fault), the directory's FilePolicyStore, or, when that cannot be opened (read-only,
-// unreadable, missing), an unavailable store: a board with a broken store still rolls, on its
-// built-in pool, with kFaultPoolInvalid set, after one line on `log` saying why.
+// pool; no safety record, so the board stays stopped unless --volatile-safety keeps it in RAM),
+// the directory's FilePolicyStore, or, when that cannot be opened (read-only, unreadable,
+// missing), an unavailable store: the board cannot keep its e-stop latch, so it stays stopped,
+// with kFaultPoolInvalid set, after one line on `log` saying why.
 #include <cstdio>
 #include <memory>
 
@@ -14,7 +15,7 @@ namespace sb::fw::app {
 
 class BoardStore {
  public:
-  BoardStore(const char* store_dir, std::FILE* log);
+  BoardStore(const char* store_dir, bool volatile_safety, std::FILE* log);
   hal::PolicyStore& store() { return *store_; }
 
  private:

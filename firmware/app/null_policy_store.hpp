@@ -1,14 +1,16 @@
 #pragma once
 // The store of a board started without --store: nothing is ever active, so StrutNode runs its
-// built-in pool (normal, not a fault), and uploads are refused. The signed commands' counter lives
-// in RAM: without a store a restarted board forgets it, so a command recorded before the restart
-// could be replayed to it once (with a store, the counter survives).
+// built-in pool, and uploads are refused. It keeps no safety record, so the board stays stopped
+// (an e-stop would not survive a restart), unless strut-fw was told --volatile-safety (a bench):
+// then the record and the signed commands' counter live in RAM and a restart forgets them.
 #include "hal/policy_store.hpp"
+#include "hal/ram_record.hpp"
 
 namespace sb::fw::app {
 
 class NullPolicyStore final : public hal::PolicyStore {
  public:
+  explicit NullPolicyStore(bool volatile_safety = false) : volatile_(volatile_safety) {}
   int active_slot() const override { return -1; }
   std::size_t read(int /*slot*/, std::span<std::uint8_t> /*out*/) const override { return 0; }
   bool write(int /*slot*/, std::span<const std::uint8_t> /*bytes*/) override { return false; }
@@ -18,9 +20,18 @@ class NullPolicyStore final : public hal::PolicyStore {
     counter_ = counter;
     return true;
   }
+  std::size_t read_safety_record(std::span<std::uint8_t> out) const override {
+    return safety_.read(out);
+  }
+  bool write_safety_record(std::span<const std::uint8_t> bytes) override {
+    return volatile_ && safety_.write(bytes);
+  }
+  bool blank() const override { return volatile_ && !safety_.written(); }
 
  private:
+  bool volatile_;
   std::uint32_t counter_ = 0;
+  hal::RamRecord<hal::kSafetyRecordMaxBytes> safety_;
 };
 
 }  // namespace sb::fw::app

@@ -16,8 +16,10 @@ bool write_stats_json(std::FILE* out, const RunStats& s) {
       ", \"endcap_frames\": %" PRIu64
       ", \"fault_word\": %u, \"fault_history\": %u, \"estop_latched\": %s"
       ", \"estop_boot_held\": %s, \"estop_source\": %u, \"clears_done\": %" PRIu64
-      ", \"clears_refused_estop\": %" PRIu64 ", \"pool_version\": %" PRIu32
-      ", \"pool_crc32\": %" PRIu32
+      ", \"clears_refused_estop\": %" PRIu64
+      ", \"safety_boot_state\": \"%s\""
+      ", \"safety_write_failed\": %s, \"estop_unreadable\": %" PRIu64
+      ", \"clears_overtaken\": %" PRIu64 ", \"pool_version\": %" PRIu32 ", \"pool_crc32\": %" PRIu32
       ", \"pool_source\": \"%s\", \"watchdog\": \"%s\""
       ", \"watchdog_kicks\": %" PRIu64 ", \"watchdog_kick_failures\": %" PRIu64
       ", \"watchdog_kicks_withheld\": %" PRIu64
@@ -26,9 +28,11 @@ bool write_stats_json(std::FILE* out, const RunStats& s) {
       s.rx_rejected, s.tx_frames, s.tx_failures, s.tx_failed_batches, s.status_send_failures,
       s.setpoints_sent, s.drive_feedback_frames, s.endcap_frames, s.fault_word, s.fault_history,
       s.estop_latched ? "true" : "false", s.estop_boot_held ? "true" : "false", s.estop_source,
-      s.clears_done, s.clears_refused_estop, s.pool_version, s.pool_crc32, s.pool_source,
-      s.watchdog, s.watchdog_kicks, s.watchdog_kick_failures, s.watchdog_kicks_withheld,
-      s.memory_locked ? "true" : "false", s.sched_fifo ? "true" : "false", s.exit_signal, s.drives);
+      s.clears_done, s.clears_refused_estop, s.safety_boot_state,
+      s.safety_write_failed ? "true" : "false", s.estop_unreadable, s.clears_overtaken,
+      s.pool_version, s.pool_crc32, s.pool_source, s.watchdog, s.watchdog_kicks,
+      s.watchdog_kick_failures, s.watchdog_kicks_withheld, s.memory_locked ? "true" : "false",
+      s.sched_fifo ? "true" : "false", s.exit_signal, s.drives);
   if (n <= 0) return false;
   const ReceiveStats& r = s.receive;
   const int m =

@@ -48,6 +48,10 @@ struct RunStats {
   unsigned estop_source = 0xFF;            // who stopped it, as in the heartbeat
   std::uint64_t clears_done = 0;           // clear faults carried out
   std::uint64_t clears_refused_estop = 0;  // clear faults refused while a source asserted
+  const char* safety_boot_state = "";      // the store's safety record at start (safety_record)
+  bool safety_write_failed = false;        // the last write of that record failed
+  std::uint64_t estop_unreadable = 0;      // e-stop-class frames that could not be read
+  std::uint64_t clears_overtaken = 0;      // clears an e-stop frame came during: still latched
   std::uint32_t pool_version = 0;
   std::uint32_t pool_crc32 = 0;
   const char* pool_source = "";

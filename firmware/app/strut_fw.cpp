@@ -114,7 +114,78 @@ class DuplicateIdLog {
   bool duplicate_ = false;
 };
 
+// One stderr line when the store stops keeping the e-stop record (the board holds, latched, and
+// retries) and when it keeps it again, and one per clear overtaken by an e-stop frame.
+class SafetyLog {
+ public:
+  // Without a store the start already said why the board is stopped.
+  explicit SafetyLog(bool has_store) : has_store_(has_store) {}
+  void after_step(const StrutNode& node, std::FILE* log) {
+    const StrutTelemetry& t = node.telemetry();
+    if (has_store_ && t.safety_write_failed != write_failed_) {
+      write_failed_ = t.safety_write_failed;
+      std::fprintf(log,
+                   write_failed_ ? "strut-fw: strut %d: the store could not keep the e-stop "
+                                   "record; latched, retrying every second\n"
+                                 : "strut-fw: strut %d: the store keeps the e-stop record again\n",
+                   node.strut_id());
+    }
+    if (t.clears_overtaken != overtaken_) {
+      overtaken_ = t.clears_overtaken;
+      std::fprintf(log,
+                   "strut-fw: strut %d: an e-stop frame came while a clear faults was carried "
+                   "out; still latched\n",
+                   node.strut_id());
+    }
+  }
+
+ private:
+  bool has_store_;
+  bool write_failed_ = false;
+  std::uint32_t overtaken_ = 0;
+};
+
 }  // namespace
+
+void report_safety(const StrutTelemetry& t, const StrutFwArgs& args, std::FILE* log) {
+  const int strut = args.strut;
+  switch (t.safety_boot_state) {
+    case SafetyState::kOk:
+      if (t.estop_latched) {
+        std::fprintf(log,
+                     "strut-fw: strut %d: e-stop latched before this start (source %u); held "
+                     "until a signed clear faults\n",
+                     strut, static_cast<unsigned>(t.estop_source));
+      }
+      return;
+    case SafetyState::kBlank:
+      if (args.volatile_safety) {
+        std::fprintf(log,
+                     "strut-fw: strut %d: --volatile-safety: the e-stop latch lives in RAM; a "
+                     "restart forgets an e-stop\n",
+                     strut);
+      }
+      return;
+    case SafetyState::kStoreUnavailable:
+      return;  // said when the store failed to open
+    case SafetyState::kRecordMissing:
+      if (args.store_dir == nullptr) {
+        std::fprintf(log,
+                     "strut-fw: strut %d: no --store: an e-stop would not survive a restart, so "
+                     "the board stays stopped (give --store DIR, or --volatile-safety on a "
+                     "bench)\n",
+                     strut);
+        return;
+      }
+      [[fallthrough]];
+    case SafetyState::kRecordDamaged:
+      std::fprintf(log,
+                   "strut-fw: strut %d: %s in the store: the board stays stopped until a signed "
+                   "clear faults\n",
+                   strut, to_string(t.safety_boot_state));
+      return;
+  }
+}
 
 void trust_robot_key(StrutNode& node, const hal::SignatureVerifier& verifier) {
   node.set_pool_trust(&verifier, policies::kRobotPublicKey);
@@ -141,7 +212,7 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
     drive_bus = open_bus(args.drive_bus, "drive bus: ");
     if (!drive_bus) return kExitSetup;
   }
-  BoardStore board_store(args.store_dir, stderr);
+  BoardStore board_store(args.store_dir, args.volatile_safety, stderr);
   if (!install_shutdown_handlers()) {
     std::fprintf(stderr, "strut-fw: cannot install SIGTERM/SIGINT handlers: %s\n",
                  std::strerror(errno));
@@ -175,6 +246,7 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
                  args.bus);
   }
   report_pool(node.telemetry(), stderr);
+  report_safety(node.telemetry(), args, stderr);
 
   BoardWatchdog watchdog;
   hal::OpenError watchdog_error;
@@ -195,6 +267,7 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
   stats.strut = args.strut;
   ClearFaultsLog clear_log;
   DuplicateIdLog duplicate_log;
+  SafetyLog safety_log(args.store_dir != nullptr);
   DriveBusLog drive_log(args.strut, config.drive.fault_reset_attempts, start_us);
   int status = kExitOk;
   while (!shutdown_requested()) {
@@ -218,9 +291,11 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
     node.step();  // drains the bus, hands feedback to the bank, commands it, sends the status
     clear_log.after_step(node, stderr);
     duplicate_log.after_step(node, stderr);
+    safety_log.after_step(node, stderr);
     if (drive_port) {
-      // In the cycle the e-stop latches: quick stop goes out to all four drives with this step.
-      cia402_drives.step(now_us, node.telemetry().estop_latched, *drive_port);
+      // In the cycle the e-stop latches, and while the board is boot-held or its store does not
+      // hold its safety state yet: quick stop to all four drives, none enabled.
+      cia402_drives.step(now_us, node.telemetry().estop_holds, *drive_port);
       drive_port->end_cycle(kSendBudget_us);
       drive_log.after_step(cia402_drives, now_us, stderr);
     } else {
@@ -249,6 +324,10 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
   stats.estop_latched = t.estop_latched;
   stats.estop_boot_held = t.estop_boot_held;
   stats.estop_source = t.estop_source;
+  stats.safety_boot_state = to_string(t.safety_boot_state);
+  stats.safety_write_failed = t.safety_write_failed;
+  stats.estop_unreadable = t.estop_unreadable;
+  stats.clears_overtaken = t.clears_overtaken;
   stats.clears_done = clear_log.done();
   stats.clears_refused_estop = node.commands().stats().clears_refused_estop;
   stats.pool_version = t.pool_version;

@@ -20,4 +20,8 @@ void trust_robot_key(StrutNode& node, const hal::SignatureVerifier& verifier);
 // at once why the board runs another pool.
 void report_pool(const StrutTelemetry& telemetry, std::FILE* log);
 
+// After init(): one line on `log` when the board starts stopped by its safety record (latched
+// before the restart, missing, damaged, or no store), or keeps it in RAM (--volatile-safety).
+void report_safety(const StrutTelemetry& telemetry, const StrutFwArgs& args, std::FILE* log);
+
 }  // namespace sb::fw::app

@@ -156,7 +156,8 @@ extern "C" int strut_m4_main() {
   const unsigned contacts = topo::face_node_mask(face);
   FixedEndcap& lo = lo_storage.make(clock, (contacts & 1u) != 0);
   FixedEndcap& hi = hi_storage.make(clock, (contacts & 2u) != 0);
-  fw::app::NullPolicyStore& store = store_storage.make();
+  // A bench image with no flash driver: its safety record lives in RAM (volatile, as said).
+  fw::app::NullPolicyStore& store = store_storage.make(true);
   fw::StrutNode& node = node_storage.make(
       kStrut,
       fw::StrutHardware{

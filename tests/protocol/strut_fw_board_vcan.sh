@@ -33,8 +33,9 @@ for _ in $(seq 100); do [ -S "$work/notify" ] && break; sleep 0.05; done
 
 printf '# a slower board\ncycle_period_us = 20000\n' >"$work/slow.conf"
 rc=0
-NOTIFY_SOCKET=$work/notify "$strut_fw" --bus vcan0 --strut 2 --duration 2 --watchdog systemd \
-  --rt-priority 10 --config "$work/slow.conf" --stats-json "$work/stats.json" \
+mkdir "$work/store"
+NOTIFY_SOCKET=$work/notify "$strut_fw" --bus vcan0 --strut 2 --store "$work/store" --duration 2 \
+  --watchdog systemd --rt-priority 10 --config "$work/slow.conf" --stats-json "$work/stats.json" \
   2>"$work/err" || rc=$?
 [ "$rc" -eq 0 ] || fail "strut-fw exited with $rc: $(cat "$work/err")"
 sleep 0.3

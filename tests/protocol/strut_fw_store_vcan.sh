@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # strut-fw's policy store on vcan0 (run through tools/vcan-sandbox): a store directory that is
 # missing or read-only is one line on stderr and the built-in pool with kFaultPoolInvalid (bit 6),
-# never an exit; a slot signed by a key the board does not trust falls back the same way; a slot
-# signed by the build's test key (the key compiled in by default) is the pool that runs.
+# stopped (it cannot keep an e-stop), never an exit; a slot signed by a key the board does not
+# trust falls back the same way; a slot signed by the build's test key (the key compiled in by
+# default) is the pool that runs. The stores made here by hand have history but no safety record,
+# as one from before it: one more line says so, and the board stays stopped until a signed clear.
 #   strut_fw_store_vcan.sh STRUT_FW SUPERBALL TEST_KEY_DIR POOL_JSON
 set -euo pipefail
 strut_fw=$1 superball=$2 test_key=$3 pool=$4
@@ -21,8 +23,10 @@ num() { sed -n "s/.*\"$2\": \([0-9]*\).*/\1/p" "$work/$1.json"; }
 expect_builtin() {
   grep -q '"pool_source": "builtin"' "$work/$1.json" || fail "$1: not the built-in pool"
   [ $(($(num "$1" fault_history) & 64)) -ne 0 ] || fail "$1: no kFaultPoolInvalid"
-  [ "$(wc -l <"$work/$1.err")" -eq 1 ] || fail "$1: expected one line, got: $(cat "$work/$1.err")"
+  [ "$(grep -cv 'safety record missing' "$work/$1.err")" -eq 1 ] ||
+    fail "$1: expected one line, got: $(cat "$work/$1.err")"
   grep -q "$2" "$work/$1.err" || fail "$1: '$2' not in: $(cat "$work/$1.err")"
+  grep -q '"estop_latched": true' "$work/$1.json" || fail "$1: not stopped"
 }
 
 run missing "$work/no-such-dir"
@@ -58,5 +62,14 @@ run trusted "$work/trusted"
 grep -q '"pool_source": "store"' "$work/trusted.json" || fail "trusted: $(cat "$work/trusted.json")"
 [ "$(num trusted pool_version)" -eq 91 ] || fail "trusted: pool version $(num trusted pool_version)"
 [ $(($(num trusted fault_history) & 64)) -eq 0 ] || fail "trusted: kFaultPoolInvalid set"
-[ ! -s "$work/trusted.err" ] || fail "trusted: $(cat "$work/trusted.err")"
+[ "$(cat "$work/trusted.err")" = "strut-fw: strut 1: safety record missing in the store: the board stays stopped until a signed clear faults" ] ||
+  fail "trusted: $(cat "$work/trusted.err")"
+grep -q '"safety_boot_state": "safety record missing"' "$work/trusted.json" ||
+  fail "trusted: $(cat "$work/trusted.json")"
+# A new board's store (blank): nothing to say, and it is not stopped.
+mkdir "$work/blank"
+run blank "$work/blank"
+[ ! -s "$work/blank.err" ] || fail "blank: $(cat "$work/blank.err")"
+grep -q '"estop_latched": false' "$work/blank.json" || fail "blank: $(cat "$work/blank.json")"
+[ -f "$work/blank/safety" ] || fail "blank: no safety record written"
 echo "strut-fw store on vcan: ok"

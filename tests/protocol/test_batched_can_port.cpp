@@ -156,7 +156,7 @@ struct Board {
   test::FakeClock clock;
   FailingBatchPort bus;
   BatchedCanPort port{bus};
-  NullPolicyStore store;
+  NullPolicyStore store{true};
   test::FakeDrive d0{clock}, d1{clock}, d2{clock}, d3{clock};
   test::FakeEndcap e0, e1;
   StrutNode node{2, StrutHardware{port, clock, {&d0, &d1, &d2, &d3}, {&e0, &e1}, store},

@@ -109,12 +109,12 @@ class StrutFwStore : public testing::Test {
   policies::PoolFile file;
 };
 
-TEST(StrutFwStoreOpen, AStoreThatCannotBeOpenedIsOneLineAndTheBuiltInPoolWithTheFault) {
+TEST(StrutFwStoreOpen, AStoreThatCannotBeOpenedIsOneLineTheBuiltInPoolWithTheFaultAndStopped) {
   TempDir dir;
   std::ofstream(dir.file("plain")) << "x";
   for (const std::string& path : {dir.file("missing").string(), dir.file("plain").string()}) {
     CapturedLog log;
-    BoardStore store(path.c_str(), log.get());
+    BoardStore store(path.c_str(), false, log.get());
     EXPECT_FALSE(store.store().available());
     const std::string line = log.text();
     EXPECT_EQ(std::count(line.begin(), line.end(), '\n'), 1) << line;
@@ -126,19 +126,25 @@ TEST(StrutFwStoreOpen, AStoreThatCannotBeOpenedIsOneLineAndTheBuiltInPoolWithThe
     EXPECT_TRUE(b.t().fault_word & kFaultPoolInvalid);
     EXPECT_EQ(b.t().pool_version, policies::kBuiltinPool.version);
     EXPECT_EQ(b.t().cycle_count, 1u) << "it runs";
+    EXPECT_TRUE(b.t().estop_latched) << "it cannot keep an e-stop, so it stays stopped";
+    EXPECT_EQ(b.t().safety_boot_state, SafetyState::kStoreUnavailable);
   }
   CapturedLog log;
-  BoardStore none(nullptr, log.get());
-  EXPECT_TRUE(none.store().available()) << "no --store: normal, not a fault";
+  BoardStore none(nullptr, false, log.get());
+  EXPECT_TRUE(none.store().available()) << "no --store: no pool fault";
   Board b(none.store());
   EXPECT_EQ(b.t().fault_word & kFaultPoolInvalid, 0);
+  EXPECT_TRUE(b.t().estop_latched) << "but no safety record: stopped";
   EXPECT_EQ(log.text(), "");
+  BoardStore bench(nullptr, true, log.get());
+  Board v(bench.store());
+  EXPECT_FALSE(v.t().estop_latched) << "--volatile-safety: the record in RAM";
 }
 
 TEST_F(StrutFwStore, APoolSignedByTheRobotKeyRuns) {
   install(signed_by(robot));
   CapturedLog log;
-  BoardStore store(dir.path().c_str(), log.get());
+  BoardStore store(dir.path().c_str(), false, log.get());
   Board b(store.store());
   EXPECT_EQ(b.t().pool_source, PoolSource::kStore);
   EXPECT_EQ(b.t().pool_error, PoolError::kOk);
@@ -168,7 +174,7 @@ TEST_F(StrutFwStore, UnsignedForeignOrCorruptSlotsFallBackWithTheFaultAndOneLine
       ASSERT_TRUE(opened.store->activate(1));
     }
     CapturedLog log;
-    BoardStore store(store_dir.path().c_str(), log.get());
+    BoardStore store(store_dir.path().c_str(), false, log.get());
     Board b(store.store());
     EXPECT_EQ(b.t().pool_source, PoolSource::kBuiltIn) << c.says;
     EXPECT_EQ(b.t().pool_error, c.error) << c.says;
@@ -185,7 +191,7 @@ TEST_F(StrutFwStore, APoolSignedByARotatedInKeyRunsOnceTheKeyRecordIsStored) {
   const policies::KeyPair second = policies::generate_key_pair(dir.file("second"));
   install(signed_by(second));
   {
-    BoardStore store(dir.path().c_str(), stderr);
+    BoardStore store(dir.path().c_str(), false, stderr);
     Board b(store.store());
     EXPECT_EQ(b.t().pool_error, PoolError::kUnknownSigner);
     // What the upload will do with a key record: the board's check, then the store's write.
@@ -194,7 +200,7 @@ TEST_F(StrutFwStore, APoolSignedByARotatedInKeyRunsOnceTheKeyRecordIsStored) {
                                policies::make_key_record(second.public_key, 1, robot), trust),
               PoolError::kOk);
   }
-  BoardStore store(dir.path().c_str(), stderr);
+  BoardStore store(dir.path().c_str(), false, stderr);
   Board b(store.store());
   EXPECT_EQ(b.t().pool_source, PoolSource::kStore);
   EXPECT_EQ(b.t().pool_error, PoolError::kOk);
