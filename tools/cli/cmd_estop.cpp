@@ -89,7 +89,7 @@ void register_estop_command(CLI::App& app) {
   c->add_option("--duration", a->duration_s, "seconds to assert (default: until SIGINT)")
       ->check(CLI::NonNegativeNumber);
   c->add_option("--node", a->node, "source_node the frames carry (default: the host, 10)")
-      ->check(CLI::Range(0, 253));
+      ->check(CLI::Range(0, static_cast<int>(fw::kEstopSourceFirstReserved) - 1));
   c->callback([a] { run_estop(*a); });
 }
 

@@ -47,7 +47,8 @@ void register_hil_command(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   r->add_option("--store", run->store_dir,
                 "give each board a policy store, DIR/strut0..5 (created when missing): a board "
-                "runs its store's active pool, and `superball upload` writes the inactive slot");
+                "runs its store's active pool, keeps its e-stop latch there, and `superball "
+                "upload` writes the inactive slot (default: new stores in the run directory)");
   r->callback([run] { run_hil(*run); });
 }
 

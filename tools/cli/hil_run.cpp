@@ -124,10 +124,18 @@ void HilRun::run() {
   if (!temporary_dir_) options.trajectory_csv = (dir_ / "trajectory.csv").string();
   const std::vector<std::string> drive_buses =
       options.cia402 ? a_.common.drive_bus_names() : std::vector<std::string>{};
+  // Every board keeps its e-stop latch in a store. Without --store, each gets a new one in the
+  // run directory, so a run starts as a robot fresh from the flash and a restarted board keeps
+  // what it latched.
+  fs::path store_dir = a_.store_dir;
+  if (store_dir.empty()) {
+    store_dir = dir_ / "stores";
+    fs::remove_all(store_dir);
+  }
   boards_.emplace(
       BoardSupervisor::Setup{commands, a_.common.bus, dir_,
                              options.wait_boards_s + options.duration_s + kBoardSelfStopMargin_s,
-                             a_.grace_s, std::move(kills), a_.store_dir, drive_buses});
+                             a_.grace_s, std::move(kills), store_dir, drive_buses});
   install_hil_stop_handlers();
 
   monitor_.emplace(a_.common.bus, temporary_dir_ ? "" : (dir_ / "bus.log").string());

@@ -23,7 +23,7 @@ struct HilRunArgs {
   bool storm = false;
   double storm_rate_per_s = 2000.0;
   double grace_s = 3.0;   // SIGTERM to SIGKILL
-  std::string store_dir;  // empty: the boards run their built-in pool; else DIR/strutN each
+  std::string store_dir;  // DIR/strutN each; empty: new stores in the run directory
 };
 
 void run_hil(const HilRunArgs& args);

@@ -52,7 +52,7 @@ class BoardSupervisor {
     double board_duration_s = 0.0;
     double grace_s = 3.0;
     std::vector<KillSpec> kills;
-    std::filesystem::path store_dir;  // empty: no --store; else each board's is store_dir/strutN
+    std::filesystem::path store_dir;       // each board's store is store_dir/strutN (empty: none)
     std::vector<std::string> drive_buses;  // empty: virtual drives; else strut s: --drives cia402
                                            // --drive-bus drive_buses[s]
   };

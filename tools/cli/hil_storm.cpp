@@ -14,13 +14,13 @@ constexpr auto kStormStream = static_cast<sim::RngStream>(0x53544F524D);  // "ST
 // A late tick sends at most this many at once, so the storm stays bounded in bursts too.
 constexpr std::uint64_t kMaxBurst = 256;
 
-// Left out: a random frame on the e-stop id latches every board by design (a stop is honoured
-// whatever sent it), so a storm on it measures a robot standing still; the e-stop under a storm
-// is a test of its own. The reserved host-control id, whose unsigned clear once released them, too.
-constexpr std::uint16_t kEstopId = fw::proto::make_can_id(fw::proto::MsgClass::kEstop, 0);
+// Left out: a random frame anywhere in the e-stop class (0x000-0x07F) latches every board by
+// design (a stop is honoured whatever sent it, and a frame of the class that cannot be read may
+// have been one), so a storm on it measures a robot standing still; the e-stop under a storm is a
+// test of its own. The reserved host-control id, whose unsigned clear once released them, too.
 constexpr std::uint16_t kHostControlId =
     fw::proto::make_can_id(fw::proto::MsgClass::kHostControl, 0);
-static_assert(kEstopId == 0x000 && kHostControlId == 0x500);
+static_assert(kHostControlId == 0x500);
 
 }  // namespace
 
@@ -49,7 +49,7 @@ void FrameStorm::tick(std::uint64_t now_us) {
     hal::CanFrame f;
     do {
       f.id = static_cast<std::uint16_t>(rng_.uniform01() * (hal::kMaxStandardId + 1));
-    } while (f.id == kEstopId || f.id == kHostControlId);
+    } while (fw::proto::class_of(f.id) == fw::proto::MsgClass::kEstop || f.id == kHostControlId);
     f.dlc = static_cast<std::uint8_t>(rng_.uniform01() * (hal::kMaxDataBytes + 1));
     for (auto& b : f.data) b = static_cast<std::uint8_t>(rng_.uniform01() * 256.0);
     batch_.push_back(f);
