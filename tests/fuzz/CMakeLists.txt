@@ -27,6 +27,7 @@ endfunction()
 
 superball_fuzzer(fuzz_frame_codec sb_firmware)
 superball_fuzzer(fuzz_strut_node sb_firmware sb_can_drives)
+superball_fuzzer(fuzz_estop_boards sb_firmware)
 superball_fuzzer(fuzz_store_records sb_firmware)
 superball_fuzzer(fuzz_pool_file sb_policies_io)
 superball_fuzzer(fuzz_candump sb_protocol_tools)

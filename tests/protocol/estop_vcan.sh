@@ -2,7 +2,11 @@
 # The e-stop semantics on vcan0 (run through tools/vcan-sandbox; docs/ARCHITECTURE.md, "E-stop
 # semantics"), with the virtual robot (`hil serve`) and six strut-fw processes:
 #   - e-stop while rolling (`superball estop --duration 1`): all six hold after the source ends;
-#   - strut 2 SIGKILLed and restarted: it boots held (heartbeat estop_source 254) and all six hold;
+#   - strut 2 SIGKILLed and restarted: it boots latched from its store (estop_source 10);
+#   - all six SIGKILLed and restarted one after another, then all at once: no setpoint changes,
+#     all six latched from their stores;
+#   - strut 3 restarted on a wiped store (a board that missed the stop) while a forger replays
+#     clean status frames of its peers: it latches on their e-stop bits (estop_source 251);
 #   - a signed clear while `superball estop` asserts: refused "estop_asserted" by all six, logged;
 #   - a clear by a key the boards do not trust, and the recorded clear replayed: refused;
 #   - the source stopped, the signed clear: all six carried out, and the robot rolls again.
@@ -19,11 +23,18 @@ fail() {
   exit 1
 }
 
-start() {  # start STRUT...
+start() {  # start STRUT...: each board keeps its e-stop latch in $work/storeN
   for s in "$@"; do
-    "$strut_fw" --bus vcan0 --strut "$s" --duration 90 --stats-json "$work/stats$s.json" \
-      2>>"$work/fw$s.err" &
+    mkdir -p "$work/store$s"
+    "$strut_fw" --bus vcan0 --strut "$s" --store "$work/store$s" --duration 120 \
+      --stats-json "$work/stats$s.json" 2>>"$work/fw$s.err" &
     pids[s]=$!
+  done
+}
+stop() {  # stop STRUT...: SIGKILL, as a power cut or a crash ends a board
+  for s in "$@"; do
+    kill -9 "${pids[$s]}"
+    wait "${pids[$s]}" 2>/dev/null || true
   done
 }
 # setpoints SECONDS: the muscle_setpoint frames (0x200..0x205) of that long, one "id payload" a line.
@@ -33,6 +44,21 @@ setpoints() {
 # boards_changing: how many boards' setpoints changed in the last capture; boards_seen: sent any.
 boards_changing() { sort -u "$work/sp.txt" | awk '{n[$1]++} END {c = 0; for (i in n) if (n[i] > 1) c++; print c}'; }
 boards_seen() { awk '{print $1}' "$work/sp.txt" | sort -u | wc -l; }
+# max_change_mm: the largest change of one muscle's setpoint in the last capture, in mm (the
+# payload is four little-endian 16-bit rest lengths of 0.1 mm).
+max_change_mm() {
+  awk 'function hex(s,  i, v) {
+         v = 0
+         for (i = 1; i <= length(s); i++) v = v * 16 + index("0123456789ABCDEF", toupper(substr(s, i, 1))) - 1
+         return v
+       }
+       { for (m = 0; m < 4; m++) {
+           v = hex(substr($2, 4 * m + 3, 2) substr($2, 4 * m + 1, 2)); k = $1 "/" m
+           if (!(k in lo) || v < lo[k]) lo[k] = v
+           if (!(k in hi) || v > hi[k]) hi[k] = v } }
+       END { d = 0; for (k in lo) if (hi[k] - lo[k] > d) d = hi[k] - lo[k]; printf "%.1f\n", d / 10 }' \
+    "$work/sp.txt"
+}
 expect_all_held() {  # expect_all_held WHAT
   setpoints 1
   [ "$(boards_seen)" -eq 6 ] || fail "$1: setpoints from $(boards_seen) boards"
@@ -47,7 +73,7 @@ estop_source() {
 }
 
 sb keys generate "$work/rogue" >/dev/null
-"$superball" hil serve --bus vcan0 --duration 80 --wait-boards 10 --quiet >"$work/serve.out" \
+"$superball" hil serve --bus vcan0 --duration 110 --wait-boards 10 --quiet >"$work/serve.out" \
   2>"$work/serve.err" &
 bg+=($!)
 start 0 1 2 3 4 5
@@ -57,6 +83,13 @@ sleep 4
 setpoints 2
 [ "$(boards_changing)" -ge 1 ] || fail "not rolling before the e-stop"
 echo "rolling: $(boards_changing) boards moved their muscles in 2 s"
+# Clean status frames of struts 0-2 and 4-5 (no e-stop bit), for the forger below.
+timeout 2 candump -L vcan0,080:7F8 | awk '{print $3}' >"$work/status_all.txt" || true
+while IFS= read -r f; do
+  d=${f##*#}
+  if [ "${f%%#*}" != 083 ] && [ $((16#${d: -2} & 1)) -eq 0 ]; then echo "$f"; fi
+done <"$work/status_all.txt" | head -n 200 >"$work/clean_status.txt" || true
+[ "$(wc -l <"$work/clean_status.txt")" -ge 50 ] || fail "no clean status frames to forge with"
 
 # --- e-stop while rolling: a source that asserts 1 s and ends -------------------------------------
 sb estop --bus vcan0 --duration 1 >"$work/estop1.txt" 2>&1 || fail "estop: $(cat "$work/estop1.txt")"
@@ -70,16 +103,60 @@ done
 [ "$(estop_source 0)" -eq 10 ] || fail "strut 0 names source $(estop_source 0), not the host (10)"
 echo "e-stop while rolling: $sent frames in 1 s; six boards latched and hold, source node 10"
 
-# --- strut 2 SIGKILLed and restarted: it boots held ----------------------------------------------
-kill -9 "${pids[2]}"
-wait "${pids[2]}" 2>/dev/null || true
+# --- strut 2 SIGKILLed and restarted: it boots latched from its store --------------------------
+stop 2
 sleep 0.3
 start 2
 sleep 0.5
 expect_all_held "after strut 2's restart"
-[ $(( $(fault_word 2) & 1 )) -eq 0 ] || fail "restarted strut 2 claims the e-stop latch"
-[ "$(estop_source 2)" -eq 254 ] || fail "restarted strut 2: estop_source $(estop_source 2), not 254"
-echo "strut 2 restarted: boot-held (estop_source 254) while its peers report the e-stop"
+[ $(( $(fault_word 2) & 1 )) -eq 1 ] || fail "restarted strut 2 lost its e-stop latch"
+[ "$(estop_source 2)" -eq 10 ] || fail "restarted strut 2: estop_source $(estop_source 2), not 10"
+echo "strut 2 restarted: latched from its store (estop_source 10)"
+
+# --- all six restarted one after another, then all at once: nothing ends the stop ---------------
+# held_still WHAT: over the next 3 s every board sends setpoints and none changes by more than
+# the 0.1 mm a restarted board's first command (its drives' report) may differ by. (Before the
+# latch was kept in the store, the boards were released within a second of the last restart and
+# moved their muscles by up to 490 mm in the next 4 s.)
+held_still() {
+  setpoints 3
+  local moved
+  moved=$(max_change_mm)
+  [ "$(boards_seen)" -eq 6 ] || fail "$1: setpoints from $(boards_seen) boards"
+  awk -v d="$moved" 'BEGIN { exit !(d <= 0.2) }' || fail "$1: a setpoint moved $moved mm"
+  echo "$moved"
+}
+for s in 0 1 2 3 4 5; do
+  stop "$s"
+  start "$s"
+  sleep 0.3
+done
+moved_mm=$(held_still "after a rolling restart of all six")
+stop 0 1 2 3 4 5
+start 0 1 2 3 4 5
+moved_at_once_mm=$(held_still "after all six restarted at once")
+for s in 0 1 2 3 4 5; do
+  [ $(( $(fault_word "$s") & 1 )) -eq 1 ] || fail "strut $s: no e-stop bit after the restarts"
+  [ "$(estop_source "$s")" -eq 10 ] || fail "strut $s: estop_source $(estop_source "$s")"
+done
+echo "all six restarted one after another and at once: largest setpoint change in the next 3 s" \
+  "$moved_mm mm and $moved_at_once_mm mm; six latched from their stores (source 10)"
+
+# --- a board that missed the stop, and a forger: it latches on the real e-stop bits --------------
+stop 3
+rm -rf "$work/store3"
+( while :; do while read -r f; do cansend vcan0 "$f"; done <"$work/clean_status.txt"; done ) \
+  2>/dev/null &
+forger=$!
+bg+=("$forger")
+start 3
+sleep 1
+expect_all_held "strut 3 on a new store with a forger"
+[ $(( $(fault_word 3) & 1 )) -eq 1 ] || fail "strut 3 on a new store did not latch"
+[ "$(estop_source 3)" -eq 251 ] || fail "strut 3: estop_source $(estop_source 3), not 251 (peer)"
+kill "$forger" 2>/dev/null || true
+wait "$forger" 2>/dev/null || true
+echo "strut 3 on a new store, its peers' clean frames forged: latched on their e-stop bits (251)"
 
 # --- a clear while the source asserts: refused ----------------------------------------------------
 # Not through sb(): $! must be the tool itself, which SIGINT then stops.
@@ -97,7 +174,6 @@ sb clear-faults --bus vcan0 --sign-key "$test_key" >"$work/refused.txt" || rc=$?
 [ "$(grep -c 'refused: estop_asserted' "$work/refused.txt")" -eq 6 ] ||
   fail "clear while asserting: $(cat "$work/refused.txt")"
 expect_all_held "after the refused clear"
-[ $(( $(fault_word 2) & 1 )) -eq 1 ] || fail "strut 2 did not latch the repeated frame"
 for s in 0 1 2 3 4 5; do
   grep -q "strut $s: clear faults refused: estop_asserted" "$work/fw$s.err" ||
     fail "strut $s did not log the refusal"
