@@ -177,6 +177,18 @@ void VirtualCia402Drive::build_dictionary() {
              return std::nullopt;
            },
            .on_write = [this](std::uint32_t raw) { sm_.set_quick_stop_stays(as_i16(raw) == 6); }});
+  // CiA 402-2's default is 1 (fault signal); the board writes 3 (quick stop) at bring-up.
+  od_.add({.index = c402::kObjAbortConnectionOption,
+           .sub = 0,
+           .size_bytes = 2,
+           .is_signed = true,
+           .value = as_raw(static_cast<std::int16_t>(c402::AbortConnectionOption::kFaultSignal)),
+           .check = [](std::uint32_t raw) -> SdoResult {
+             // 0..3 are the profile's; negative values are manufacturer-specific: none here.
+             const std::int16_t v = as_i16(raw);
+             if (v < 0 || v > 3) return SdoAbort::kInvalidValue;
+             return std::nullopt;
+           }});
   od_.add({.index = c402::kObjFaultReactionOption,
            .sub = 0,
            .size_bytes = 2,
@@ -461,6 +473,41 @@ void VirtualCia402Drive::start_fault(std::uint16_t code) {
   update_feedback();
 }
 
+void VirtualCia402Drive::on_heartbeat_event() {
+  // CiA 301: the heartbeat event, reported once per loss, an error present until the heartbeat
+  // returns. CiA 402: the connection is lost, the drive reacts as 0x6007 says while its power
+  // stage is on (ready to switch on, switched on, operation enabled).
+  consumer_event_ = true;
+  consumer_register_ = error_register_for(kEmcyHeartbeatLost);
+  set_error_register();
+  const State s = sm_.state();
+  const bool powered =
+      s == State::kReadyToSwitchOn || s == State::kSwitchedOn || s == State::kOperationEnabled;
+  const auto option =
+      static_cast<c402::AbortConnectionOption>(as_i16(od_.get(c402::kObjAbortConnectionOption, 0)));
+  if (powered && option == c402::AbortConnectionOption::kFaultSignal) {
+    start_fault(kEmcyHeartbeatLost);  // its EMCY is the event's
+    return;
+  }
+  pending_.push_back(emcy_frame(kEmcyHeartbeatLost));
+  if (!powered) return;
+  // The drive's own command, as table 33 would take it from a controlword: quick stop goes
+  // through quick stop active (11) from operation enabled, straight to switch on disabled (7, 10)
+  // from the others; disable voltage goes to switch on disabled (7, 9, 10).
+  if (option == c402::AbortConnectionOption::kQuickStop) {
+    apply_internal_command(c402::kCmdQuickStop);
+  } else if (option == c402::AbortConnectionOption::kDisableVoltage) {
+    apply_internal_command(c402::kCmdDisableVoltage);
+  }
+}
+
+void VirtualCia402Drive::apply_internal_command(std::uint16_t cw) {
+  const State before = sm_.state();
+  sm_.on_controlword(cw);
+  after_transition(before);
+  update_feedback();
+}
+
 void VirtualCia402Drive::inject_fault(std::uint16_t error_code) {
   start_fault(error_code);
 }
@@ -607,12 +654,7 @@ void VirtualCia402Drive::tick(std::uint64_t now_us, std::vector<hal::CanFrame>& 
   const std::uint32_t consumer_ms = od_.get(co::kObjConsumerHeartbeatTime, 1) & 0xFFFFu;
   if (consumer_ms != 0 && consumer_seen_ && !consumer_event_ &&
       now_us - consumer_last_us_ > static_cast<std::uint64_t>(consumer_ms) * 1000u) {
-    // A heartbeat event: reported, once per loss, present until the heartbeat returns; the
-    // drive's reaction to it (0x6007) is not modelled.
-    consumer_event_ = true;
-    consumer_register_ = error_register_for(kEmcyHeartbeatLost);
-    set_error_register();
-    pending_.push_back(emcy_frame(kEmcyHeartbeatLost));
+    on_heartbeat_event();
   }
   update_motion(now_us);
   update_feedback();

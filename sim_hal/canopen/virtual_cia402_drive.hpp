@@ -113,6 +113,8 @@ class VirtualCia402Drive {
   void apply_controlword(std::uint16_t cw);
   void after_transition(fw::cia402::State before);
   void start_fault(std::uint16_t code);
+  void on_heartbeat_event();
+  void apply_internal_command(std::uint16_t controlword);
   void update_motion(std::uint64_t now_us);
   void update_feedback();
   void run_schedule(std::vector<hal::CanFrame>& out);

@@ -607,6 +607,77 @@ TEST(VirtualCia402Drive, HeartbeatConsumerReportsALostProducerOnce) {
   EXPECT_EQ(with_id(bench.run_ms(300, 10), 0x081).size(), 1u);
 }
 
+// CiA 402's abort connection option (0x6007) on a heartbeat event of the master's heartbeat
+// (0x1016:1): the board (node 127) is watched for 300 ms, as its bring-up configures it.
+struct WatchingTheMaster {
+  explicit WatchingTheMaster(std::int16_t option) : e(8) {
+    EXPECT_EQ(e.bench.write32(0x1016, 1, 0x007F'012C), DriveBench::ok(0x1016, 1));
+    EXPECT_EQ(e.bench.write16(0x6007, 0, static_cast<std::uint16_t>(option)),
+              DriveBench::ok(0x6007, 0));
+    EXPECT_EQ(e.bench.write32(0x6081, 0, static_cast<std::uint32_t>(counts(0.1))),
+              DriveBench::ok(0x6081, 0));
+  }
+  // One 10 ms cycle of a live master: RPDO (moving toward 1.0 m), SYNC, and every tenth cycle
+  // its heartbeat first.
+  void live_cycle(int i) {
+    if (i % 10 == 0) e.bench.send(frame(0x77F, {0x05}));
+    e.cycle(0x000F, counts(1.0));
+  }
+  // The master dead: no frame at all, the drive ticked every 10 ms for ms; returns its EMCYs.
+  std::vector<hal::CanFrame> silent_ms(int ms) { return with_id(e.bench.run_ms(ms, 10), 0x081); }
+  Enabled e;
+};
+
+TEST(VirtualCia402Drive, NotWatchedBeforeTheMastersFirstHeartbeat) {
+  WatchingTheMaster w(3);
+  EXPECT_TRUE(w.silent_ms(2000).empty());
+  EXPECT_EQ(w.e.bench.drive.state(), State::kOperationEnabled);
+}
+
+TEST(VirtualCia402Drive, AMasterSilentPastTheConsumerTimeQuickStopsTheDrive) {
+  WatchingTheMaster w(3);  // quick stop, then as 0x605A (2): switch on disabled
+  for (int i = 0; i < 30; ++i) w.live_cycle(i);  // heartbeats at cycles 0, 10, 20; moving
+  // The last heartbeat came at the start of cycle 20, 100 ms ago; then the master dies.
+  const double moving_at = w.e.bench.drive.commanded_rest_length_m();
+  EXPECT_GT(moving_at, 0.85 + 0.02) << "the drive was moving";
+  // 300 ms after the last heartbeat: still enabled, no EMCY (the bound is "longer than").
+  EXPECT_TRUE(w.silent_ms(300 - 100).empty());
+  EXPECT_EQ(w.e.bench.drive.state(), State::kOperationEnabled);
+  // 10 ms later: the heartbeat event, EMCY 0x8130 with the communication bit (4) and the generic
+  // one (0) in the error register, and the quick stop ramp.
+  const std::vector<hal::CanFrame> emcy = w.silent_ms(10);
+  ASSERT_EQ(emcy.size(), 1u);
+  EXPECT_EQ(bytes_of(emcy[0]), (Bytes{0x30, 0x81, 0x11, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(w.e.bench.drive.state(), State::kQuickStopActive);
+  // 0.1 m/s at 3 m/s^2: standstill within 34 ms, then switch on disabled, holding nothing.
+  w.silent_ms(40);
+  EXPECT_EQ(w.e.bench.drive.state(), State::kSwitchOnDisabled);
+  const std::uint16_t sw = w.e.bench.statusword();
+  EXPECT_EQ(sw & 0x004F, 0x0040) << std::hex << sw;
+  EXPECT_TRUE(w.silent_ms(1000).empty()) << "one EMCY per loss";
+}
+
+TEST(VirtualCia402Drive, TheAbortConnectionOptionSaysWhatTheDriveDoes) {
+  struct Case {
+    std::int16_t option;
+    State after;
+  };
+  for (const Case c : {Case{0, State::kOperationEnabled}, Case{1, State::kFaultReactionActive},
+                       Case{2, State::kSwitchOnDisabled}, Case{3, State::kQuickStopActive}}) {
+    WatchingTheMaster w(c.option);
+    for (int i = 0; i < 11; ++i) w.live_cycle(i);  // heartbeats at 0 and 10
+    const std::vector<hal::CanFrame> emcy = w.silent_ms(300);
+    ASSERT_EQ(emcy.size(), 1u) << c.option;
+    EXPECT_EQ(u16_at(emcy[0], 0), 0x8130) << c.option;
+    EXPECT_EQ(w.e.bench.drive.state(), c.after) << c.option;
+  }
+  // Only the profile's 0..3; its default is 1 (fault signal).
+  DriveBench bench;
+  EXPECT_EQ(bench.read(0x6007, 0), (Bytes{0x4B, 0x07, 0x60, 0x00, 0x01, 0x00, 0, 0}));
+  EXPECT_EQ(bench.write16(0x6007, 0, 4), DriveBench::abort(0x6007, 0, 0x0609'0030));
+  EXPECT_EQ(bench.write16(0x6007, 0, 0xFFFF), DriveBench::abort(0x6007, 0, 0x0609'0030));
+}
+
 TEST(VirtualDriveBus, FourNodesOnOneBus) {
   VirtualDriveBus bus;
   std::vector<hal::CanFrame> out;
