@@ -97,6 +97,11 @@ struct DriveConfig {
   // or two frames lost on a loaded bus are no fault.
   std::uint32_t heartbeat_producer_ms = 100;
   std::uint32_t heartbeat_consumer_timeout_ms = 300;
+  // The board's own heartbeat on the drive bus, and each drive's watch on it (0x1016:1, u16 ms):
+  // a drive whose master is silent this long reacts by 0x6007 (quick stop), so a dead strut-fw
+  // leaves no drive enabled at its last target. Three periods, as for the drives' heartbeat.
+  std::uint32_t master_heartbeat_ms = 100;
+  std::uint32_t master_heartbeat_timeout_ms = 300;
   // A drive in fault gets this many fault resets, one per fault_reset_wait_us; the count starts
   // again once the drive has been operation enabled for fault_count_reset_us.
   int fault_reset_attempts = 3;

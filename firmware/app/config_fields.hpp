@@ -73,6 +73,9 @@ void firmware_config_fields(V& v, C& c) {
     // 0x1017 is a u16 of ms; 0 would switch the heartbeat off, and with it the watch.
     g.field("heartbeat_producer_ms", d.heartbeat_producer_ms, U{10}, U{65'535});
     g.field("heartbeat_consumer_timeout_ms", d.heartbeat_consumer_timeout_ms, U{20}, U{600'000});
+    // 0x1016:1 carries the drives' watch in 16 bits of ms.
+    g.field("master_heartbeat_ms", d.master_heartbeat_ms, U{10}, U{65'535});
+    g.field("master_heartbeat_timeout_ms", d.master_heartbeat_timeout_ms, U{20}, U{65'535});
     g.field("fault_reset_attempts", d.fault_reset_attempts, 0, 100);
     g.field("fault_reset_wait_us", d.fault_reset_wait_us, U{10'000}, U{60'000'000});
     g.field("fault_count_reset_us", d.fault_count_reset_us, U{0}, kConfigMaxTimeout_us);

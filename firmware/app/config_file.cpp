@@ -270,6 +270,12 @@ int check_config(const FirmwareConfig& c, const char* source, std::FILE* log) {
          " must be longer than drive.heartbeat_producer_ms = %" PRIu32,
          c.drive.heartbeat_consumer_timeout_ms, c.drive.heartbeat_producer_ms);
   }
+  // Likewise the drives' watch on the board (0x1016:1) must outlast the board's period.
+  if (c.drive.master_heartbeat_timeout_ms <= c.drive.master_heartbeat_ms) {
+    fail("drive.master_heartbeat_timeout_ms = %" PRIu32
+         " must be longer than drive.master_heartbeat_ms = %" PRIu32,
+         c.drive.master_heartbeat_timeout_ms, c.drive.master_heartbeat_ms);
+  }
   return bad;
 }
 

@@ -56,8 +56,12 @@ def check_robot_bus(db, check, frame, phys):
 
 def check_drive_bus(db, check, frame, phys):
     """docs/drive_bus.dbc: a strut's drive bus, four CiA 402 drives as the board maps them."""
-    # NMT, SYNC, and per drive EMCY, TPDO1, RPDO1, SDO tx, SDO rx, heartbeat.
-    check(len(db.frames) == 2 + 4 * 6, f"expected 26 frames, got {len(db.frames)}")
+    # NMT, SYNC, the board's heartbeat, and per drive EMCY, TPDO1, RPDO1, SDO tx, SDO rx,
+    # heartbeat.
+    check(len(db.frames) == 3 + 4 * 6, f"expected 27 frames, got {len(db.frames)}")
+    board = frame(0x77F)
+    check(board is not None and board.name == "HEARTBEAT_BOARD", "0x77F")
+    check(board is not None and board.cycle_time == 100, "board heartbeat cycle time")
     for node in range(1, 5):
         for base, name in ((0x180, "TPDO1"), (0x200, "RPDO1"), (0x700, "HEARTBEAT")):
             f = frame(base + node)

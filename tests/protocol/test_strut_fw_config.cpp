@@ -261,6 +261,14 @@ TEST(FirmwareConfigFile, ChecksBetweenFieldsAtBothSides) {
                                "drive.heartbeat_producer_ms = 100"),
             std::string::npos)
       << heartbeat.log;
+  // And the drives' watch on the board's heartbeat (0x1016:1) must outlast the board's period.
+  EXPECT_EQ(read_text("drive.master_heartbeat_timeout_ms = 101\n").bad, 0);
+  const ReadResult master = read_text("drive.master_heartbeat_timeout_ms = 100\n");
+  EXPECT_EQ(master.bad, 1);
+  EXPECT_NE(master.log.find("drive.master_heartbeat_timeout_ms = 100 must be longer than "
+                            "drive.master_heartbeat_ms = 100"),
+            std::string::npos)
+      << master.log;
 }
 
 }  // namespace

@@ -83,7 +83,8 @@ inline Expected expected(const DriveConfig& c, const RestLengthLimits& l) {
 }
 
 // The whole bring-up of node n as the spec's frames: NMT pre-operational, the three uploads, the
-// configuration downloads, RPDO1 and TPDO1 mapped in CiA 301's order, NMT start.
+// configuration downloads (with the watch on the board's heartbeat and the reaction to its
+// loss), RPDO1 and TPDO1 mapped in CiA 301's order, NMT start.
 inline std::vector<Exchange> bringup_script(int n, bool csp, const DriveConfig& c,
                                             const RestLengthLimits& l) {
   const Expected e = expected(c, l);
@@ -99,6 +100,9 @@ inline std::vector<Exchange> bringup_script(int n, bool csp, const DriveConfig& 
       download(n, 0x605A, 0, 2, 2),
       download(n, 0x605E, 0, 2, 2),
       download(n, 0x1017, 0, 2, c.heartbeat_producer_ms),
+      // Consumer heartbeat: the board (node 127) in bits 16..23, the watch in ms below.
+      download(n, 0x1016, 1, 4, 127u << 16 | c.master_heartbeat_timeout_ms),
+      download(n, 0x6007, 0, 2, 3),  // abort connection: quick stop
       download(n, 0x1400, 1, 4, 0x8000'0200u + n),
       download(n, 0x1600, 0, 1, 0),
       download(n, 0x1600, 1, 4, 0x6040'0010),
@@ -180,6 +184,10 @@ class DriveBus {
       }
     } else if (f.id >= 0x201 && f.id <= 0x204) {
       // RPDOs: the tests read them from `sent`.
+    } else if (f.id == 0x77F) {
+      // The board's heartbeat (0x700 + node 127): one byte, its NMT state.
+      if (f.dlc != 1 || f.data[0] != 0x05) unexpected.push_back("bad heartbeat " + show(f));
+      master_heartbeat_cycles.push_back(cycles);
     } else {
       unexpected.push_back("unexpected frame " + show(f));
     }
@@ -231,6 +239,13 @@ class DriveBus {
                                      static_cast<std::uint32_t>(f->data[4]) << 16 |
                                      static_cast<std::uint32_t>(f->data[5]) << 24);
   }
+  // The id of this cycle's last frame but the board's heartbeat (which comes after), or -1.
+  int last_id() const {
+    for (auto it = sent.rbegin(); it != sent.rend(); ++it) {
+      if (it->id != 0x77F) return it->id;
+    }
+    return -1;
+  }
   int count(std::uint16_t id) const {
     int n = 0;
     for (const hal::CanFrame& f : sent) n += f.id == id ? 1 : 0;
@@ -273,6 +288,7 @@ class DriveBus {
   std::vector<hal::CanFrame> pending;
   std::vector<hal::CanFrame> sent;
   std::vector<std::string> unexpected;
+  std::vector<int> master_heartbeat_cycles;  // the cycle of each board heartbeat
   int cycles = 0;
 };
 

@@ -168,6 +168,14 @@ TEST(Cia402Tables, ObjectsAndModes) {
   EXPECT_EQ(static_cast<int>(ds::Mode::kCyclicSyncPosition), 8);
   EXPECT_EQ(ds::kSupportsProfilePosition, 1u);
   EXPECT_EQ(ds::kSupportsCyclicSyncPosition, 0x80u);
+  // Abort connection option code (CiA 402-2 0x6007): 0 no action, 1 fault signal, 2 disable
+  // voltage, 3 quick stop.
+  EXPECT_EQ(ds::kObjAbortConnectionOption, 0x6007);
+  EXPECT_EQ(static_cast<int>(ds::AbortConnectionOption::kNoAction), 0);
+  EXPECT_EQ(static_cast<int>(ds::AbortConnectionOption::kFaultSignal), 1);
+  EXPECT_EQ(static_cast<int>(ds::AbortConnectionOption::kDisableVoltage), 2);
+  EXPECT_EQ(static_cast<int>(ds::AbortConnectionOption::kQuickStop), 3);
+  EXPECT_EQ(co::kObjConsumerHeartbeatTime, 0x1016);
 }
 
 TEST(DriveBusMap, PdosFitOneFrameAndNameMappableObjects) {

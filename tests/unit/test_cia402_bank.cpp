@@ -61,8 +61,8 @@ TEST(Cia402Bringup, CyclicSyncPositionFrameByFrameThenTheWalk) {
   }
   expect_no_surprises(bus);
   ASSERT_TRUE(bus.scripts_done()) << "the bring-up stopped at " << bus.matched[0];
-  // 25 SDO transfers, each answered in the next cycle; the NMT commands ride along.
-  EXPECT_EQ(cycles, 26);
+  // 27 SDO transfers, each answered in the next cycle; the NMT commands ride along.
+  EXPECT_EQ(cycles, 28);
   EXPECT_EQ(bus.count(0x080), 1) << "SYNC from the cycle of NMT start on";
   for (int k = 0; k < 4; ++k) {
     EXPECT_EQ(bus.bank.status().drives[k].phase, BringupPhase::kRunning);
@@ -93,7 +93,7 @@ TEST(Cia402Bringup, CyclicSyncPositionFrameByFrameThenTheWalk) {
       EXPECT_EQ(bus.rpdo(k)->dlc, 6);
     }
     EXPECT_EQ(bus.count(0x080), 1);
-    EXPECT_EQ(bus.sent.back().id, 0x080) << "SYNC after the RPDOs";
+    EXPECT_EQ(bus.last_id(), 0x080) << "SYNC after the RPDOs";
   }
   for (int k = 0; k < 4; ++k) {
     const hal::MuscleFeedback fb = bus.bank.drive(k).feedback();
@@ -162,6 +162,32 @@ TEST(Cia402Bringup, ProfilePositionWhereNoCspAndTheSetPointHandshake) {
   expect_no_surprises(bus);
 }
 
+TEST(Cia402Bringup, TheBoardsHeartbeatEveryPeriodFromTheFirstStepInEveryPhase) {
+  DriveConfig c;
+  c.master_heartbeat_ms = 50;  // every 5 cycles of 10 ms
+  DriveBus bus(c);
+  bus.script_bringup(true);
+  bus.cycles_n(100);  // bring-up, then running
+  expect_no_surprises(bus);
+  ASSERT_TRUE(bus.scripts_done());
+  ASSERT_EQ(bus.master_heartbeat_cycles.size(), 20u);
+  for (std::size_t i = 0; i < bus.master_heartbeat_cycles.size(); ++i) {
+    EXPECT_EQ(bus.master_heartbeat_cycles[i], static_cast<int>(5 * i)) << i;
+  }
+  EXPECT_EQ(bus.bank.status().heartbeats_sent, 20u);
+}
+
+TEST(Cia402Bringup, ARefusedHeartbeatIsSentInTheNextCycleAndTheRhythmKept) {
+  DriveBus bus;  // 100 ms: cycles 0, 10, 20, ...
+  bus.script_bringup(true);
+  bus.cycles_n(10);
+  bus.port.fail_sends = true;  // cycle 10's batch is refused
+  bus.cycle();
+  bus.port.fail_sends = false;
+  bus.cycles_n(20);
+  EXPECT_EQ(bus.master_heartbeat_cycles, (std::vector<int>{0, 11, 20, 30}));
+}
+
 TEST(Cia402Bringup, AnSdoAbortFailsTheBankAndNothingFollows) {
   DriveBus bus;
   bus.script_bringup(true);
@@ -181,11 +207,15 @@ TEST(Cia402Bringup, AnSdoAbortFailsTheBankAndNothingFollows) {
   EXPECT_EQ(describe(bus.bank),
             "drive bus: bring-up failed: node 3 object 0x607D:2: SDO abort 0x06090031 (value of "
             "parameter written too high)");
-  // From the failure on the board sends nothing: no PDO mapping, no NMT start, no RPDO, no SYNC.
+  // From the failure on the board sends nothing but its heartbeat: no PDO mapping, no NMT start,
+  // no RPDO, no SYNC.
   const int before = bus.matched[2];
-  bus.port.sent_total = 0;
-  for (int i = 0; i < 100; ++i) bus.cycle();
-  EXPECT_EQ(bus.port.sent_total, 0u);
+  int others = 0;
+  for (int i = 0; i < 100; ++i) {
+    bus.cycle();
+    others += static_cast<int>(bus.sent.size()) - bus.count(0x77F);
+  }
+  EXPECT_EQ(others, 0);
   EXPECT_EQ(bus.matched[2], before);
   EXPECT_FALSE(st.operational);
   for (int k = 0; k < 4; ++k) EXPECT_FALSE(bus.bank.drive(k).feedback().valid);
@@ -439,7 +469,7 @@ TEST_F(Cia402Running, QuickStopReachesAllFourDrivesInTheSameStepAndNothingReenab
   bus.cycle();
   for (int k = 0; k < 4; ++k) EXPECT_EQ(bus.controlword(k), kQuickStop) << k;
   ASSERT_EQ(bus.count(0x080), 1);
-  EXPECT_EQ(bus.sent.back().id, 0x080) << "and the SYNC they act on, after them";
+  EXPECT_EQ(bus.last_id(), 0x080) << "and the SYNC they act on, after them";
   // The drives ramp down (quick stop active), then disable (option 2): still quick stop.
   for (auto& t : bus.tpdo) t.statusword = kSwQuickStopActive;
   bus.cycles_n(2);

@@ -80,6 +80,16 @@ std::vector<Msg> drive_bus_frames() {
                {},
                "One SYNC per control cycle: drives take the RPDO data and answer with TPDO1",
                cycle_ms});
+  m.push_back({static_cast<std::uint16_t>(co::kCobHeartbeatBase + ds::kMasterNodeId),
+               "HEARTBEAT_BOARD",
+               1,
+               kBoard,
+               all_drives(),
+               {{"nmt_state", 0, 8, false, "", "NMT state of the board (0x05 = operational)"}},
+               "Heartbeat of the board (node " + std::to_string(ds::kMasterNodeId) +
+                   "): each drive's 0x1016:1 watches it, 0x6007 says what a drive does when it "
+                   "stops",
+               static_cast<int>(fw::DriveConfig{}.master_heartbeat_ms)});
   for (int k = 0; k < ds::kDrivesPerBus; ++k) {
     const std::uint8_t n = ds::drive_node_id(k);
     const std::string d = drive_name(k);
@@ -153,8 +163,8 @@ std::string make_drive_bus_dbc() {
            "classic CAN 1 Mbit/s. Generated from firmware/drives/cia402/drive_bus_map.hpp by "
            "superball-protocol-gen; do not edit.")
     << ";\n";
-  o << "CM_ BU_ " << kBoard << " " << dbc_quoted("the strut board: NMT master, SDO client, SYNC")
-    << ";\n";
+  o << "CM_ BU_ " << kBoard << " "
+    << dbc_quoted("the strut board: NMT master, SDO client, SYNC and heartbeat producer") << ";\n";
   for (int k = 0; k < ds::kDrivesPerBus; ++k) {
     o << "CM_ BU_ " << drive_name(k) << " "
       << dbc_quoted("CiA 402 drive of the strut's muscle " + std::to_string(k)) << ";\n";

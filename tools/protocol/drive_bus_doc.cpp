@@ -76,12 +76,14 @@ std::string make_drive_bus_doc() {
            (fw::proto::worst_case_frame_bits(fw::cia402::pdo_bits(fw::cia402::kRpdo1Map) / 8) +
             fw::proto::worst_case_frame_bits(fw::cia402::pdo_bits(fw::cia402::kTpdo1Map) / 8))) /
           cycle_s +
-      drives * fw::proto::worst_case_frame_bits(1) / heartbeat_s;
+      drives * fw::proto::worst_case_frame_bits(1) / heartbeat_s +
+      fw::proto::worst_case_frame_bits(1) / (config.drive.master_heartbeat_ms * 1e-3);
   char load[32];
   std::snprintf(load, sizeof load, "%.1f %%", 100.0 * bits_per_s / fw::proto::kBitrate_bps);
   o << "Worst-case cyclic load of one drive bus (SYNC, four RPDOs and four TPDOs per "
-    << config.cycle_period_us / 1000 << " ms cycle, four heartbeats per "
-    << config.drive.heartbeat_producer_ms << " ms): **" << load
+    << config.cycle_period_us / 1000 << " ms cycle, four drive heartbeats per "
+    << config.drive.heartbeat_producer_ms << " ms, the board's per "
+    << config.drive.master_heartbeat_ms << " ms): **" << load
     << "**; bring-up (NMT, SDO) is a few dozen frames once.\n\n";
   return o.str();
 }

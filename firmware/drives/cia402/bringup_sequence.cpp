@@ -12,7 +12,7 @@ constexpr std::uint32_t kProfileNumberMask = 0xFFFF;
 // 0x6075 must agree with the config's rated current within this (the drives round to mA).
 constexpr double kRatedCurrentTolerance = 0.01;
 
-constexpr int kFixedSteps = 11;
+constexpr int kFixedSteps = 13;
 
 BringupStep nmt(canopen::NmtCommand c) {
   BringupStep s;
@@ -62,8 +62,14 @@ BringupStep fixed_step(int i, const BringupPlan& p) {
     case 9:
       return down(kObjFaultReactionOption, 0, 2,
                   static_cast<std::uint16_t>(kFaultReactionQuickStopRamp));
-    default:
+    case 10:
       return down(canopen::kObjProducerHeartbeatTime, 0, 2, p.heartbeat_ms);
+    case 11:
+      // Sub 0 (the number of entries) is the drive's own, read-only on most drives: not written.
+      return down(canopen::kObjConsumerHeartbeatTime, 1, 4, p.consumer_heartbeat);
+    default:
+      return down(kObjAbortConnectionOption, 0, 2,
+                  static_cast<std::uint16_t>(static_cast<std::int16_t>(kAbortConnectionReaction)));
   }
 }
 
@@ -98,6 +104,9 @@ BringupPlan make_bringup_plan(std::uint8_t node, const DriveConfig& drive,
   p.limits = position_limits(limits, u);
   p.heartbeat_ms = static_cast<std::uint16_t>(
       drive.heartbeat_producer_ms > 0xFFFF ? 0xFFFF : drive.heartbeat_producer_ms);
+  const std::uint32_t watch_ms =
+      drive.master_heartbeat_timeout_ms > 0xFFFF ? 0xFFFF : drive.master_heartbeat_timeout_ms;
+  p.consumer_heartbeat = static_cast<std::uint32_t>(kMasterNodeId) << 16 | watch_ms;
   return p;
 }
 

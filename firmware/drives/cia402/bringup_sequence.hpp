@@ -34,7 +34,15 @@ struct BringupPlan {
   std::uint32_t profile_velocity = 0;  // counts/s
   PositionLimits limits{};
   std::uint16_t heartbeat_ms = 0;
+  // 0x1016:1: the board's node id in bits 16..23, the drive's watch on it in ms in bits 0..15.
+  std::uint32_t consumer_heartbeat = 0;
 };
+
+// 0x6007 as the board writes it: quick stop, so a drive whose master died ramps the cable to
+// standstill on its own quick-stop ramp and then (0x605A = 2) switches on disabled, the way an
+// e-stop stops it. Disable voltage (2) would drop the load at speed, a fault (1) would need a
+// fault reset by a master that is gone.
+inline constexpr AbortConnectionOption kAbortConnectionReaction = AbortConnectionOption::kQuickStop;
 
 BringupPlan make_bringup_plan(std::uint8_t node, const DriveConfig& drive,
                               const RestLengthLimits& limits);

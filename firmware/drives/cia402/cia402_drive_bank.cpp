@@ -56,7 +56,8 @@ Cia402DriveBank::Cia402DriveBank(const hal::Clock& clock, const DriveConfig& con
       feedback_timeout_us_(feedback_timeout_us),
       heartbeat_timeout_us_(config.heartbeat_consumer_timeout_ms * 1000u),
       speed_counts_per_s_(
-          speed_to_counts_per_s(static_cast<double>(config.speed_limit_mps), units_)) {
+          speed_to_counts_per_s(static_cast<double>(config.speed_limit_mps), units_)),
+      master_heartbeat_us_(static_cast<std::uint64_t>(config.master_heartbeat_ms) * 1000u) {
   for (int k = 0; k < kDrivesPerBus; ++k) {
     drives_[k].bank = this;
     drives_[k].k = k;
@@ -167,6 +168,20 @@ bool Cia402DriveBank::send(const hal::CanFrame& f, hal::CanPort& port) {
   if (port.send(f, 0) == hal::CanStatus::kOk) return true;
   ++own_send_failures_;
   return false;
+}
+
+void Cia402DriveBank::send_heartbeat(std::uint64_t now_us, hal::CanPort& port) {
+  if (now_us < next_heartbeat_us_) return;
+  hal::CanFrame hb;
+  hb.id = static_cast<std::uint16_t>(canopen::kCobHeartbeatBase + kMasterNodeId);
+  hb.dlc = 1;
+  hb.data[0] = static_cast<std::uint8_t>(canopen::NmtState::kOperational);
+  // A refused frame is tried again next cycle; a late cycle does not bunch heartbeats up.
+  if (!send(hb, port)) return;
+  ++status_.heartbeats_sent;
+  next_heartbeat_us_ = next_heartbeat_us_ == 0 ? now_us + master_heartbeat_us_
+                                               : next_heartbeat_us_ + master_heartbeat_us_;
+  if (next_heartbeat_us_ <= now_us) next_heartbeat_us_ = now_us + master_heartbeat_us_;
 }
 
 void Cia402DriveBank::start_bringup(int k, std::uint64_t now_us) {
@@ -468,6 +483,9 @@ void Cia402DriveBank::step(std::uint64_t now_us, bool quick_stop, hal::CanPort& 
       if (send(sync, port)) ++status_.sync_sent;
     }
   }
+  // In every state of the bank (it says the board is alive, which the drives' 0x1016 watches),
+  // and last in the batch, so that it never delays the SYNC the RPDOs act on.
+  send_heartbeat(now_us, port);
 
   std::uint32_t aborts = 0, timeouts = 0, failures = own_send_failures_;
   bool all_valid = true;

@@ -77,6 +77,7 @@ struct Cia402BankStatus {
   std::uint32_t sdo_timeouts = 0;
   std::uint32_t emcy_frames = 0;
   std::uint32_t sync_sent = 0;
+  std::uint32_t heartbeats_sent = 0;  // the board's own (0x700 + kMasterNodeId)
   std::uint32_t rpdo_sent = 0;
   std::uint32_t tpdo_received = 0;
   std::uint32_t send_failures = 0;
@@ -97,7 +98,8 @@ class Cia402DriveBank {
   void on_frame(const hal::CanFrame& frame);
 
   // Once per control cycle after node.step(): advances bring-up and supervision and sends what
-  // this cycle needs (NMT/SDO during bring-up; RPDO1 per drive and one SYNC when running).
+  // this cycle needs (NMT/SDO during bring-up; RPDO1 per drive and one SYNC when running; the
+  // board's heartbeat every drive.master_heartbeat_ms, whatever the drives' state).
   // quick_stop (the board's e-stop latch) sends quick stop to all four drives in this step and
   // keeps them from being enabled; when it goes false the drives are walked back to enabled.
   void step(std::uint64_t now_us, bool quick_stop, hal::CanPort& drive_port);
@@ -160,6 +162,7 @@ class Cia402DriveBank {
   std::uint16_t fault_controlword(int k, std::uint64_t now_us);
   void send_rpdo(int k, std::uint64_t now_us, bool quick_stop, hal::CanPort& port);
   bool send(const hal::CanFrame& f, hal::CanPort& port);
+  void send_heartbeat(std::uint64_t now_us, hal::CanPort& port);
   bool feedback_valid(int k, std::uint64_t now_us) const;
   void on_emcy(int k, const hal::CanFrame& f);
   void on_tpdo(int k, const hal::CanFrame& f);
@@ -179,6 +182,9 @@ class Cia402DriveBank {
   std::uint32_t speed_counts_per_s_ = 0;
   std::int32_t max_step_counts_ = 1;  // CSP: the most the target moves in this step
   std::uint64_t last_step_us_ = 0;
+  // The board's heartbeat: due at next_heartbeat_us_ (the first in the first step).
+  std::uint64_t master_heartbeat_us_;
+  std::uint64_t next_heartbeat_us_ = 0;
 };
 
 }  // namespace sb::fw::cia402

@@ -7,19 +7,20 @@
 
 namespace sb::fw::cia402 {
 
-inline constexpr std::uint16_t kObjErrorCode = 0x603F;            // u16
-inline constexpr std::uint16_t kObjControlword = 0x6040;          // u16
-inline constexpr std::uint16_t kObjStatusword = 0x6041;           // u16
-inline constexpr std::uint16_t kObjQuickStopOption = 0x605A;      // i16
-inline constexpr std::uint16_t kObjFaultReactionOption = 0x605E;  // i16
-inline constexpr std::uint16_t kObjModesOfOperation = 0x6060;     // i8
-inline constexpr std::uint16_t kObjModesDisplay = 0x6061;         // i8
-inline constexpr std::uint16_t kObjPositionActual = 0x6064;       // i32, position units
-inline constexpr std::uint16_t kObjMaxCurrent = 0x6073;           // u16, per mille of rated current
-inline constexpr std::uint16_t kObjMotorRatedCurrent = 0x6075;    // u32, mA
-inline constexpr std::uint16_t kObjTorqueActual = 0x6077;         // i16, per mille of rated torque
-inline constexpr std::uint16_t kObjCurrentActual = 0x6078;        // i16, per mille of rated current
-inline constexpr std::uint16_t kObjTargetPosition = 0x607A;       // i32
+inline constexpr std::uint16_t kObjAbortConnectionOption = 0x6007;  // i16
+inline constexpr std::uint16_t kObjErrorCode = 0x603F;              // u16
+inline constexpr std::uint16_t kObjControlword = 0x6040;            // u16
+inline constexpr std::uint16_t kObjStatusword = 0x6041;             // u16
+inline constexpr std::uint16_t kObjQuickStopOption = 0x605A;        // i16
+inline constexpr std::uint16_t kObjFaultReactionOption = 0x605E;    // i16
+inline constexpr std::uint16_t kObjModesOfOperation = 0x6060;       // i8
+inline constexpr std::uint16_t kObjModesDisplay = 0x6061;           // i8
+inline constexpr std::uint16_t kObjPositionActual = 0x6064;         // i32, position units
+inline constexpr std::uint16_t kObjMaxCurrent = 0x6073;         // u16, per mille of rated current
+inline constexpr std::uint16_t kObjMotorRatedCurrent = 0x6075;  // u32, mA
+inline constexpr std::uint16_t kObjTorqueActual = 0x6077;       // i16, per mille of rated torque
+inline constexpr std::uint16_t kObjCurrentActual = 0x6078;      // i16, per mille of rated current
+inline constexpr std::uint16_t kObjTargetPosition = 0x607A;     // i32
 inline constexpr std::uint16_t kObjSoftwarePositionLimit = 0x607D;  // sub 1 min, sub 2 max, i32
 inline constexpr std::uint16_t kObjMaxMotorSpeed = 0x6080;          // u32
 inline constexpr std::uint16_t kObjProfileVelocity = 0x6081;        // u32, position units per s
@@ -37,6 +38,14 @@ inline constexpr std::uint32_t kSupportsCyclicSyncPosition = 1u << 7;
 // Fault reaction option code (0x605E) 2: slow down on the quick stop ramp.
 inline constexpr std::int16_t kQuickStopRampThenDisable = 2;
 inline constexpr std::int16_t kFaultReactionQuickStopRamp = 2;
+// Abort connection option code (0x6007): what the drive does on a connection loss (a heartbeat
+// or life guard event, NMT leaving operational) while its power stage is on.
+enum class AbortConnectionOption : std::int16_t {
+  kNoAction = 0,
+  kFaultSignal = 1,     // fault reaction (0x605E), then fault
+  kDisableVoltage = 2,  // power stage off at once: switch on disabled
+  kQuickStop = 3,       // quick stop command, then as 0x605A says
+};
 
 // Statusword bits.
 inline constexpr std::uint16_t kSwReadyToSwitchOn = 1u << 0;

@@ -37,10 +37,17 @@ constexpr int pdo_bits(const std::array<PdoEntry, N>& map) {
 }
 static_assert(pdo_bits(kRpdo1Map) <= 64 && pdo_bits(kTpdo1Map) <= 64, "a PDO is one CAN frame");
 
+// The board's own node id on its drive bus: its heartbeat is 0x700 + this, and each drive's
+// 0x1016:1 names it. Any id but the drives' 1..4; the top of the range keeps it clear of drives
+// added later.
+inline constexpr std::uint8_t kMasterNodeId = 127;
+
 // A strut's drive k (0..3, the order of topo::kStrutMuscles) is CANopen node k + 1.
 inline constexpr int kDrivesPerBus = 4;
 constexpr std::uint8_t drive_node_id(int k) {
   return static_cast<std::uint8_t>(k + 1);
 }
+static_assert(kMasterNodeId > drive_node_id(kDrivesPerBus - 1) && kMasterNodeId <= 127,
+              "the board's node id is none of its drives'");
 
 }  // namespace sb::fw::cia402
