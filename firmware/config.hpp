@@ -107,10 +107,12 @@ struct DriveConfig {
   int fault_reset_attempts = 3;
   std::uint32_t fault_reset_wait_us = 100'000;
   std::uint32_t fault_count_reset_us = 10'000'000;
-  // A drive whose bring-up timed out (not powered yet, say) starts it again after
-  // bringup_retry_us, at most bringup_attempts times in all; then the bank has failed.
-  int bringup_attempts = 3;
-  std::uint32_t bringup_retry_us = 1'000'000;
+  // A drive whose bring-up failed (an SDO abort, a drive not powered yet, a wrong answer) starts
+  // it again after bringup_retry_us, the wait doubling after each failure up to
+  // bringup_retry_max_us, for as long as it fails: a drive that reboots or is repaired comes back
+  // without a board restart, and a bus of failing drives is not flooded.
+  std::uint32_t bringup_retry_us = 100'000;
+  std::uint32_t bringup_retry_max_us = 5'000'000;
 };
 
 struct FirmwareConfig {

@@ -79,8 +79,8 @@ void firmware_config_fields(V& v, C& c) {
     g.field("fault_reset_attempts", d.fault_reset_attempts, 0, 100);
     g.field("fault_reset_wait_us", d.fault_reset_wait_us, U{10'000}, U{60'000'000});
     g.field("fault_count_reset_us", d.fault_count_reset_us, U{0}, kConfigMaxTimeout_us);
-    g.field("bringup_attempts", d.bringup_attempts, 1, 100);
     g.field("bringup_retry_us", d.bringup_retry_us, U{10'000}, kConfigMaxTimeout_us);
+    g.field("bringup_retry_max_us", d.bringup_retry_max_us, U{10'000}, kConfigMaxTimeout_us);
   });
 }
 

@@ -270,6 +270,11 @@ int check_config(const FirmwareConfig& c, const char* source, std::FILE* log) {
          " must be longer than drive.heartbeat_producer_ms = %" PRIu32,
          c.drive.heartbeat_consumer_timeout_ms, c.drive.heartbeat_producer_ms);
   }
+  if (c.drive.bringup_retry_max_us < c.drive.bringup_retry_us) {
+    fail("drive.bringup_retry_max_us = %" PRIu32
+         " must not be below drive.bringup_retry_us = %" PRIu32,
+         c.drive.bringup_retry_max_us, c.drive.bringup_retry_us);
+  }
   // Likewise the drives' watch on the board (0x1016:1) must outlast the board's period.
   if (c.drive.master_heartbeat_timeout_ms <= c.drive.master_heartbeat_ms) {
     fail("drive.master_heartbeat_timeout_ms = %" PRIu32

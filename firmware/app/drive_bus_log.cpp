@@ -59,11 +59,18 @@ void DriveBusLog::after_step(const cia402::Cia402DriveBank& bank, std::uint64_t 
                  st.operational ? "all four operation enabled" : "not all enabled: holding",
                  mode_name(st.drives[0].mode));
   }
+  // Once per run of failures (the bank retries with a back-off; each retry is not news), and
+  // once when the failed drives are up again.
   if (st.failed && !said_failed_) {
     said_failed_ = true;
     bank.describe(stats_.failure, sizeof stats_.failure);
-    std::fprintf(log, "strut-fw: strut %d: drive bus bring-up failed: %s; the board holds\n",
+    std::fprintf(log,
+                 "strut-fw: strut %d: drive bus bring-up failed: %s; the board holds and tries "
+                 "again\n",
                  strut_, stats_.failure);
+  } else if (!st.failed && said_failed_) {
+    said_failed_ = false;
+    std::fprintf(log, "strut-fw: strut %d: drive bus bring-up no longer failing\n", strut_);
   }
   stats_.bank = st;
 }
@@ -76,20 +83,23 @@ bool write_drive_bus_json(std::FILE* out, const DriveBusStats& s) {
       ", \"enabled_after_ms\": %" PRIu32 ", \"sdo_aborts\": %" PRIu32 ", \"sdo_timeouts\": %" PRIu32
       ", \"emcy_frames\": %" PRIu32 ", \"sync_sent\": %" PRIu32 ", \"rpdo_sent\": %" PRIu32
       ", \"tpdo_received\": %" PRIu32 ", \"send_failures\": %" PRIu32
-      ", \"heartbeat_losses\": %" PRIu32 ", \"pdo_losses\": %" PRIu32 ", \"drives\": [",
+      ", \"heartbeat_losses\": %" PRIu32 ", \"pdo_losses\": %" PRIu32
+      ", \"heartbeats_sent\": %" PRIu32 ", \"quick_stops_by_sdo\": %" PRIu32 ", \"drives\": [",
       b.operational ? "true" : "false", b.failed ? "true" : "false", s.failure, s.enabled_after_ms,
       b.sdo_aborts, b.sdo_timeouts, b.emcy_frames, b.sync_sent, b.rpdo_sent, b.tpdo_received,
-      b.send_failures, s.heartbeat_losses, s.pdo_losses);
+      b.send_failures, s.heartbeat_losses, s.pdo_losses, b.heartbeats_sent, b.quick_stops_by_sdo);
   for (int k = 0; k < cia402::kDrivesPerBus && n > 0; ++k) {
     const Cia402DriveStatus& d = b.drives[static_cast<std::size_t>(k)];
     n = std::fprintf(out,
                      "%s{\"node\": %d, \"state\": \"%s\", \"mode\": \"%s\", \"error_code\": %u"
                      ", \"faults\": %" PRIu32 ", \"fault_resets\": %d, \"emcy_count\": %" PRIu32
-                     ", \"last_emcy_code\": %u, \"heartbeat_lost\": %s, \"feedback_valid\": %s}",
+                     ", \"last_emcy_code\": %u, \"heartbeat_lost\": %s, \"feedback_valid\": %s"
+                     ", \"bringup_attempts\": %d, \"bringup_failed\": %s}",
                      k == 0 ? "" : ", ", cia402::drive_node_id(k), cia402::to_string(d.state),
                      mode_name(d.mode), static_cast<unsigned>(d.error_code), d.faults,
                      d.fault_resets, d.emcy_count, static_cast<unsigned>(d.last_emcy_code),
-                     d.heartbeat_lost ? "true" : "false", d.feedback_valid ? "true" : "false");
+                     d.heartbeat_lost ? "true" : "false", d.feedback_valid ? "true" : "false",
+                     d.bringup_attempts, d.bringup_failed ? "true" : "false");
   }
   return n > 0 && std::fprintf(out, "]}") > 0;
 }

@@ -261,6 +261,14 @@ TEST(FirmwareConfigFile, ChecksBetweenFieldsAtBothSides) {
                                "drive.heartbeat_producer_ms = 100"),
             std::string::npos)
       << heartbeat.log;
+  // The bring-up's back-off: its ceiling not below its first wait.
+  EXPECT_EQ(read_text("drive.bringup_retry_max_us = 100000\n").bad, 0) << "equal is fine";
+  const ReadResult retry = read_text("drive.bringup_retry_max_us = 99999\n");
+  EXPECT_EQ(retry.bad, 1);
+  EXPECT_NE(retry.log.find("drive.bringup_retry_max_us = 99999 must not be below "
+                           "drive.bringup_retry_us = 100000"),
+            std::string::npos)
+      << retry.log;
   // And the drives' watch on the board's heartbeat (0x1016:1) must outlast the board's period.
   EXPECT_EQ(read_text("drive.master_heartbeat_timeout_ms = 101\n").bad, 0);
   const ReadResult master = read_text("drive.master_heartbeat_timeout_ms = 100\n");

@@ -188,13 +188,38 @@ TEST(Cia402Bringup, ARefusedHeartbeatIsSentInTheNextCycleAndTheRhythmKept) {
   EXPECT_EQ(bus.master_heartbeat_cycles, (std::vector<int>{0, 11, 20, 30}));
 }
 
-TEST(Cia402Bringup, AnSdoAbortFailsTheBankAndNothingFollows) {
+// The cycles in which the board sent NMT enter pre-operational to node n: each a bring-up's start.
+struct BringupStarts {
+  std::vector<int> cycles;
+  void after_cycle(const DriveBus& bus, int node) {
+    for (const hal::CanFrame& f : bus.sent) {
+      if (f.id == 0x000 && f.dlc == 2 && f.data[0] == 0x80 && f.data[1] == node) {
+        cycles.push_back(bus.cycles - 1);
+      }
+    }
+  }
+};
+
+// Node 3 refuses the upper position limit (0x06090031, value too high) at every bring-up: the
+// first 8 steps of its script, the last one answered by the abort.
+std::deque<Exchange> refusing_attempt(const DriveBus& bus) {
+  std::deque<Exchange> a(bus.script[2].begin(), bus.script[2].begin() + 8);
+  a[7].replies = {sdo_abort(0x580, 3, 0x607D, 2, 0x0609'0031)};
+  return a;
+}
+
+TEST(Cia402Bringup, AnSdoAbortIsRetriedWithABackOffDoublingFrom100msTo5sForever) {
   DriveBus bus;
   bus.script_bringup(true);
-  // Node 3 refuses the upper position limit: 0x06090031, value too high.
-  auto& s = bus.script[2];
-  s[7].replies = {sdo_abort(0x580, 3, 0x607D, 2, 0x0609'0031)};
-  for (int i = 0; i < 40; ++i) bus.cycle();
+  const std::deque<Exchange> attempt = refusing_attempt(bus);
+  bus.script[2].clear();
+  for (int i = 0; i < 10; ++i)
+    bus.script[2].insert(bus.script[2].end(), attempt.begin(), attempt.end());
+  BringupStarts starts;
+  for (int i = 0; i < 2200; ++i) {
+    bus.cycle();
+    starts.after_cycle(bus, 3);
+  }
   expect_no_surprises(bus);
   const Cia402BankStatus& st = bus.bank.status();
   ASSERT_TRUE(st.failed);
@@ -203,27 +228,67 @@ TEST(Cia402Bringup, AnSdoAbortFailsTheBankAndNothingFollows) {
   EXPECT_EQ(st.failed_index, 0x607D);
   EXPECT_EQ(st.failed_sub, 2);
   EXPECT_EQ(st.failed_abort_code, 0x0609'0031u);
-  EXPECT_EQ(st.drives[2].phase, BringupPhase::kFailed);
+  EXPECT_NE(st.drives[2].phase, BringupPhase::kRunning);
+  EXPECT_TRUE(st.drives[2].bringup_failed) << "also while its next attempt runs";
   EXPECT_EQ(describe(bus.bank),
             "drive bus: bring-up failed: node 3 object 0x607D:2: SDO abort 0x06090031 (value of "
             "parameter written too high)");
-  // From the failure on the board sends nothing but its heartbeat: no PDO mapping, no NMT start,
-  // no RPDO, no SYNC.
-  const int before = bus.matched[2];
-  int others = 0;
-  for (int i = 0; i < 100; ++i) {
-    bus.cycle();
-    others += static_cast<int>(bus.sent.size()) - bus.count(0x77F);
+  // Each attempt: NMT and the first upload in its cycle, the abort of the 7th SDO read 7 cycles
+  // later, then the wait: 100, 200, 400, ... ms, never above 5 s. Exactly so: not one cycle
+  // earlier (the bound is a wait) nor later.
+  const std::vector<int> waits_ms = {100, 200, 400, 800, 1600, 3200, 5000, 5000};
+  ASSERT_GE(starts.cycles.size(), waits_ms.size() + 1);
+  for (std::size_t i = 0; i < waits_ms.size(); ++i) {
+    EXPECT_EQ(starts.cycles[i + 1] - starts.cycles[i], 7 + waits_ms[i] / 10) << "attempt " << i;
   }
-  EXPECT_EQ(others, 0);
-  EXPECT_EQ(bus.matched[2], before);
+  // The other drives came up and run: RPDOs and SYNC go out, but the board does not roll on
+  // three drives.
+  for (int k : {0, 1, 3}) EXPECT_EQ(st.drives[k].phase, BringupPhase::kRunning) << k;
+  EXPECT_GT(st.sync_sent, 0u);
   EXPECT_FALSE(st.operational);
-  for (int k = 0; k < 4; ++k) EXPECT_FALSE(bus.bank.drive(k).feedback().valid);
+  EXPECT_FALSE(bus.bank.drive(2).feedback().valid);
 }
 
-TEST(Cia402Bringup, AnSdoTimeoutIsRetriedThenTheBringupThenTheBankFails) {
+TEST(Cia402Bringup, ADriveThatStopsRefusingComesUpAndItsBackOffStartsAgain) {
+  DriveBus bus;
+  bus.script_bringup(true);
+  const std::deque<Exchange> good(bus.script[2].begin(), bus.script[2].end());
+  const std::deque<Exchange> attempt = refusing_attempt(bus);
+  bus.script[2] = attempt;
+  bus.script[2].insert(bus.script[2].end(), attempt.begin(), attempt.end());
+  bus.script[2].insert(bus.script[2].end(), good.begin(), good.end());
+  BringupStarts starts;
+  for (int i = 0; i < 200 && !bus.scripts_done(); ++i) {
+    bus.cycle();
+    starts.after_cycle(bus, 3);
+  }
+  ASSERT_TRUE(bus.scripts_done());
+  bus.cycle();
+  expect_no_surprises(bus);
+  EXPECT_EQ(starts.cycles, (std::vector<int>{0, 17, 44}));  // waits of 100 and 200 ms
+  const Cia402BankStatus& st = bus.bank.status();
+  EXPECT_FALSE(st.failed);
+  EXPECT_EQ(st.failure, BankFailure::kNone);
+  EXPECT_EQ(st.drives[2].phase, BringupPhase::kRunning);
+  EXPECT_FALSE(describe(bus.bank).find("bring-up failed") != std::string::npos);
+
+  // The drive reboots (its boot-up message) and refuses again: the first wait is 100 ms again.
+  bus.script[2] = attempt;
+  bus.script[2].insert(bus.script[2].end(), attempt.begin(), attempt.end());
+  bus.pending.push_back(frame(0x703, {0x00}));
+  starts.cycles.clear();
+  for (int i = 0; i < 40; ++i) {  // (the third attempt would start 44 cycles on)
+    bus.cycle();
+    starts.after_cycle(bus, 3);
+  }
+  expect_no_surprises(bus);
+  ASSERT_EQ(starts.cycles.size(), 2u);
+  EXPECT_EQ(starts.cycles[1] - starts.cycles[0], 17);
+  EXPECT_TRUE(bus.bank.status().failed);
+}
+
+TEST(Cia402Bringup, AnSdoTimeoutIsRetriedThenTheBringupAfterTheBackOff) {
   DriveConfig c;
-  c.bringup_attempts = 2;
   c.bringup_retry_us = 200'000;
   DriveBus bus(c);
   bus.script_bringup(true);
@@ -239,9 +304,17 @@ TEST(Cia402Bringup, AnSdoTimeoutIsRetriedThenTheBringupThenTheBankFails) {
   }
   s = attempt;
   s.insert(s.end(), attempt.begin(), attempt.end());
-  for (int i = 0; i < 150 && !bus.bank.status().failed; ++i) bus.cycle();
+  BringupStarts starts;
+  for (int i = 0; i < 150 && !bus.script[1].empty(); ++i) {
+    bus.cycle();
+    starts.after_cycle(bus, 2);
+  }
   expect_no_surprises(bus);
   EXPECT_TRUE(bus.script[1].empty()) << bus.script[1].size() << " left";
+  ASSERT_EQ(starts.cycles.size(), 2u);
+  // 20 cycles to the velocity download and through its three 50 ms timeouts, then the 200 ms
+  // wait (20 cycles).
+  EXPECT_EQ(starts.cycles[1] - starts.cycles[0], 20 + 20);
   const Cia402BankStatus& st = bus.bank.status();
   ASSERT_TRUE(st.failed);
   EXPECT_EQ(st.failure, BankFailure::kSdoTimeout);
@@ -252,6 +325,72 @@ TEST(Cia402Bringup, AnSdoTimeoutIsRetriedThenTheBringupThenTheBankFails) {
   EXPECT_EQ(describe(bus.bank),
             "drive bus: bring-up failed: node 2 object 0x6081:0: SDO timeout 0x05040000 (SDO "
             "protocol timed out)");
+}
+
+TEST(Cia402Board, StrutNodeHoldsWithTheDriveFeedbackFaultWhileABringupKeepsFailing) {
+  DriveBus bus;
+  fw::test::FakeCanPort robot_bus;
+  fw::test::FakeStore store;
+  fw::test::FakeEndcap e0, e1;
+  PoolTargets targets{};
+  for (auto& kind : targets) kind.fill(0.85f);
+  StrutNode node(0,
+                 StrutHardware{robot_bus, bus.clock, bus.bank.drive_pointers(), {&e0, &e1}, store},
+                 make_pool(1, targets));
+  ASSERT_TRUE(node.init());
+  bus.node = &node;
+  bus.script_bringup(true);
+  const std::deque<Exchange> attempt = refusing_attempt(bus);
+  bus.script[2] = attempt;
+  bus.script[2].insert(bus.script[2].end(), attempt.begin(), attempt.end());
+  bus.cycles_n(28);
+  for (int k : {0, 1, 3}) {
+    bus.tpdo[k].on = true;
+    bus.tpdo[k].position = kPos;
+    bus.tpdo[k].statusword = kSwEnabled;
+  }
+  for (int i = 0; i < 10; ++i) {
+    bus.cycle();
+    EXPECT_TRUE(node.telemetry().fault_word & kFaultDriveFeedback) << i;
+  }
+  for (int k : {0, 1, 3}) EXPECT_TRUE(bus.bank.drive(k).feedback().valid) << k;
+  EXPECT_FALSE(bus.bank.drive(2).feedback().valid);
+  expect_no_surprises(bus);
+}
+
+TEST(Cia402Bringup, QuickStopReachesTheRunningDrivesByRpdoAndAFailedOneBySdo) {
+  DriveBus bus;
+  bus.script_bringup(true);
+  const std::deque<Exchange> attempt = refusing_attempt(bus);
+  // Node 3 refuses at cycle 7, tries again at 17, refuses at 24, and waits 200 ms (to 44).
+  bus.script[2] = attempt;
+  bus.script[2].insert(bus.script[2].end(), attempt.begin(), attempt.end());
+  bus.cycles_n(26);
+  for (int k : {0, 1, 3}) {
+    bus.tpdo[k].on = true;
+    bus.tpdo[k].position = kPos;
+    bus.tpdo[k].statusword = kSwEnabled;
+  }
+  bus.cycles_n(2);
+  expect_no_surprises(bus);
+  ASSERT_EQ(bus.bank.status().drives[2].phase, BringupPhase::kRetryWait);
+  EXPECT_TRUE(bus.bank.status().failed);
+  EXPECT_EQ(bus.bank.status().quick_stops_by_sdo, 0u) << "none without a quick stop";
+
+  // The e-stop: in this very step quick stop (0x0002) by RPDO to nodes 1, 2, 4 and by an SDO
+  // download of the controlword to node 3 (2B 40 60 00 02 00: two bytes, 0x6040:0 = 0x0002).
+  bus.script[2].push_back(download(3, 0x6040, 0, 2, 0x0002));
+  bus.quick_stop = true;
+  bus.cycle();
+  for (int k : {0, 1, 3}) EXPECT_EQ(bus.controlword(k), kQuickStop) << k;
+  EXPECT_EQ(bus.count(0x603), 1);
+  EXPECT_TRUE(bus.script[2].empty()) << "node 3 got its quick stop";
+  bus.cycle();  // its answer read
+  EXPECT_EQ(bus.bank.status().quick_stops_by_sdo, 1u);
+  // Once per wait: nothing more to node 3 until its next bring-up (the script would say so).
+  bus.cycles_n(5);
+  expect_no_surprises(bus);
+  EXPECT_EQ(bus.bank.status().quick_stops_by_sdo, 1u);
 }
 
 TEST(Cia402Bringup, ADriveThatIsNot402OrLacksPositionModesOrHasAnotherMotorFails) {

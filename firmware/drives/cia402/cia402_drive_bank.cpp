@@ -65,6 +65,7 @@ Cia402DriveBank::Cia402DriveBank(const hal::Clock& clock, const DriveConfig& con
     n.id = drive_node_id(k);
     n.sdo.configure(n.id, config_.sdo_timeout_us, config_.sdo_retries);
     n.plan = make_bringup_plan(n.id, config_, limits_);
+    n.retry_wait_us = config_.bringup_retry_us;
   }
 }
 
@@ -94,7 +95,7 @@ hal::MuscleFeedback Cia402DriveBank::Drive::feedback() const {
 bool Cia402DriveBank::feedback_valid(int k, std::uint64_t now_us) const {
   const Node& n = nodes_[k];
   const Cia402DriveStatus& s = status_.drives[k];
-  if (status_.failed || s.phase != BringupPhase::kRunning || !n.have_tpdo) return false;
+  if (s.phase != BringupPhase::kRunning || !n.have_tpdo) return false;
   if (decode_statusword(n.statusword) != State::kOperationEnabled || s.emcy_active) return false;
   if (elapsed(now_us, n.tpdo_us) > feedback_timeout_us_) return false;
   return !n.heartbeat_watched || elapsed(now_us, n.heartbeat_us) <= heartbeat_timeout_us_;
@@ -157,8 +158,9 @@ void Cia402DriveBank::on_heartbeat(int k, const hal::CanFrame& f) {
   s.nmt = state;
   s.nmt_heard = true;
   n.heartbeat_us = clock_.now_us();
-  // A boot-up message: the drive restarted and forgot its configuration.
-  if (state == canopen::NmtState::kBootUp && s.phase != BringupPhase::kFailed) n.restart_due = true;
+  // A boot-up message: the drive restarted and forgot its configuration (also one whose last
+  // bring-up failed: it may be a repaired drive).
+  if (state == canopen::NmtState::kBootUp) n.restart_due = true;
 }
 
 // ---- the cycle ------------------------------------------------------------------------------
@@ -198,6 +200,7 @@ void Cia402DriveBank::start_bringup(int k, std::uint64_t now_us) {
   n.error_code_due = false;
   n.reading_error_code = false;
   n.running_since_us = now_us;
+  n.quick_stop_sdo = false;
   s.phase = BringupPhase::kConfiguring;
   s.bringup_step = 0;
   s.state = State::kUnknown;
@@ -207,17 +210,66 @@ void Cia402DriveBank::start_bringup(int k, std::uint64_t now_us) {
   ++s.bringup_attempts;
 }
 
-void Cia402DriveBank::fail(int k, BankFailure why, std::uint32_t abort_code, std::uint32_t value) {
-  const Node& n = nodes_[k];
-  const BringupStep st = bringup_step(n.step, n.plan);
-  status_.failed = true;
-  status_.failure = why;
-  status_.failed_node = n.id;
-  status_.failed_index = st.index;
-  status_.failed_sub = st.sub;
-  status_.failed_abort_code = abort_code;
-  status_.failed_value = value;
-  status_.drives[k].phase = BringupPhase::kFailed;
+void Cia402DriveBank::fail(int k, std::uint64_t now_us, BankFailure why, std::uint32_t abort_code,
+                           std::uint32_t value) {
+  Node& n = nodes_[k];
+  Cia402DriveStatus& s = status_.drives[k];
+  n.failed_step = n.step;
+  n.failed_abort_code = abort_code;
+  n.failed_value = value;
+  s.bringup_failed = true;
+  s.bringup_failure = why;
+  // Whatever the drive said, it may say otherwise later (powered, repaired, rebooted): try again,
+  // each wait twice the last up to the ceiling.
+  n.sdo.clear();
+  s.phase = BringupPhase::kRetryWait;
+  s.retry_wait_us = n.retry_wait_us;
+  n.retry_at_us = now_us + n.retry_wait_us;
+  const std::uint64_t doubled = static_cast<std::uint64_t>(n.retry_wait_us) * 2u;
+  n.retry_wait_us = static_cast<std::uint32_t>(
+      doubled < config_.bringup_retry_max_us ? doubled : config_.bringup_retry_max_us);
+  n.quick_stop_sent = false;
+}
+
+void Cia402DriveBank::report_failure() {
+  status_.failed = false;
+  for (int k = 0; k < kDrivesPerBus; ++k) {
+    const Cia402DriveStatus& s = status_.drives[k];
+    if (!s.bringup_failed) continue;
+    const Node& n = nodes_[k];
+    const BringupStep st = bringup_step(n.failed_step, n.plan);
+    status_.failed = true;
+    status_.failure = s.bringup_failure;
+    status_.failed_node = n.id;
+    status_.failed_index = st.index;
+    status_.failed_sub = st.sub;
+    status_.failed_abort_code = n.failed_abort_code;
+    status_.failed_value = n.failed_value;
+    return;
+  }
+  status_.failure = BankFailure::kNone;
+}
+
+void Cia402DriveBank::quick_stop_by_sdo(int k, bool quick_stop) {
+  Node& n = nodes_[k];
+  if (n.quick_stop_sdo) {
+    const SdoStatus st = n.sdo.status();
+    if (st == SdoStatus::kBusy) return;
+    // Answered, refused or unanswered: sent once in this wait either way (the next wait sends
+    // it again while the stop holds).
+    if (st == SdoStatus::kDone) ++status_.quick_stops_by_sdo;
+    n.sdo.clear();
+    n.quick_stop_sdo = false;
+    n.quick_stop_sent = true;
+    return;
+  }
+  if (!quick_stop || n.quick_stop_sent || status_.drives[k].phase != BringupPhase::kRetryWait) {
+    return;
+  }
+  // No PDO reaches a drive that is not operational, but SDO does in pre-operational too: the
+  // controlword written directly. A drive left enabled by a previous run (or a board restart)
+  // stops on its quick-stop ramp; one that is not enabled takes no harm from it.
+  n.quick_stop_sdo = n.sdo.download(kObjControlword, 0, kCmdQuickStop, 2);
 }
 
 void Cia402DriveBank::advance_bringup(int k, std::uint64_t now_us, hal::CanPort& port) {
@@ -238,6 +290,10 @@ void Cia402DriveBank::advance_bringup(int k, std::uint64_t now_us, hal::CanPort&
       if (st.nmt == canopen::NmtCommand::kStart) {
         s.phase = BringupPhase::kRunning;
         n.running_since_us = now_us;
+        s.bringup_failed = false;
+        s.bringup_failure = BankFailure::kNone;
+        s.retry_wait_us = 0;
+        n.retry_wait_us = config_.bringup_retry_us;
         return;
       }
       continue;
@@ -259,13 +315,13 @@ void Cia402DriveBank::advance_bringup(int k, std::uint64_t now_us, hal::CanPort&
             case BringupVerdict::kOk:
               break;
             case BringupVerdict::kNotCia402:
-              fail(k, BankFailure::kNotCia402, 0, value);
+              fail(k, now_us, BankFailure::kNotCia402, 0, value);
               return;
             case BringupVerdict::kNoPositionMode:
-              fail(k, BankFailure::kNoPositionMode, 0, value);
+              fail(k, now_us, BankFailure::kNoPositionMode, 0, value);
               return;
             case BringupVerdict::kRatedCurrentMismatch:
-              fail(k, BankFailure::kRatedCurrentMismatch, 0, value);
+              fail(k, now_us, BankFailure::kRatedCurrentMismatch, 0, value);
               return;
           }
           s.mode = n.plan.mode;
@@ -278,16 +334,10 @@ void Cia402DriveBank::advance_bringup(int k, std::uint64_t now_us, hal::CanPort&
         s.bringup_step = ++n.step;
         continue;
       case SdoStatus::kAborted:
-        fail(k, BankFailure::kSdoAbort, n.sdo.abort_code(), 0);
+        fail(k, now_us, BankFailure::kSdoAbort, n.sdo.abort_code(), 0);
         return;
       case SdoStatus::kTimedOut:
-        if (s.bringup_attempts >= config_.bringup_attempts) {
-          fail(k, BankFailure::kSdoTimeout, n.sdo.abort_code(), 0);
-          return;
-        }
-        n.sdo.clear();
-        s.phase = BringupPhase::kRetryWait;
-        n.retry_at_us = now_us + config_.bringup_retry_us;
+        fail(k, now_us, BankFailure::kSdoTimeout, n.sdo.abort_code(), 0);
         return;
     }
   }
@@ -455,34 +505,38 @@ void Cia402DriveBank::step(std::uint64_t now_us, bool quick_stop, hal::CanPort& 
   if (max_step_counts_ < 1) max_step_counts_ = 1;
   last_step_us_ = now_us;
   bool any_running = false;
-  for (int k = 0; k < kDrivesPerBus && !status_.failed; ++k) {
+  // Each drive on its own: one whose bring-up failed neither stops the others nor their quick
+  // stop.
+  for (int k = 0; k < kDrivesPerBus; ++k) {
     Node& n = nodes_[k];
     Cia402DriveStatus& s = status_.drives[k];
     if (n.restart_due) {
       n.restart_due = false;
       s.bringup_attempts = 0;
+      n.retry_wait_us = config_.bringup_retry_us;  // a new drive, as far as the back-off goes
       start_bringup(k, now_us);
     }
-    if (s.phase == BringupPhase::kRetryWait && now_us >= n.retry_at_us) start_bringup(k, now_us);
+    quick_stop_by_sdo(k, quick_stop);
+    if (s.phase == BringupPhase::kRetryWait && now_us >= n.retry_at_us && !n.quick_stop_sdo) {
+      start_bringup(k, now_us);
+    }
     if (s.phase == BringupPhase::kConfiguring) advance_bringup(k, now_us, port);
-    if (status_.failed) break;
     if (s.phase == BringupPhase::kRunning) supervise(k, now_us);
     n.sdo.step(now_us, port);
   }
-  if (!status_.failed) {
-    for (int k = 0; k < kDrivesPerBus; ++k) {
-      if (status_.drives[k].phase != BringupPhase::kRunning) continue;
-      send_rpdo(k, now_us, quick_stop, port);
-      any_running = true;
-    }
-    // The RPDOs act on this SYNC, and the TPDOs answer it: quick stop reaches the drives now.
-    if (any_running) {
-      hal::CanFrame sync;
-      sync.id = canopen::kCobSync;
-      sync.dlc = 0;
-      if (send(sync, port)) ++status_.sync_sent;
-    }
+  for (int k = 0; k < kDrivesPerBus; ++k) {
+    if (status_.drives[k].phase != BringupPhase::kRunning) continue;
+    send_rpdo(k, now_us, quick_stop, port);
+    any_running = true;
   }
+  // The RPDOs act on this SYNC, and the TPDOs answer it: quick stop reaches the drives now.
+  if (any_running) {
+    hal::CanFrame sync;
+    sync.id = canopen::kCobSync;
+    sync.dlc = 0;
+    if (send(sync, port)) ++status_.sync_sent;
+  }
+  report_failure();
   // In every state of the bank (it says the board is alive, which the drives' 0x1016 watches),
   // and last in the batch, so that it never delays the SYNC the RPDOs act on.
   send_heartbeat(now_us, port);

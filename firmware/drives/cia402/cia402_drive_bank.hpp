@@ -27,15 +27,15 @@ namespace sb::fw::cia402 {
 
 enum class BringupPhase : std::uint8_t {
   kConfiguring,  // NMT and SDO steps (status().drives[k].bringup_step says which)
-  kRetryWait,    // a step timed out; the bring-up starts again after bringup_retry_us
+  kRetryWait,    // the bring-up failed (bringup_failure says why); it starts again after
+                 // retry_wait_us, which doubles with each failure up to bringup_retry_max_us
   kRunning,      // NMT operational, PDOs and SYNC running; the 402 walk and supervision
-  kFailed,       // the bank has failed (see Cia402BankStatus::failure)
 };
 
 enum class BankFailure : std::uint8_t {
   kNone,
   kSdoAbort,              // the drive aborted an SDO transfer: failed_abort_code says why
-  kSdoTimeout,            // no answer, bringup_attempts times
+  kSdoTimeout,            // no answer, sdo_retries + 1 times
   kNotCia402,             // 0x1000's profile is not 402: failed_value is the device type
   kNoPositionMode,        // 0x6502 offers neither CSP nor PP: failed_value is 0x6502
   kRatedCurrentMismatch,  // 0x6075 (failed_value, mA) is not the config's rated current
@@ -48,7 +48,11 @@ struct Cia402DriveStatus {
   bool nmt_heard = false;
   BringupPhase phase = BringupPhase::kConfiguring;
   int bringup_step = 0;
-  int bringup_attempts = 0;  // bring-ups started (timeouts start another)
+  int bringup_attempts = 0;  // bring-ups started since the last boot-up message or board start
+  // The last bring-up failed and the drive is not running yet; the wait before the next attempt.
+  bool bringup_failed = false;
+  BankFailure bringup_failure = BankFailure::kNone;
+  std::uint32_t retry_wait_us = 0;
   Mode mode = Mode::kProfilePosition;
   std::uint16_t error_code = 0;  // the last 0x603F read after a fault
   std::uint32_t faults = 0;      // times the statusword entered fault
@@ -66,6 +70,8 @@ struct Cia402DriveStatus {
 struct Cia402BankStatus {
   std::array<Cia402DriveStatus, kDrivesPerBus> drives{};
   bool operational = false;  // all four drives' feedback valid
+  // Some drive's last bring-up failed and it is not running yet (its bring-up is retried); the
+  // failed_* fields are the first such drive's failure.
   bool failed = false;
   BankFailure failure = BankFailure::kNone;
   std::uint8_t failed_node = 0;
@@ -78,6 +84,8 @@ struct Cia402BankStatus {
   std::uint32_t emcy_frames = 0;
   std::uint32_t sync_sent = 0;
   std::uint32_t heartbeats_sent = 0;  // the board's own (0x700 + kMasterNodeId)
+  // Quick stops written by SDO (0x6040) to drives whose bring-up failed, and answered.
+  std::uint32_t quick_stops_by_sdo = 0;
   std::uint32_t rpdo_sent = 0;
   std::uint32_t tpdo_received = 0;
   std::uint32_t send_failures = 0;
@@ -101,7 +109,9 @@ class Cia402DriveBank {
   // this cycle needs (NMT/SDO during bring-up; RPDO1 per drive and one SYNC when running; the
   // board's heartbeat every drive.master_heartbeat_ms, whatever the drives' state).
   // quick_stop (the board's e-stop latch) sends quick stop to all four drives in this step and
-  // keeps them from being enabled; when it goes false the drives are walked back to enabled.
+  // keeps them from being enabled: by RPDO to the running ones, by SDO (0x6040) to those whose
+  // bring-up failed, once per retry wait; when it goes false the drives are walked back to
+  // enabled.
   void step(std::uint64_t now_us, bool quick_stop, hal::CanPort& drive_port);
 
   const Cia402BankStatus& status() const { return status_; }
@@ -129,6 +139,14 @@ class Cia402DriveBank {
     BringupPlan plan;
     int step = 0;
     std::uint64_t retry_at_us = 0;
+    std::uint32_t retry_wait_us = 0;  // the next failure's wait (the back-off)
+    // The failure that sent it to kRetryWait: step, abort code or value read.
+    int failed_step = 0;
+    std::uint32_t failed_abort_code = 0;
+    std::uint32_t failed_value = 0;
+    // Quick stop by SDO while the bring-up waits: in flight on the SDO channel / done this wait.
+    bool quick_stop_sdo = false;
+    bool quick_stop_sent = false;
     bool restart_due = false;  // a boot-up message while running: bring it up again
     // Last TPDO.
     bool have_tpdo = false;
@@ -157,7 +175,10 @@ class Cia402DriveBank {
 
   void start_bringup(int k, std::uint64_t now_us);
   void advance_bringup(int k, std::uint64_t now_us, hal::CanPort& port);
-  void fail(int k, BankFailure why, std::uint32_t abort_code, std::uint32_t value);
+  void fail(int k, std::uint64_t now_us, BankFailure why, std::uint32_t abort_code,
+            std::uint32_t value);
+  void quick_stop_by_sdo(int k, bool quick_stop);
+  void report_failure();
   void supervise(int k, std::uint64_t now_us);
   std::uint16_t fault_controlword(int k, std::uint64_t now_us);
   void send_rpdo(int k, std::uint64_t now_us, bool quick_stop, hal::CanPort& port);
