@@ -43,3 +43,4 @@ superball_drive_bus_vcan_test(vcan.hil.cia402 test_hil_cia402 --gtest_filter=Hil
 superball_drive_bus_vcan_test(vcan.hil.cia402_faults test_hil_cia402
                               --gtest_filter=HilCia402Faults.*:HilCia402SdoAbort.*)
 superball_drive_bus_vcan_test(vcan.hil.cia402_estop test_hil_cia402 --gtest_filter=HilCia402Estop.*)
+superball_drive_bus_vcan_test(vcan.hil.cia402_kill test_hil_cia402 --gtest_filter=HilCia402Kill.*)

@@ -3,7 +3,8 @@
 // vcan1..vcan6 (sim_hal/hil/drive_buses.hpp), all inside the vcan sandbox.
 //
 // Wall time inside the sandbox: HilCia402 ~70 s (30 s with CiA 402 drives, 30 s with the virtual
-// ones), HilCia402Faults ~35 s, HilCia402SdoAbort ~15 s, HilCia402Estop ~25 s.
+// ones), HilCia402Faults ~35 s, HilCia402SdoAbort ~15 s, HilCia402Estop ~25 s, HilCia402Kill
+// ~20 s.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -267,6 +268,102 @@ TEST(HilCia402Estop, TheEstopReachesQuickStopOnAll24DrivesWithinACycle) {
   for (const json& state : s["server"]["drive_states"]) EXPECT_NE(state, "operation enabled");
   for (int i = 0; i < 6; ++i) EXPECT_TRUE(board_stats(s, i)["estop_latched"].get<bool>()) << i;
   h::expect_clean_boards(s);
+  fs::remove_all(dir);
+}
+
+// A drive-bus candump -L line: "(secs.usecs) vcanN ID#DATA".
+struct LoggedFrame {
+  double t_s = 0.0;
+  int id = -1;
+  std::vector<int> data;
+};
+std::vector<LoggedFrame> read_candump(const fs::path& log) {
+  std::vector<LoggedFrame> frames;
+  std::ifstream in(log);
+  std::string line;
+  while (std::getline(in, line)) {
+    LoggedFrame f;
+    const std::size_t open = line.find('('), close = line.find(')'), hash = line.find('#');
+    if (open == std::string::npos || close == std::string::npos || hash == std::string::npos) {
+      continue;
+    }
+    f.t_s = std::stod(line.substr(open + 1, close - open - 1));
+    const std::size_t id_at = line.rfind(' ', hash) + 1;
+    f.id = std::stoi(line.substr(id_at, hash - id_at), nullptr, 16);
+    for (std::size_t i = hash + 1; i + 1 < line.size(); i += 2) {
+      f.data.push_back(std::stoi(line.substr(i, 2), nullptr, 16));
+    }
+    frames.push_back(f);
+  }
+  return frames;
+}
+
+// The board (strut-fw) is SIGKILLed mid-run and not restarted: its drives, watching its heartbeat
+// (0x1016, 300 ms) with 0x6007 = quick stop, must leave operation enabled on their own. Strut 0,
+// whose drive bus the run logs (drive_bus0.log), so the timing comes from the bus's own stamps.
+TEST(HilCia402Kill, ABoardKilledMidRunLeavesNoDriveEnabled) {
+  constexpr double kConsumerTime_s = 0.300;  // the bring-up's 0x1016:1 (DriveConfig's default)
+  // The virtual robot serves the drive buses on the sandbox's one CPU beside six real-time
+  // boards: a drive's tick may come late (63 ms measured). A drive that took twice its watch
+  // would be a broken watch, whatever the load.
+  constexpr double kServingSlack_s = kConsumerTime_s;
+  const fs::path dir = h::make_temp_dir();
+  ASSERT_FALSE(dir.empty());
+  const h::Result r = run(dir, 14, cia402("--kill 0@8"));
+  ASSERT_TRUE(r.summary.is_object()) << "no JSON summary; stderr:\n" << r.stderr_text;
+  print_drive_figures("cia402-kill", r.summary);
+  const json& s = r.summary;
+  // Strut 0 was killed (no stats); the other five ran to the end.
+  EXPECT_NE(s["processes"][0]["runs"].back()["end"].get<std::string>().find("SIGKILL"),
+            std::string::npos)
+      << s["processes"][0].dump();
+  for (int i = 1; i < 6; ++i) EXPECT_EQ(s["processes"][i]["runs"].back()["end"], "exit 0") << i;
+  // Its four drives are not enabled at the end; everyone else's are (their boards are alive).
+  const json& states = s["server"]["drive_states"];
+  for (int d = 0; d < 24; ++d) {
+    if (d < 4) {
+      EXPECT_NE(states[d], "operation enabled") << "drive " << d << " of the dead board";
+    } else {
+      EXPECT_EQ(states[d], "operation enabled") << "drive " << d;
+    }
+  }
+
+  const std::vector<LoggedFrame> frames = read_candump(dir / "log" / "drive_bus0.log");
+  double last_heartbeat_s = -1.0, last_board_s = -1.0;
+  for (const LoggedFrame& f : frames) {
+    if (f.id == 0x77F) last_heartbeat_s = f.t_s;
+    // What the board sends: NMT, SYNC, RPDO1s, SDO requests, its heartbeat.
+    if (f.id == 0x000 || f.id == 0x080 || (f.id >= 0x201 && f.id <= 0x204) ||
+        (f.id >= 0x601 && f.id <= 0x604) || f.id == 0x77F) {
+      last_board_s = f.t_s;
+    }
+  }
+  ASSERT_GT(last_heartbeat_s, 0.0) << "no board heartbeat on drive bus 0";
+  double worst_s = 0.0;
+  for (int node = 1; node <= 4; ++node) {
+    // The heartbeat event: EMCY 0x8130 (life guard / heartbeat), error register with bit 4.
+    double emcy_s = -1.0;
+    for (const LoggedFrame& f : frames) {
+      if (f.id == 0x080 + node && f.data.size() >= 3 && f.data[0] == 0x30 && f.data[1] == 0x81 &&
+          f.t_s > last_heartbeat_s) {
+        emcy_s = f.t_s;
+        EXPECT_NE(f.data[2] & 0x10, 0) << "node " << node;
+        break;
+      }
+    }
+    ASSERT_GT(emcy_s, 0.0) << "node " << node << ": no heartbeat event after the board died";
+    const double after_s = emcy_s - last_heartbeat_s;
+    // Not before the consumer time (no false alarm on a live board's jitter), and within it
+    // plus the serving slack.
+    EXPECT_GE(after_s, kConsumerTime_s) << "node " << node;
+    EXPECT_LE(after_s, kConsumerTime_s + kServingSlack_s) << "node " << node;
+    worst_s = std::max(worst_s, after_s);
+    std::printf("[cia402-kill] node %d: EMCY 0x8130 %.1f ms after the board's last heartbeat, "
+                "%.1f ms after its last frame\n",
+                node, 1e3 * after_s, 1e3 * (emcy_s - last_board_s));
+  }
+  std::printf("[cia402-kill] slowest drive: %.1f ms after the last heartbeat\n", 1e3 * worst_s);
+  std::fflush(stdout);
   fs::remove_all(dir);
 }
 
