@@ -123,6 +123,10 @@ void VirtualRobot::command_rest_length(int cable, double target_m) {
   impl_->cables.command(cable, target_m);
 }
 
+void VirtualRobot::set_motor_powered(int cable, bool powered) {
+  impl_->cables.set_powered(cable, powered);
+}
+
 void VirtualRobot::step_physics() {
   impl_->step();
 }

@@ -45,6 +45,9 @@ class VirtualRobot {
   // Target rest length of one muscle, clamped to [motor.min_rest_length_m, max]; the motor moves
   // toward it at its speed limit.
   void command_rest_length(int cable, double target_m);
+  // A drive with its power stage off holds its cable by the gear only (Motor::unpowered); on by
+  // default, and always on for the in-process drives.
+  void set_motor_powered(int cable, bool powered);
 
   void step_physics();         // one physics_dt_s
   void step_control_period();  // the physics steps of one control period, then a sensor sample

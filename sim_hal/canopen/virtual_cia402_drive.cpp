@@ -611,6 +611,12 @@ void VirtualCia402Drive::set_measured(double rest_length_m, double tension_N, bo
   update_feedback();
 }
 
+bool VirtualCia402Drive::motor_powered() const {
+  const State s = sm_.state();
+  return s == State::kOperationEnabled || s == State::kQuickStopActive ||
+         (s == State::kFaultReactionActive && driving_);
+}
+
 double VirtualCia402Drive::commanded_rest_length_m() const {
   return (driving_ ? command_counts_ : measured_counts_) / counts_per_m_;
 }

@@ -89,6 +89,10 @@ class VirtualCia402Drive {
   // The motor coupling. Hold (= the measured rest length) unless operation is enabled or a
   // quick stop / fault reaction ramp is running.
   double commanded_rest_length_m() const;
+  // Whether the power stage makes torque: operation enabled, quick stop active (its ramp, or
+  // holding with option 6), a fault reaction's ramp. Off in every other state: the motor is held
+  // by its gear only (sim::Motor::unpowered).
+  bool motor_powered() const;
   void set_measured(double rest_length_m, double tension_N, bool stalled);
 
   // Injection on command. A fault: fault reaction active, 0x603F = code, EMCY (sent on the next

@@ -89,8 +89,9 @@ void DriveBuses::receive(std::uint64_t now_us) {
 void DriveBuses::command(VirtualRobot& robot) const {
   for (int s = 0; s < topo::kRods; ++s) {
     for (int k = 0; k < kDrives; ++k) {
-      robot.command_rest_length(topo::kStrutMuscles[s][k],
-                                drives_[index_of(s, k)]->commanded_rest_length_m());
+      const VirtualCia402Drive& d = *drives_[index_of(s, k)];
+      robot.set_motor_powered(topo::kStrutMuscles[s][k], d.motor_powered());
+      robot.command_rest_length(topo::kStrutMuscles[s][k], d.commanded_rest_length_m());
     }
   }
 }

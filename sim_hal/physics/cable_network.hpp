@@ -27,6 +27,8 @@ class CableNetwork {
   void compute_forces(const NodeStates& nodes, NodeForces& forces);
 
   void command(int cable, double target_m) { muscles_[cable].motor.command(target_m, limits_); }
+  // The drive's power stage on or off (Motor::unpowered).
+  void set_powered(int cable, bool powered) { muscles_[cable].motor.unpowered = !powered; }
   void break_cable(int cable);
   void stick_motor(int cable);
 

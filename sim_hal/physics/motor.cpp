@@ -28,7 +28,9 @@ void Motor::step(double tension_N, double dt_s, const MotorLimits& limits) {
     speed_mps = 0.0;
     return;
   }
-  if (limits.model == MotorModel::kWinch) {
+  if (unpowered) {
+    step_unpowered(tension_N, dt_s, limits);
+  } else if (limits.model == MotorModel::kWinch) {
     step_winch(tension_N, dt_s, limits);
   } else {
     step_ideal(tension_N, dt_s, limits);
@@ -43,6 +45,22 @@ void Motor::step_ideal(double tension_N, double dt_s, const MotorLimits& limits)
     return;
   }
   rest_length_m += std::clamp(error_m, -max_move_m, max_move_m);
+}
+
+void Motor::step_unpowered(double tension_N, double dt_s, const MotorLimits& limits) {
+  // Nothing drives the spool: it moves only when the cable pulls harder than the gear holds, and
+  // then as fast as the winch's back-drive slope lets it (no lag: there is no drive to follow).
+  speed_mps = 0.0;
+  if (tension_N > limits.holding_tension_N && limits.stall_tension_N > 0.0) {
+    back_driven = true;
+    speed_mps =
+        limits.no_load_speed_mps / limits.stall_tension_N * (tension_N - limits.holding_tension_N);
+    const double before_m = rest_length_m;
+    rest_length_m = std::min(rest_length_m + speed_mps * dt_s, limits.max_rest_length_m);
+    speed_mps = (rest_length_m - before_m) / dt_s;
+  }
+  // Powered again, the drive starts from where the cable is, not from its old target.
+  target_m = rest_length_m;
 }
 
 void Motor::step_winch(double tension_N, double dt_s, const MotorLimits& limits) {

@@ -8,6 +8,10 @@
 // no_load_speed_mps at zero tension to 0 at the stall tension (and is capped by the drive's
 // speed limit); above the holding tension the cable is back-driven and pays out at the curve's
 // slope, whatever the command; the spool speed follows the demand with a first-order lag.
+// unpowered (either model): the drive's power stage is off (a CiA 402 drive in switch on
+// disabled, say), so no torque holds the spool, only the gear train: up to holding_tension_N it
+// holds, above it the cable pulls the spool round and pays out at the winch curve's back-drive
+// slope, no_load_speed_mps·(T − holding)/stall_tension_N; commands are ignored.
 #include "sim_hal/config/sim_config.hpp"
 
 namespace sb::sim {
@@ -33,6 +37,7 @@ struct Motor {
   bool stuck = false;        // fault: the rest length is frozen and commands are ignored
   bool stalled = false;      // the last step wanted to shorten but the tension was above stall
   bool back_driven = false;  // winch: the last step paid out under a tension above holding
+  bool unpowered = false;    // the drive's power stage is off: only the gear holds (see above)
 
   // Clamps to the commandable range; ignored when stuck.
   void command(double target_rest_length_m, const MotorLimits& limits);
@@ -42,6 +47,7 @@ struct Motor {
  private:
   void step_ideal(double tension_N, double dt_s, const MotorLimits& limits);
   void step_winch(double tension_N, double dt_s, const MotorLimits& limits);
+  void step_unpowered(double tension_N, double dt_s, const MotorLimits& limits);
 };
 
 }  // namespace sb::sim

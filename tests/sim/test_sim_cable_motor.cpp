@@ -149,6 +149,59 @@ TEST(SimWinch, AboveHoldingTheCablePaysOutWhateverTheCommand) {
   EXPECT_TRUE(m.back_driven);
 }
 
+// A drive's power stage off (Motor::unpowered): the gear holds up to holding_tension_N, above it
+// the cable pays out at the winch curve's back-drive slope, in either model, whatever the command.
+TEST(SimUnpowered, TheGearHoldsUpToTheHoldingTensionThenTheCablePaysOut) {
+  for (MotorLimits l : {winch(), limits()}) {
+    l.no_load_speed_mps = 0.25;  // the ideal model's limits carry the curve's numbers too
+    l.holding_tension_N = 300.0;
+    const auto speed = [&](double tension_N, double target_m) {
+      Motor m{0.9, 0.9};
+      m.unpowered = true;
+      m.command(target_m, l);
+      for (int k = 0; k < 100; ++k) m.step(tension_N, 0.001, l);
+      EXPECT_EQ(m.target_m, m.rest_length_m) << "powered again, it starts where the cable is";
+      return (m.rest_length_m - 0.9) / 0.1;
+    };
+    // At the holding tension and below: held, commanded in, out or not.
+    EXPECT_EQ(speed(300.0, 0.6), 0.0);
+    EXPECT_EQ(speed(100.0, 1.1), 0.0);
+    EXPECT_EQ(speed(0.0, 0.6), 0.0);
+    // 60 N above: 0.25 m/s per 300 N -> 0.05 m/s out, whatever the command.
+    EXPECT_NEAR(speed(360.0, 0.6), 0.05, 1e-9);
+    EXPECT_NEAR(speed(360.0, 1.1), 0.05, 1e-9);
+  }
+  // Paying out stops at the longest rest length; powered again, commands count.
+  MotorLimits l = limits();
+  l.no_load_speed_mps = 0.25;
+  l.holding_tension_N = 300.0;
+  Motor m{1.09, 1.09};
+  m.unpowered = true;
+  for (int k = 0; k < 1000; ++k) m.step(1000.0, 0.001, l);
+  EXPECT_EQ(m.rest_length_m, 1.1);
+  EXPECT_TRUE(m.back_driven);
+  m.unpowered = false;
+  m.command(1.0, l);
+  for (int k = 0; k < 100; ++k) m.step(0.0, 0.001, l);
+  EXPECT_NEAR(m.rest_length_m, 1.08, 1e-9);  // 0.2 m/s for 0.1 s
+}
+
+TEST(SimUnpowered, InTheVirtualRobotAPoweredOffMotorIsPulledOutAboveHolding) {
+  SimConfig c;
+  c.motor.holding_tension_N = 0.0;  // no gear friction at all: any tension pulls the cable out
+  c.motor.stall_tension_N = 300.0;
+  VirtualRobot robot(c, 1);
+  ASSERT_TRUE(robot.settle(30.0));
+  const double held_m = robot.cable(0).rest_length_m;
+  ASSERT_GT(robot.cable(0).tension_N, 1.0) << "the cable must be taut for the test to mean much";
+  robot.set_motor_powered(0, false);
+  for (int i = 0; i < 200; ++i) robot.step_physics();
+  EXPECT_GT(robot.cable(0).rest_length_m, held_m + 1e-4);
+  const double other_before_m = robot.cable(5).rest_length_m;
+  for (int i = 0; i < 10; ++i) robot.step_physics();
+  EXPECT_NEAR(robot.cable(5).rest_length_m, other_before_m, 1e-12) << "powered: it holds";
+}
+
 TEST(SimWinch, BackDrivingStopsAtTheLongestRestLength) {
   Motor m{1.09, 1.09};
   for (int k = 0; k < 1000; ++k) m.step(1000.0, 0.001, winch());

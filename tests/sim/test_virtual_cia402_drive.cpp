@@ -387,9 +387,31 @@ TEST(VirtualCia402Drive, QuickStopRampsToStandstillThenSwitchOnDisabled) {
   e.bench.run_ms(30);
   EXPECT_EQ(e.bench.drive.state(), State::kQuickStopActive);
   EXPECT_GT(e.bench.drive.commanded_rest_length_m(), at_stop + 0.0015);
+  EXPECT_TRUE(e.bench.drive.motor_powered()) << "the ramp is the motor's";
   e.bench.run_ms(5);
   EXPECT_EQ(e.bench.drive.state(), State::kSwitchOnDisabled);
   EXPECT_NEAR(e.bench.drive.commanded_rest_length_m(), 0.85, 1e-9);  // hold = measured
+  // Switch on disabled: the power stage is off, only the gear holds the cable.
+  EXPECT_FALSE(e.bench.drive.motor_powered());
+}
+
+TEST(VirtualCia402Drive, ThePowerStageMakesTorqueOnlyWhileEnabledOrStopping) {
+  DriveBench bench;
+  map_like_the_board(bench);
+  EXPECT_EQ(bench.write8(0x6060, 0, 8), DriveBench::ok(0x6060, 0));
+  bench.nmt(0x01, 0);
+  EXPECT_FALSE(bench.drive.motor_powered()) << "switch on disabled";
+  bench.controlword(0x0006);
+  EXPECT_FALSE(bench.drive.motor_powered()) << "ready to switch on";
+  bench.controlword(0x0007);
+  EXPECT_EQ(bench.drive.state(), State::kSwitchedOn);
+  EXPECT_FALSE(bench.drive.motor_powered()) << "switched on: voltage, no torque";
+  bench.controlword(0x000F);
+  EXPECT_TRUE(bench.drive.motor_powered()) << "operation enabled";
+  bench.drive.inject_fault(0x2310);
+  bench.run_ms(100);
+  EXPECT_EQ(bench.drive.state(), State::kFault);
+  EXPECT_FALSE(bench.drive.motor_powered()) << "fault";
 }
 
 TEST(VirtualCia402Drive, QuickStopOption6StaysActiveAndHolds) {
