@@ -1,6 +1,7 @@
 // Proves the CiA 402 master adds no heap use to the control cycle: this binary counts global
-// operator new/delete around on_frame() and step() over a whole bring-up, a run with faults,
-// EMCYs and quick stops, answered by a fixed-size responder.
+// operator new/delete around on_frame() and step() over a whole bring-up (with failed ones
+// retried, and quick stops by SDO meanwhile), a run with faults, EMCYs and quick stops, answered
+// by a fixed-size responder.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -23,7 +24,12 @@ void answer(const hal::CanFrame& f, fw::test::FrameRing<512>& out, std::uint16_t
     r.dlc = 8;
     r.data = f.data;
     const int index = f.data[1] | f.data[2] << 8;
-    if ((f.data[0] & 0xE0) == 0x40) {
+    if (f.id == 0x603 && index == 0x6081 && i < 200) {
+      // Node 3 refuses its profile velocity for the first 2 s: failed bring-ups, retried.
+      r.data[0] = 0x80;
+      const std::uint32_t code = 0x0800'0000;
+      for (int b = 0; b < 4; ++b) r.data[4 + b] = static_cast<std::uint8_t>(code >> (8 * b));
+    } else if ((f.data[0] & 0xE0) == 0x40) {
       r.data[0] = 0x43;
       const std::uint32_t v = index == 0x1000 ? 0x00020192u : index == 0x6502 ? 0x85u : 4000u;
       for (int b = 0; b < 4; ++b) r.data[4 + b] = static_cast<std::uint8_t>(v >> (8 * b));
@@ -87,7 +93,8 @@ TEST(Cia402NoAllocation, BringupRunFaultsAndQuickStopNeverAllocate) {
     }
     for (int k = 0; k < 4; ++k)
       bank.drive(k).command_rest_length(0.7f + 0.0001f * static_cast<float>(i % 100));
-    bank.step(clock.now_us(), i % 1000 > 900, port);
+    // Quick stops while node 3's bring-up fails (by SDO to it) and while all run (by RPDO).
+    bank.step(clock.now_us(), i % 1000 > 900 || (i > 100 && i < 150), port);
     for (int k = 0; k < 4; ++k) (void)bank.drive(k).feedback();
     bank.describe(line, sizeof line);
     ::sb::test::alloc::counting = false;
@@ -96,7 +103,8 @@ TEST(Cia402NoAllocation, BringupRunFaultsAndQuickStopNeverAllocate) {
     clock.advance_us(10'000);
   }
   EXPECT_EQ(::sb::test::alloc::allocations.load(), 0);
-  EXPECT_FALSE(bank.status().failed);
+  EXPECT_FALSE(bank.status().failed) << "node 3 came up once it stopped refusing";
+  EXPECT_GT(bank.status().quick_stops_by_sdo, 0u) << "and got its quick stop by SDO";
   EXPECT_GT(bank.status().sync_sent, 4000u) << "it did run";
   EXPECT_GT(bank.status().drives[1].faults, 0u) << "and saw faults";
 }
