@@ -358,9 +358,10 @@ TEST(HilCia402Kill, ABoardKilledMidRunLeavesNoDriveEnabled) {
     EXPECT_GE(after_s, kConsumerTime_s) << "node " << node;
     EXPECT_LE(after_s, kConsumerTime_s + kServingSlack_s) << "node " << node;
     worst_s = std::max(worst_s, after_s);
-    std::printf("[cia402-kill] node %d: EMCY 0x8130 %.1f ms after the board's last heartbeat, "
-                "%.1f ms after its last frame\n",
-                node, 1e3 * after_s, 1e3 * (emcy_s - last_board_s));
+    std::printf(
+        "[cia402-kill] node %d: EMCY 0x8130 %.1f ms after the board's last heartbeat, "
+        "%.1f ms after its last frame\n",
+        node, 1e3 * after_s, 1e3 * (emcy_s - last_board_s));
   }
   std::printf("[cia402-kill] slowest drive: %.1f ms after the last heartbeat\n", 1e3 * worst_s);
   std::fflush(stdout);
