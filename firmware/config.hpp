@@ -97,15 +97,22 @@ struct DriveConfig {
   // or two frames lost on a loaded bus are no fault.
   std::uint32_t heartbeat_producer_ms = 100;
   std::uint32_t heartbeat_consumer_timeout_ms = 300;
+  // The board's own heartbeat on the drive bus, and each drive's watch on it (0x1016:1, u16 ms):
+  // a drive whose master is silent this long reacts by 0x6007 (quick stop), so a dead strut-fw
+  // leaves no drive enabled at its last target. Three periods, as for the drives' heartbeat.
+  std::uint32_t master_heartbeat_ms = 100;
+  std::uint32_t master_heartbeat_timeout_ms = 300;
   // A drive in fault gets this many fault resets, one per fault_reset_wait_us; the count starts
   // again once the drive has been operation enabled for fault_count_reset_us.
   int fault_reset_attempts = 3;
   std::uint32_t fault_reset_wait_us = 100'000;
   std::uint32_t fault_count_reset_us = 10'000'000;
-  // A drive whose bring-up timed out (not powered yet, say) starts it again after
-  // bringup_retry_us, at most bringup_attempts times in all; then the bank has failed.
-  int bringup_attempts = 3;
-  std::uint32_t bringup_retry_us = 1'000'000;
+  // A drive whose bring-up failed (an SDO abort, a drive not powered yet, a wrong answer) starts
+  // it again after bringup_retry_us, the wait doubling after each failure up to
+  // bringup_retry_max_us, for as long as it fails: a drive that reboots or is repaired comes back
+  // without a board restart, and a bus of failing drives is not flooded.
+  std::uint32_t bringup_retry_us = 100'000;
+  std::uint32_t bringup_retry_max_us = 5'000'000;
 };
 
 struct FirmwareConfig {
