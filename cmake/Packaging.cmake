@@ -2,7 +2,9 @@
 #   /usr/bin/strut-fw                          stripped; its SHA-256 is in the manifest
 #   /lib/systemd/system/strut-fw@.service      one instance per strut id
 #   /etc/superball/strut.conf                  the board's settings (a conffile)
-#   /usr/share/superball/strut-fw.manifest     firmware version, target, pool, signer, SHA-256
+#   /usr/share/superball/strut-fw.manifest     firmware version, target, pool, signer, robot key
+#                                              (robot_test_key: yes for the build's test key),
+#                                              SHA-256
 # `cmake --build B --target package` (or cpack in B) writes B/strut-fw_<version>_<arch>.deb.
 # Included by the top-level CMakeLists.txt wherever strut-fw is built.
 include_guard(GLOBAL)
@@ -73,8 +75,14 @@ set(CPACK_PROJECT_CONFIG_FILE ${_pkg_dir}/cpack-version.cmake)
 include(CPack)
 
 if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
+  # What the manifest must say of the key (policies/CMakeLists.txt: empty means the test key).
+  if(SUPERBALL_ROBOT_PUBLIC_KEY)
+    set(_test_key no)
+  else()
+    set(_test_key yes)
+  endif()
   add_test(NAME package_deb_${SUPERBALL_DEB_ARCH}
            COMMAND ${PROJECT_SOURCE_DIR}/tests/flash/check_package.sh ${CMAKE_BINARY_DIR}
-                   ${SUPERBALL_DEB_ARCH})
+                   ${SUPERBALL_DEB_ARCH} ${_test_key})
   set_tests_properties(package_deb_${SUPERBALL_DEB_ARCH} PROPERTIES TIMEOUT 120 LABELS package)
 endif()

@@ -28,6 +28,18 @@ if(_signed MATCHES "^yes, key id (.+)$")
 else()
   set(_signer "none")
 endif()
+# The key the image trusts; `superball flash` refuses a test-key package without --allow-test-key.
+_banner_field("robot key: ([^\n]+)" _robot_key)
+string(REGEX MATCH "key id ([0-9a-f]+)" _m "${_robot_key}")
+set(_robot_key_id "${CMAKE_MATCH_1}")
+if(_robot_key_id STREQUAL "")
+  message(FATAL_ERROR "strut-fw --version names no robot key id: '${_robot_key}'")
+endif()
+if(_robot_key MATCHES "^TEST KEY")
+  set(_test_key yes)
+else()
+  set(_test_key no)
+endif()
 
 file(MAKE_DIRECTORY ${OUT_DIR})
 execute_process(COMMAND ${STRIP} --strip-unneeded -o ${OUT_DIR}/strut-fw ${BINARY}
@@ -48,6 +60,8 @@ architecture: ${DEB_ARCH}
 pool_version: ${_pool_version}
 pool_crc32: ${_pool_crc32}
 pool_signer: ${_signer}
+robot_key_id: ${_robot_key_id}
+robot_test_key: ${_test_key}
 binary: usr/bin/strut-fw
 binary_sha256: ${_sha}
 ")

@@ -123,15 +123,18 @@ if(SUPERBALL_ROBOT_PUBLIC_KEY)
     message(FATAL_ERROR "SUPERBALL_ROBOT_PUBLIC_KEY ${_robot_key} does not exist")
   endif()
   set(_robot_key_label ${_robot_key})
+  set(_test_key_flag "")
 else()
   set(_robot_key ${_test_key_dir}/public.key)
   set(_robot_key_label "build-time test key")
+  # Marked in the image: its --version, the package manifest, and `superball flash` refuses it.
+  set(_test_key_flag --test-key)
   message(STATUS "strut-fw trusts this build's test key; set SUPERBALL_ROBOT_PUBLIC_KEY for a robot")
 endif()
 add_custom_command(
   OUTPUT ${_generated_dir}/robot_key.cpp
   COMMAND ${_keytable} --key ${_robot_key} --out ${_generated_dir}
-          --source-label ${_robot_key_label}
+          --source-label ${_robot_key_label} ${_test_key_flag}
   DEPENDS ${_keytable} ${_robot_key} ${_host_tools_target}
   COMMENT "Generating the robot public key table from ${_robot_key_label}"
   VERBATIM)

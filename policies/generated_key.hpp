@@ -11,5 +11,8 @@ extern const hal::PublicKey kRobotPublicKey;
 // The key file, relative to the source tree if inside it, or "build-time test key".
 extern const char kRobotPublicKeySource[];
 extern const char kRobotPublicKeyId[];  // 16 hex digits, as `superball keys` prints it
+// The build's generated test key (SUPERBALL_ROBOT_PUBLIC_KEY left empty): an image that trusts it
+// is for tests only, and says so (`strut-fw --version`, the package manifest).
+extern const bool kRobotKeyIsTestKey;
 
 }  // namespace sb::policies

@@ -1,6 +1,7 @@
 #include "firmware/app/version_banner.hpp"
 
 #include "firmware/app/version_info.hpp"
+#include "policies/generated_key.hpp"
 #include "policies/generated_pool.hpp"
 
 namespace sb::fw::app {
@@ -18,6 +19,14 @@ void write_version(std::FILE* out) {
     std::fprintf(out, "pool signed: yes, key id %s\n", policies::kBuiltinPoolSigner);
   } else {
     std::fprintf(out, "pool signed: no (trusted as part of the image)\n");
+  }
+  // The key stored pools and signed commands must be signed with. The build's test key has its
+  // secret half in the build directory: such an image is for tests, never for a robot.
+  if (policies::kRobotKeyIsTestKey) {
+    std::fprintf(out, "robot key: TEST KEY (for tests only), key id %s\n",
+                 policies::kRobotPublicKeyId);
+  } else {
+    std::fprintf(out, "robot key: key id %s\n", policies::kRobotPublicKeyId);
   }
 }
 

@@ -1,9 +1,10 @@
 // superball-keytable: a public key file -> the C++ constant compiled into strut-fw.
 //
-//   superball-keytable --key build/.../test-key/public.key --out build/.../generated
+//   superball-keytable --key build/.../test-key/public.key --out build/.../generated [--test-key]
 //
-// writes <out>/robot_key.cpp. A bad key file is one line on stderr and exit status 1, so the
-// build stops there; nothing is written then.
+// writes <out>/robot_key.cpp. --test-key marks the key as the build's test key (no robot's), which
+// `strut-fw --version`, the package manifest and `superball flash` then say. A bad key file is
+// one line on stderr and exit status 1, so the build stops there; nothing is written then.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
@@ -30,9 +31,11 @@ int main(int argc, char** argv) {
   std::string key_path;
   std::string out_dir;
   std::string source_label;
+  bool test_key = false;
   app.add_option("--key", key_path, "public key file (superball keys generate)")->required();
   app.add_option("--out", out_dir, "directory for the generated source")->required();
   app.add_option("--source-label", source_label, "how the table names its key (default: --key)");
+  app.add_flag("--test-key", test_key, "the key is the build's test key, for tests only");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -56,7 +59,9 @@ int main(int argc, char** argv) {
     }
     code += "\n};\nconst char kRobotPublicKeySource[] = " + sb::policies::c_string(source_label) +
             ";\n";
-    code += "const char kRobotPublicKeyId[] = \"" + sb::policies::key_id_hex(key) + "\";\n\n";
+    code += "const char kRobotPublicKeyId[] = \"" + sb::policies::key_id_hex(key) + "\";\n";
+    code +=
+        std::string("const bool kRobotKeyIsTestKey = ") + (test_key ? "true" : "false") + ";\n\n";
     code += "}  // namespace sb::policies\n";
     std::filesystem::create_directories(out_dir);
     const auto path = std::filesystem::path(out_dir) / "robot_key.cpp";

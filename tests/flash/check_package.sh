@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# check_package.sh BUILD_DIR DEB_ARCH: builds the strut-fw package of BUILD_DIR with CPack and checks
-# it: architecture, the conffile, the unit, the manifest against the binary it holds, and lintian
+# check_package.sh BUILD_DIR DEB_ARCH TEST_KEY: builds the strut-fw package of BUILD_DIR with CPack
+# and checks it: architecture, the conffile, the unit, the manifest against the binary it holds and
+# its robot_test_key against TEST_KEY (yes: the build trusts its generated test key), and lintian
 # (every tag but the justified ones fails the test).
 set -euo pipefail
 build="$1"
 arch="$2"
+test_key="$3"
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
 fail() { echo "check_package: $*" >&2; exit 1; }
@@ -40,9 +42,12 @@ field() { sed -n "s/^$1: //p" "$m"; }
   fail "manifest SHA-256 is not the packaged binary's"
 [ "$(dpkg-deb -f "$deb" Version)" = "$(field firmware_version)" ] ||
   fail "package version is not the firmware version"
-for key in firmware_version target pool_version pool_crc32 pool_signer bus_firmware_version; do
+for key in firmware_version target pool_version pool_crc32 pool_signer bus_firmware_version \
+  robot_key_id; do
   [ -n "$(field "$key")" ] || fail "manifest lacks $key"
 done
+[ "$(field robot_test_key)" = "$test_key" ] ||
+  fail "manifest says robot_test_key: '$(field robot_test_key)', the build's is '$test_key'"
 
 if command -v lintian >/dev/null; then
   # no-manual-page: strut-fw --help is its reference, and the board has no man.

@@ -6,7 +6,8 @@
 # architecture, a corrupt package, an interrupted copy, a run killed mid-copy, a version that never
 # reports (rolled back), on the bus one that reports another pool than its manifest (rolled back),
 # re-flashing the installed version, a user's own ssh master, no socket for
-# ours, and all six boards one after another (verified on the bus too); each flash over one ssh
+# ours, a test-key package refused without --allow-test-key (every other case passes it: this
+# build's packages all trust its test key), and all six boards one after another (verified on the bus too); each flash over one ssh
 # connection.
 set -euo pipefail
 build="$1"
@@ -74,6 +75,12 @@ good_crc="$(dpkg-deb --fsys-tarfile "$good" | tar -xO ./usr/share/superball/stru
   sed -n 's/^pool_crc32: //p')"
 liar_crc="$(printf '0x%08x' $(( (good_crc ^ 0x5a) & 0xffffffff )))"
 variant liar "0.2.1+liar" "$arch" "" "s/^pool_crc32: .*/pool_crc32: $liar_crc/"
+# The build's packages trust its test key; one that trusts a robot's key (for the other
+# architecture, so that the board's own check stops it), and one whose manifest does not say.
+grep -qx 'robot_test_key: yes' "$t/var-old/usr/share/superball/strut-fw.manifest" ||
+  fail "the test-key package's manifest does not say robot_test_key: yes"
+variant robotkey "$version" "$other_arch" "" "s/^robot_test_key: .*/robot_test_key: no/"
+variant nokeyfield "$version" "$arch" "" "/^robot_test_key: /d"
 cp "$good" "$t/corrupt.deb"
 size="$(stat -c %s "$good")"
 printf 'garbage!' | dd of="$t/corrupt.deb" bs=1 seek=$((size / 2)) conv=notrunc status=none
@@ -110,8 +117,9 @@ CONF
 /usr/sbin/sshd -D -e -f "$t/sshd_config" 2>"$t/sshd.log" &
 sshd_pid=$!
 user="$(id -un)"
-opts=(--port "$port" --identity "$t/key" --ssh-option "UserKnownHostsFile=$t/known_hosts"
+key_opts=(--port "$port" --identity "$t/key" --ssh-option "UserKnownHostsFile=$t/known_hosts"
   --ssh-option StrictHostKeyChecking=accept-new --timeout 5)
+opts=("${key_opts[@]}" --allow-test-key)
 [ "$bus" = 1 ] && opts+=(--bus vcan0)
 done_how="restarted"
 [ "$bus" = 1 ] && done_how="verified on vcan0"
@@ -179,6 +187,28 @@ run_flash 0 "$t/corrupt.deb"
 [ -z "$(ls -A "$t/board0/var/lib/superball/incoming" 2>/dev/null)" ] || fail "a refused package was copied"
 [ "$(active 0)" = "0.0.9+old" ] && [ "$(pid 0)" = "$old_pid" ] || fail "a refused package touched the board"
 pass "wrong architecture and corrupt package refused before copying"
+
+# The build's test key: refused in one line before the board is reached, unless allowed; so is a
+# manifest that does not say which key. One that trusts a robot's key passes on to the board.
+before="$(accepted)"
+for pkg in "$good" "$t/nokeyfield.deb"; do
+  rc=0
+  "$flash" --host "$user@127.0.0.1" --strut 0 --board-root "$t/board0" "${key_opts[@]}" "$pkg" \
+    >"$t/out" 2>&1 || rc=$?
+  cat "$t/out"
+  [ "$rc" -ne 0 ] && [ "$(wc -l <"$t/out")" = 1 ] &&
+    grep -q "step check failed: .*\(TEST KEY\|whether it trusts a test key\).*--allow-test-key" "$t/out" ||
+    fail "$(basename "$pkg") was not refused for its key without --allow-test-key"
+done
+connections_since "$before" "a refused test-key package" 0
+[ "$(active 0)" = "0.0.9+old" ] && [ "$(pid 0)" = "$old_pid" ] || fail "a refused test-key package touched the board"
+rc=0
+"$flash" --host "$user@127.0.0.1" --strut 0 --board-root "$t/board0" "${key_opts[@]}" \
+  "$t/robotkey.deb" >"$t/out" 2>&1 || rc=$?
+cat "$t/out"
+[ "$rc" -ne 0 ] && grep -q "step check failed: package is for $other_arch" "$t/out" ||
+  fail "a robot-key package did not pass the key check without --allow-test-key"
+pass "a test-key package is refused without --allow-test-key, a robot-key one is not"
 
 # An interrupted copy: the connection breaks after 4 KiB of the package.
 cat >"$t/ssh-breaks" <<'SH'

@@ -58,11 +58,17 @@ set_tests_properties(strut_fw.print_config PROPERTIES PASS_REGULAR_EXPRESSION
 # node's bus-error fault in the next cycle.
 superball_test(test_batched_can_port test_batched_can_port.cpp)
 target_link_libraries(test_batched_can_port PRIVATE sb_strut_fw_app)
-# --version names the build's target and its built-in pool (run under the emulator when cross).
+# --version names the build's target, its built-in pool and the key it trusts, marked when it is
+# the build's test key (run under the emulator when cross).
 string(REPLACE "." "\\." _triple_re "${SUPERBALL_TARGET_TRIPLE}")
+if(SUPERBALL_ROBOT_PUBLIC_KEY)
+  set(_robot_key_re "robot key: key id [0-9a-f]+\n")
+else()
+  set(_robot_key_re "robot key: TEST KEY \\(for tests only\\), key id [0-9a-f]+\n")
+endif()
 add_test(NAME strut_fw.version COMMAND strut-fw --version)
 set_tests_properties(strut_fw.version PROPERTIES PASS_REGULAR_EXPRESSION
-  "^strut-fw [0-9]+\\.[0-9]+\\.[0-9]+\\+[^\n]+\ncommit: [^\n]+\nbus firmware_version: 0x[0-9a-f][0-9a-f][0-9a-f][0-9a-f]\ntarget: ${_triple_re}\npool: version [0-9]+, crc32 0x[0-9a-f]+ \\(built in, from [^\n]+\\)\npool signed: ")
+  "^strut-fw [0-9]+\\.[0-9]+\\.[0-9]+\\+[^\n]+\ncommit: [^\n]+\nbus firmware_version: 0x[0-9a-f][0-9a-f][0-9a-f][0-9a-f]\ntarget: ${_triple_re}\npool: version [0-9]+, crc32 0x[0-9a-f]+ \\(built in, from [^\n]+\\)\npool signed: [^\n]+\n${_robot_key_re}$")
 
 # The rest needs the host tools (protocol generator, pool signing): not in a cross build.
 if(SUPERBALL_FIRMWARE_ONLY)
