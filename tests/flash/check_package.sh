@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # check_package.sh BUILD_DIR DEB_ARCH TEST_KEY: builds the strut-fw package of BUILD_DIR with CPack
-# and checks it: architecture, the conffile, the unit, the manifest against the binary it holds and
-# its robot_test_key against TEST_KEY (yes: the build trusts its generated test key), and lintian
-# (every tag but the justified ones fails the test).
+# and checks it: architecture, the conffile, the unit (its store directory made by systemd), the
+# manifest against the binary it holds and its robot_test_key against TEST_KEY (yes: the build
+# trusts its generated test key), and lintian (every tag but the justified ones fails the test).
 set -euo pipefail
 build="$1"
 arch="$2"
@@ -31,7 +31,15 @@ unit="$r/lib/systemd/system/strut-fw@.service"
 grep -q '^Restart=on-failure$' "$unit" || fail "unit does not restart on failure"
 grep -q '^WatchdogSec=' "$unit" || fail "unit has no watchdog"
 grep -q -- '--strut %i' "$unit" || fail "unit does not pass its instance as the strut id"
-for key in SUPERBALL_STRUT_ID SUPERBALL_CAN_IFACE SUPERBALL_DRIVE_ARGS SUPERBALL_STORE_DIR; do
+# The store strut-fw is given must exist before it starts (strut-fw does not make it): the unit's
+# StateDirectory= is exactly that directory, below /var/lib.
+store="$(sed -n 's/^ExecStart=.* --store \([^ ]*\).*/\1/p' "$unit")"
+[ -n "$store" ] || fail "unit passes no --store"
+state_dirs="$(sed -n 's/^StateDirectory=//p' "$unit")"
+[[ " $state_dirs " == *" ${store#/var/lib/} "* ]] && [[ "$store" == /var/lib/* ]] ||
+  fail "unit's --store $store is not one of its StateDirectory= ($state_dirs)"
+grep -qx 'StateDirectoryMode=0700' "$unit" || fail "unit's store is not StateDirectoryMode=0700"
+for key in SUPERBALL_STRUT_ID SUPERBALL_CAN_IFACE SUPERBALL_DRIVE_ARGS; do
   grep -q "^$key=" "$r/etc/superball/strut.conf" || fail "strut.conf lacks $key"
 done
 

@@ -146,7 +146,7 @@ connections_since() { # connections_since BEFORE WHAT EXPECTED
 new_board() {
   local b="$t/board$1"
   mkdir -p "$b/etc/superball"
-  printf 'SUPERBALL_STRUT_ID=%s\nSUPERBALL_CAN_IFACE=vcan0\nSUPERBALL_STORE_DIR=/var/lib/superball\n' \
+  printf 'SUPERBALL_STRUT_ID=%s\nSUPERBALL_CAN_IFACE=vcan0\n' \
     "$1" >"$b/etc/superball/strut.conf"
   "$flash" --host "$user@127.0.0.1" --strut "$1" --board-root "$b" "${opts[@]}" "$t/old.deb" \
     >"$t/setup$1.log" 2>&1 || { cat "$t/setup$1.log"; fail "installing the old release on board $1"; }
@@ -156,7 +156,7 @@ new_board() {
 clone_board() {
   local b="$t/board$1"
   cp -a "$t/board-old" "$b"
-  printf 'SUPERBALL_STRUT_ID=%s\nSUPERBALL_CAN_IFACE=vcan0\nSUPERBALL_STORE_DIR=/var/lib/superball\n' \
+  printf 'SUPERBALL_STRUT_ID=%s\nSUPERBALL_CAN_IFACE=vcan0\n' \
     "$1" >"$b/etc/superball/strut.conf"
   SUPERBALL_BOARD_ROOT="$b" FAKE_SYSTEMCTL_NO_CAN=$((1 - bus)) "$t/fakebin/systemctl" restart "strut-fw@$1" ||
     fail "starting strut-fw on board $1"
