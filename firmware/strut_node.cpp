@@ -99,6 +99,7 @@ bool StrutNode::init() {
   const std::size_t used = sink_ != nullptr ? filters.size() : filters.size() - 1;
   const bool filtered = hw_.can.set_filters(std::span(filters.data(), used));
   load_pool();
+  upload_.store_changed();  // the key just adopted judges the slots that pool_query reports
   last_counters_ = hw_.can.error_counters();
   init_us_ = hw_.clock.now_us();
   estop_.on_boot(init_us_);
@@ -187,8 +188,14 @@ void StrutNode::handle_frame(const hal::CanFrame& frame) {
     case proto::MsgId::kUploadData:
     case proto::MsgId::kUploadEnd:
     case proto::MsgId::kUploadCancel:
-    case proto::MsgId::kPoolQuery:
       upload_.on_frame(frame, rx_us);
+      break;
+    case proto::MsgId::kPoolQuery:
+      if (pool_query_rate_.take(rx_us)) {
+        upload_.on_frame(frame, rx_us);
+      } else {
+        ++telemetry_.pool_query_rate_refused;
+      }
       break;
     case proto::MsgId::kMuscleRestLength:
     case proto::MsgId::kMuscleTension:
@@ -562,6 +569,7 @@ void StrutNode::step() {
   switch (command_.step(now_us, !may_move, estop_.asserted(now_us))) {
     case CommandEffect::kPoolChanged:
       apply_boot_pool(command_.boot_pool());  // what a reboot would run now
+      upload_.store_changed();                // the slots' roles: pool_query answers them anew
       break;
     case CommandEffect::kClearFaults:
       clear_faults();

@@ -81,9 +81,10 @@ struct StrutTelemetry {
   SequenceCounters goal_sequence{};
   SequenceCounters estop_sequence{};  // counted only: a stop is always taken
   std::uint32_t goal_rate_refused = 0;
-  std::uint32_t command_rate_refused = 0;  // signed-command frames
-  std::uint32_t rx_out_of_range = 0;       // well formed, but a value outside its range
-  std::uint32_t rx_bound_cycles = 0;       // cycles that stopped draining at the bound
+  std::uint32_t command_rate_refused = 0;     // signed-command frames
+  std::uint32_t pool_query_rate_refused = 0;  // pool_query frames
+  std::uint32_t rx_out_of_range = 0;          // well formed, but a value outside its range
+  std::uint32_t rx_bound_cycles = 0;          // cycles that stopped draining at the bound
   // Status frames with this board's own strut id: another node claims it.
   std::uint32_t duplicate_id_frames = 0;
   bool duplicate_id = false;  // one heard within the heartbeat period
@@ -200,6 +201,7 @@ class StrutNode {
   SequenceCheck goal_seq_;
   RateLimit goal_rate_{kGoalPeriod_us, kGoalFramesPerPeriod};
   RateLimit command_rate_{kStatusPeriod_us, kCommandFramesPerCycle};
+  RateLimit pool_query_rate_{kStatusPeriod_us, kPoolQueryFramesPerCycle};
   SequenceCheck estop_seq_;
   std::uint8_t estop_seq_source_ = kEstopSourceNone;  // whose numbers estop_seq_ follows
   std::array<SequenceCheck, topo::kRods> status_seq_{};

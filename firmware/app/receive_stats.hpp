@@ -21,6 +21,7 @@ inline ReceiveStats receive_stats(const StrutTelemetry& t, std::uint64_t rx_left
           .estop_sequence_jumps = t.estop_sequence.jumps,
           .estop_sequence_repeats = t.estop_sequence.repeats,
           .command_rate_refused = t.command_rate_refused,
+          .pool_query_rate_refused = t.pool_query_rate_refused,
           .duplicate_id_frames = t.duplicate_id_frames,
           .duplicate_id = t.duplicate_id};
 }

@@ -31,21 +31,21 @@ bool write_stats_json(std::FILE* out, const RunStats& s) {
       s.memory_locked ? "true" : "false", s.sched_fifo ? "true" : "false", s.exit_signal, s.drives);
   if (n <= 0) return false;
   const ReceiveStats& r = s.receive;
-  const int m =
-      std::fprintf(out,
-                   ", \"rx_left_over\": %" PRIu64 ", \"rx_bound_cycles\": %" PRIu64
-                   ", \"rx_out_of_range\": %" PRIu64 ", \"status_sequence_jumps\": %" PRIu64
-                   ", \"status_sequence_repeats\": %" PRIu64
-                   ", \"status_sequence_behind\": %" PRIu64 ", \"goal_sequence_jumps\": %" PRIu64
-                   ", \"goal_sequence_repeats\": %" PRIu64 ", \"goal_sequence_behind\": %" PRIu64
-                   ", \"goal_rate_refused\": %" PRIu64 ", \"estop_sequence_jumps\": %" PRIu64
-                   ", \"estop_sequence_repeats\": %" PRIu64 ", \"command_rate_refused\": %" PRIu64
-                   ", \"duplicate_id_frames\": %" PRIu64 ", \"duplicate_id\": %s",
-                   r.rx_left_over, r.rx_bound_cycles, r.rx_out_of_range, r.status_sequence_jumps,
-                   r.status_sequence_repeats, r.status_sequence_behind, r.goal_sequence_jumps,
-                   r.goal_sequence_repeats, r.goal_sequence_behind, r.goal_rate_refused,
-                   r.estop_sequence_jumps, r.estop_sequence_repeats, r.command_rate_refused,
-                   r.duplicate_id_frames, r.duplicate_id ? "true" : "false");
+  const int m = std::fprintf(
+      out,
+      ", \"rx_left_over\": %" PRIu64 ", \"rx_bound_cycles\": %" PRIu64
+      ", \"rx_out_of_range\": %" PRIu64 ", \"status_sequence_jumps\": %" PRIu64
+      ", \"status_sequence_repeats\": %" PRIu64 ", \"status_sequence_behind\": %" PRIu64
+      ", \"goal_sequence_jumps\": %" PRIu64 ", \"goal_sequence_repeats\": %" PRIu64
+      ", \"goal_sequence_behind\": %" PRIu64 ", \"goal_rate_refused\": %" PRIu64
+      ", \"estop_sequence_jumps\": %" PRIu64 ", \"estop_sequence_repeats\": %" PRIu64
+      ", \"command_rate_refused\": %" PRIu64 ", \"pool_query_rate_refused\": %" PRIu64
+      ", \"duplicate_id_frames\": %" PRIu64 ", \"duplicate_id\": %s",
+      r.rx_left_over, r.rx_bound_cycles, r.rx_out_of_range, r.status_sequence_jumps,
+      r.status_sequence_repeats, r.status_sequence_behind, r.goal_sequence_jumps,
+      r.goal_sequence_repeats, r.goal_sequence_behind, r.goal_rate_refused, r.estop_sequence_jumps,
+      r.estop_sequence_repeats, r.command_rate_refused, r.pool_query_rate_refused,
+      r.duplicate_id_frames, r.duplicate_id ? "true" : "false");
   if (m <= 0) return false;
   if (std::strcmp(s.drives, "cia402") == 0 && !write_drive_bus_json(out, s.drive_bus)) return false;
   return std::fprintf(out, "}\n") > 0 && std::fflush(out) == 0;

@@ -22,6 +22,7 @@ struct ReceiveStats {
   std::uint64_t estop_sequence_jumps = 0;
   std::uint64_t estop_sequence_repeats = 0;
   std::uint64_t command_rate_refused = 0;
+  std::uint64_t pool_query_rate_refused = 0;
   std::uint64_t duplicate_id_frames = 0;
   bool duplicate_id = false;  // at the end of the run
 };

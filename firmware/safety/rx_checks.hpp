@@ -30,6 +30,10 @@ inline constexpr int kGoalFramesPerPeriod = 2;
 // A signed command is kCommandFrames frames sent in one burst; two hosts' whole commands may land
 // in one status period (one cycle). More is a flood aimed at the signature checks.
 inline constexpr int kCommandFramesPerCycle = 2 * command::kCommandFrames;
+// A pool query is one frame, answered over the next cycles from a summary (upload_server.hpp);
+// a host sends one and repeats it only after a timeout. Two hosts' in one status period (one
+// cycle) are allowed; more is a flood.
+inline constexpr int kPoolQueryFramesPerCycle = 2;
 // Older than this many numbers behind the last: the sender restarted. At the status period, the
 // window is 160 ms of a rebooted board's frames.
 inline constexpr int kSequenceBehindWindow = 16;

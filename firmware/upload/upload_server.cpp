@@ -50,7 +50,9 @@ bool UploadServer::on_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
     }
     case proto::MsgId::kPoolQuery: {
       proto::PoolQueryMsg msg;
-      if (proto::decode(frame, msg) && (msg.targets & (1u << strut_)) != 0) query_next_slot_ = 0;
+      if (proto::decode(frame, msg) && (msg.targets & (1u << strut_)) != 0) {
+        query_pending_ = (1u << hal::kPolicySlots) - 1u;
+      }
       return true;
     }
     default:
@@ -135,8 +137,16 @@ void UploadServer::step(std::uint64_t now_us, bool may_write) {
     if (worker_idle) finish_store();
     return;
   }
-  if (!worker_idle) return;  // another job (a command's) owns the store
-  if (query_next_slot_ < hal::kPolicySlots) answer_query();
+  if (summary_running_ && worker_idle) publish_summary();
+  if (!worker_idle) return;  // another job (a command's, the summary) owns the store
+  if (summary_stale_) {
+    start_summary();
+    if (!worker_->idle()) return;  // the summary job runs: the store is the worker's
+  }
+  // From the summary: no store read, no signature check here.
+  if (query_pending_ != 0 && have_summary_ && !summary_stale_ && !summary_running_) {
+    answer_query();
+  }
   if (state_ == State::kStoring) {
     store_record();
     return;
@@ -154,6 +164,7 @@ void UploadServer::store_record() {
   job_abort_ = AbortReason::kNone;
   job_error_ = PoolError::kOk;
   job_slot_ = -1;
+  job_summary_made_ = false;
   if (worker_->start(job_)) state_ = State::kWriting;                // else: again next cycle
   if (state_ == State::kWriting && worker_->idle()) finish_store();  // an inline worker
 }
@@ -175,10 +186,19 @@ void UploadServer::check_and_store() {
   job_slot_ = inactive_slot(store_);
   job_error_ = store_pool_record(store_, job_slot_, bytes, limits_, trust_);
   if (job_error_ != PoolError::kOk) job_abort_ = AbortReason::kRefused;
+  // Written, or tried to (a failed write may drop the slot from the activation order): the
+  // pool_query answers are made again here, on the worker, while the store is still its.
+  make_summary(job_summary_);
+  job_summary_made_ = true;
 }
 
 void UploadServer::finish_store() {
   state_ = State::kStoring;  // the holder's, until answered
+  // The job made the summary after its write: the answers follow it from now on.
+  if (job_summary_made_) {
+    job_summary_made_ = false;
+    publish_summary();
+  }
   if (job_abort_ != AbortReason::kNone) {
     if (job_abort_ == AbortReason::kRefused) stats_.last_pool_error = job_error_;
     abort(session_, job_abort_,
@@ -193,47 +213,76 @@ void UploadServer::finish_store() {
   drop();
 }
 
+void UploadServer::start_summary() {
+  if (!worker_->start(summary_job_)) return;  // stale still: tried again next cycle
+  summary_stale_ = false;
+  summary_running_ = true;
+  if (worker_->idle()) publish_summary();  // an inline worker
+}
+
+void UploadServer::publish_summary() {
+  summary_ = job_summary_;
+  have_summary_ = true;
+  summary_running_ = false;
+}
+
 void UploadServer::answer_query() {
-  const int slot = query_next_slot_++;
-  proto::PoolSlotMsg m;
-  m.strut = strut_;
-  m.slot = static_cast<std::uint8_t>(slot);
-  m.role = slot == store_.active_slot()     ? proto::SlotRole::kActive
-           : slot == store_.previous_slot() ? proto::SlotRole::kPrevious
-                                            : proto::SlotRole::kInactive;
-  // Judged as a boot judges it (read_stored_pool); a record refused for its signer still names
-  // its pool.
-  PoolRecord record;
-  PoolError state = PoolError::kEmpty;
-  const std::size_t n = std::min(store_.read(slot, query_scratch_), query_scratch_.size());
-  if (n > 0) {
-    const std::span<const std::uint8_t> bytes(query_scratch_.data(), n);
-    state = check_pool_record(bytes, limits_, trust_, &record);
-    if (state != PoolError::kOk) {
-      const PoolError parsed = parse_pool_record(bytes, limits_, record);
-      if (parsed != PoolError::kOk && parsed != PoolError::kUnsigned) record = PoolRecord{};
-    }
+  for (int i = 0; i < hal::kPolicySlots; ++i) {
+    const int slot = (query_turn_ + i) % hal::kPolicySlots;
+    const unsigned bit = 1u << slot;
+    if ((query_pending_ & bit) == 0) continue;
+    query_pending_ &= ~bit;
+    query_turn_ = (slot + 1) % hal::kPolicySlots;
+    hal::CanFrame frame;
+    const SlotAnswer& a = summary_[static_cast<std::size_t>(slot)];
+    if (proto::encode(a.slot, frame)) send(frame);
+    if (proto::encode(a.origin, frame)) send(frame);
+    return;
   }
-  m.state = static_cast<std::uint8_t>(state);
-  m.pool_version = record.pool.version & 0xFFFFFFu;
-  m.pool_crc32 = record.pool.crc32;
-  hal::CanFrame frame;
-  if (proto::encode(m, frame)) send(frame);
-  // Who signed it (which of the keys the board trusts, if any) and where it came from.
-  proto::PoolSlotOriginMsg o;
-  o.strut = strut_;
-  o.slot = m.slot;
-  const KeyId& id = record.signature.key_id;
-  const bool unsigned_record =
-      std::all_of(id.begin(), id.end(), [](std::uint8_t b) { return b == 0; });
-  o.signer = unsigned_record                     ? proto::SlotSigner::kNone
-             : id == key_id_of(trust_.robot_key) ? proto::SlotSigner::kRobotKey
-             : trust_.has_rotated_key && id == key_id_of(trust_.rotated.key)
-                 ? proto::SlotSigner::kRotatedKey
-                 : proto::SlotSigner::kOther;
-  for (std::size_t i = 0; i < o.signer_id.size(); ++i) o.signer_id[i] = id[i];
-  for (std::size_t i = 0; i < o.origin.size(); ++i) o.origin[i] = record.provenance.origin_kind[i];
-  if (proto::encode(o, frame)) send(frame);
+}
+
+void UploadServer::make_summary(Summary& out) {
+  for (int slot = 0; slot < hal::kPolicySlots; ++slot) {
+    proto::PoolSlotMsg& m = out[static_cast<std::size_t>(slot)].slot;
+    m = proto::PoolSlotMsg{};
+    m.strut = strut_;
+    m.slot = static_cast<std::uint8_t>(slot);
+    m.role = slot == store_.active_slot()     ? proto::SlotRole::kActive
+             : slot == store_.previous_slot() ? proto::SlotRole::kPrevious
+                                              : proto::SlotRole::kInactive;
+    // Judged as a boot judges it (read_stored_pool); a record refused for its signer still names
+    // its pool.
+    PoolRecord record;
+    PoolError state = PoolError::kEmpty;
+    const std::size_t n = std::min(store_.read(slot, query_scratch_), query_scratch_.size());
+    if (n > 0) {
+      const std::span<const std::uint8_t> bytes(query_scratch_.data(), n);
+      state = check_pool_record(bytes, limits_, trust_, &record);
+      if (state != PoolError::kOk) {
+        const PoolError parsed = parse_pool_record(bytes, limits_, record);
+        if (parsed != PoolError::kOk && parsed != PoolError::kUnsigned) record = PoolRecord{};
+      }
+    }
+    m.state = static_cast<std::uint8_t>(state);
+    m.pool_version = record.pool.version & 0xFFFFFFu;
+    m.pool_crc32 = record.pool.crc32;
+    // Who signed it (which of the keys the board trusts, if any) and where it came from.
+    proto::PoolSlotOriginMsg& o = out[static_cast<std::size_t>(slot)].origin;
+    o = proto::PoolSlotOriginMsg{};
+    o.strut = strut_;
+    o.slot = m.slot;
+    const KeyId& id = record.signature.key_id;
+    const bool unsigned_record =
+        std::all_of(id.begin(), id.end(), [](std::uint8_t b) { return b == 0; });
+    o.signer = unsigned_record                     ? proto::SlotSigner::kNone
+               : id == key_id_of(trust_.robot_key) ? proto::SlotSigner::kRobotKey
+               : trust_.has_rotated_key && id == key_id_of(trust_.rotated.key)
+                   ? proto::SlotSigner::kRotatedKey
+                   : proto::SlotSigner::kOther;
+    for (std::size_t i = 0; i < o.signer_id.size(); ++i) o.signer_id[i] = id[i];
+    for (std::size_t i = 0; i < o.origin.size(); ++i)
+      o.origin[i] = record.provenance.origin_kind[i];
+  }
 }
 
 void UploadServer::send_ack(AckKind kind) {

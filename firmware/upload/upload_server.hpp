@@ -22,7 +22,13 @@
 // cycle). Activation is not here: a stored pool runs only once activated.
 //
 // pool_query (superball pools) is answered here too: one pool_slot frame per store slot, one slot
-// per cycle, judged by the same checks as a boot.
+// per cycle, judged by the same checks as a boot. The answers come from a summary of the slots
+// made on the background worker (a store read and a signature check per slot), at the first
+// step() and again after every upload's write and every store_changed(); so a query costs step()
+// no store read and no signature check, and a flood of them (StrutNode rate-limits them too)
+// cannot cost a deadline. A query that arrives while the summary is being made is answered once
+// it is. A query during an answer marks every slot again; slots are answered in turn, so none
+// starves.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -82,6 +88,11 @@ class UploadServer {
   // while the worker is idle; set it before the first frame.
   void set_worker(hal::BackgroundWorker& worker) { worker_ = &worker; }
 
+  // The store changed other than through this server (a command's activation, roll back or
+  // built-in pool; init() adopting the store's key): the pool_query summary is made again on the
+  // worker, and no query is answered until it is.
+  void store_changed() { summary_stale_ = true; }
+
   bool busy() const { return state_ != State::kIdle; }
   int holder() const { return busy() ? session_ : -1; }
   const UploadStats& stats() const { return stats_; }
@@ -94,11 +105,27 @@ class UploadServer {
     void run() override { server.check_and_store(); }
     UploadServer& server;
   };
+  struct SummaryJob final : hal::BackgroundJob {
+    explicit SummaryJob(UploadServer& s) : server(s) {}
+    void run() override { server.make_summary(server.job_summary_); }
+    UploadServer& server;
+  };
+  // What a pool_query is answered for one slot.
+  struct SlotAnswer {
+    proto::PoolSlotMsg slot{};
+    proto::PoolSlotOriginMsg origin{};
+  };
+  using Summary = std::array<SlotAnswer, hal::kPolicySlots>;
 
   void on_begin(const proto::UploadBeginMsg& m, std::uint64_t now_us);
   void on_data(const proto::UploadDataMsg& m, std::uint64_t now_us);
   void on_end(const proto::UploadEndMsg& m, std::uint64_t now_us);
   void answer_query();
+  // On the worker (or at once with an inline one): reads and judges every slot into `out`.
+  void make_summary(Summary& out);
+  // Starts the summary job; it is published by a later step() (at once with an inline worker).
+  void start_summary();
+  void publish_summary();
   void store_record();
   // On the worker: the checks and the write; only the job's fields are written.
   void check_and_store();
@@ -127,7 +154,17 @@ class UploadServer {
   std::uint32_t announced_crc32_ = 0;
   std::uint64_t last_rx_us_ = 0;
   std::array<std::uint8_t, kMaxUploadBytes> buffer_{};
-  int query_next_slot_ = hal::kPolicySlots;  // the slot answered next; kPolicySlots: none asked
+  // pool_query: the slots still to be answered (bit k: slot k) and the one whose turn is next.
+  unsigned query_pending_ = 0;
+  int query_turn_ = 0;
+  // The answers, and whether they may be sent: made once, not stale, not being made again.
+  Summary summary_{};
+  bool have_summary_ = false;
+  bool summary_stale_ = true;     // made again at the next step() whose worker is idle
+  bool summary_running_ = false;  // the summary job was started and is not yet published
+  SummaryJob summary_job_{*this};
+  // The worker's: the summary job's result, and the scratch buffer it reads slots into.
+  Summary job_summary_{};
   std::array<std::uint8_t, hal::kPolicySlotBytes> query_scratch_{};
   UploadStats stats_{};
   hal::BackgroundWorker* worker_ = &hal::inline_worker();
@@ -137,6 +174,7 @@ class UploadServer {
   PoolError job_error_ = PoolError::kOk;
   int job_slot_ = -1;
   PoolRecord job_record_{};
+  bool job_summary_made_ = false;  // the store job wrote: job_summary_ is the store after it
 };
 
 }  // namespace sb::fw

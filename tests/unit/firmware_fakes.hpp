@@ -152,6 +152,7 @@ class FakeStore : public hal::PolicyStore {
   int active_slot() const override { return active; }
   int previous_slot() const override { return previous; }
   std::size_t read(int slot, std::span<std::uint8_t> out) const override {
+    ++reads;
     if (slot < 0 || slot >= hal::kPolicySlots) return 0;
     const std::size_t n = std::min(out.size(), sizes[slot]);
     std::memcpy(out.data(), slots[slot].data(), n);
@@ -196,6 +197,7 @@ class FakeStore : public hal::PolicyStore {
 
   int active = -1;
   int previous = -1;
+  mutable int reads = 0;  // read() calls: what a test proves the control step never does
   std::uint32_t counter = 0;
   bool fail_counter = false;
   std::array<std::array<std::uint8_t, hal::kPolicySlotBytes>, hal::kPolicySlots> slots{};

@@ -27,6 +27,16 @@ if(NOT SUPERBALL_ROBOT_PUBLIC_KEY)
                    ${PROJECT_SOURCE_DIR}/policies/pools/default.json)
   set_tests_properties(vcan.activate PROPERTIES LABELS vcan RUN_SERIAL TRUE
                        TIMEOUT ${_upload_vcan_timeout})
+  # 2,000 pool_query frames a second during a hil run: counted as refused beyond the rate, every
+  # board runs to the end; prints each board's max_late_us (docs/RESULTS.md).
+  add_test(NAME vcan.pool_query_flood
+           COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan-sandbox --timeout ${SUPERBALL_VCAN_TIMEOUT_S}
+                   -- ${CMAKE_CURRENT_SOURCE_DIR}/pool_query_flood_vcan.sh
+                   $<TARGET_FILE:superball_cli>
+                   $<TARGET_PROPERTY:sb_robot_key,SUPERBALL_TEST_KEY_DIR>
+                   ${PROJECT_SOURCE_DIR}/policies/pools/default.json 2000)
+  set_tests_properties(vcan.pool_query_flood PROPERTIES LABELS vcan RUN_SERIAL TRUE
+                       TIMEOUT ${_upload_vcan_timeout})
 endif()
 
 # libFuzzer over the board's UploadServer (fuzz_upload_server.cpp). clang builds it directly

@@ -48,6 +48,10 @@ class BackgroundStore : public testing::Test {
     upload.set_worker(worker);
     commands.set_worker(worker);
     tick();
+    // The first step hands the pool_query summary of the (empty) store to the worker.
+    worker.run_pending();
+    tick();
+    worker.started = 0;
   }
   void tick() {
     now += 10'000;
@@ -106,6 +110,30 @@ TEST_F(BackgroundStore, TheUploadIsWrittenOnTheWorkerAndAnsweredAfterIt) {
   EXPECT_FALSE(upload.busy());
   tick();
   EXPECT_EQ(sent_of<proto::PoolSlotMsg>(can).size(), 1u) << "the deferred query is answered";
+}
+
+TEST_F(BackgroundStore, ThePoolQuerySummaryIsMadeOnTheWorkerNeverInTheStep) {
+  ASSERT_TRUE(store.write(0, record));
+  upload.store_changed();
+  hal::CanFrame f;
+  ASSERT_TRUE(proto::encode(proto::PoolQueryMsg{.session = kSession, .targets = 0x3F}, f));
+  upload.on_frame(f, now);
+  const int reads = store.reads;
+  const int checks = verifier.calls;
+  tick();
+  tick();
+  EXPECT_EQ(worker.started, 1);
+  EXPECT_EQ(store.reads, reads) << "the step read a slot";
+  EXPECT_EQ(verifier.calls, checks) << "the step checked a signature";
+  EXPECT_TRUE(sent_of<proto::PoolSlotMsg>(can).empty()) << "no answer before the summary";
+  worker.run_pending();
+  EXPECT_EQ(store.reads, reads + hal::kPolicySlots);
+  tick();
+  const auto slots = sent_of<proto::PoolSlotMsg>(can);
+  ASSERT_EQ(slots.size(), 1u);
+  EXPECT_EQ(slots[0].pool_version, pool.version);
+  EXPECT_EQ(slots[0].state, static_cast<std::uint8_t>(PoolError::kOk));
+  EXPECT_EQ(store.reads, reads + hal::kPolicySlots) << "answered without reading the store";
 }
 
 TEST_F(BackgroundStore, ACommandWaitsForTheUploadsWriteThenRunsOnTheWorker) {

@@ -9,6 +9,7 @@
 
 #include "tests/unit/fake_verifier.hpp"
 #include "tests/unit/firmware_fakes.hpp"
+#include "tests/unit/signed_commands.hpp"
 #include "tests/unit/strut_bench.hpp"
 #include "tests/upload/upload_frames.hpp"
 
@@ -353,6 +354,7 @@ TEST_F(UploadServerTest, APoolQueryIsAnsweredOneSlotPerCycleWithTheBootChecks) {
   store.sizes[1] = record.size();
   store.active = 1;
   store.previous = 0;
+  server.store_changed();  // written behind the server's back, as a command's activation is
   hal::CanFrame f;
   proto::encode(proto::PoolQueryMsg{.session = kSession, .targets = 0x3F}, f);
   feed(f);
@@ -383,6 +385,7 @@ TEST_F(UploadServerTest, APoolQueryIsAnsweredOneSlotPerCycleWithTheBootChecks) {
   EXPECT_EQ(std::string(origins[1].origin.data(), 4), "test");
   // Not addressed: no answer; an empty slot is kEmpty.
   store.sizes[0] = 0;
+  server.store_changed();
   proto::encode(proto::PoolQueryMsg{.session = kSession, .targets = 0x01}, f);
   feed(f);
   tick();
@@ -428,6 +431,116 @@ TEST(StrutNodeUpload, StoresWhileHoldingAndRefusesWhileRolling) {
   EXPECT_EQ(b.node.upload().stats().stored, 1u);
   EXPECT_EQ(b.node.upload().stats().last_abort, AbortReason::kRolling);
   EXPECT_EQ(b.store.sizes[0], 0u);
+}
+
+// A flood of pool queries: answered from the summary made after the last store change, so the
+// steps that answer read no slot and check no signature; the answers alternate between the slots
+// (none starves) and follow an upload that rewrote a slot.
+TEST_F(UploadServerTest, APoolQueryFloodReadsNoSlotAndChecksNoSignatureInTheStep) {
+  std::copy(record.begin(), record.end(), store.slots[1].begin());
+  store.sizes[1] = record.size();
+  store.active = 1;
+  server.store_changed();
+  tick();  // the summary is made (inline worker: in this step)
+  hal::CanFrame query;
+  proto::encode(proto::PoolQueryMsg{.session = kSession, .targets = kMe}, query);
+  const auto flood = [&](int cycles) {
+    can.sent.clear();
+    const int reads = store.reads;
+    const int checks = verifier.calls;
+    for (int c = 0; c < cycles; ++c) {
+      for (int i = 0; i < 20; ++i) feed(query);
+      tick();
+    }
+    EXPECT_EQ(store.reads, reads) << "a query read the store in step()";
+    EXPECT_EQ(verifier.calls, checks) << "a query checked a signature in step()";
+    return sent_of<proto::PoolSlotMsg>(can);
+  };
+  auto slots = flood(10);
+  ASSERT_EQ(slots.size(), 10u) << "one slot a cycle";
+  for (std::size_t i = 0; i < slots.size(); ++i) {
+    EXPECT_EQ(slots[i].slot, i % 2) << "in turn, whatever the flood";
+    if (slots[i].slot == 0) {
+      EXPECT_EQ(slots[i].state, static_cast<std::uint8_t>(PoolError::kEmpty));
+    } else {
+      EXPECT_EQ(slots[i].role, proto::SlotRole::kActive);
+      EXPECT_EQ(slots[i].state, static_cast<std::uint8_t>(PoolError::kOk));
+      EXPECT_EQ(slots[i].pool_version, 0x10203u);
+    }
+  }
+  // An upload into slot 0: its write makes the summary again (on the worker, with the write).
+  const Pool second = make_pool(0x777, ramp_targets(0.7f, 0.002f));
+  const auto second_record = fake_signed_record(second, kRobot);
+  feed(begin_frame(second_record, kMe));
+  feed_all(second_record);
+  feed(end_frame(second_record));
+  tick();
+  ASSERT_TRUE(stored_ok());
+  slots = flood(4);
+  ASSERT_EQ(slots.size(), 4u);
+  for (const auto& m : slots) {
+    EXPECT_EQ(m.state, static_cast<std::uint8_t>(PoolError::kOk));
+    EXPECT_EQ(m.pool_version, m.slot == 0 ? 0x777u : 0x10203u);
+    EXPECT_EQ(m.pool_crc32, m.slot == 0 ? second.crc32 : pool.crc32);
+    EXPECT_EQ(m.role, m.slot == 0 ? proto::SlotRole::kInactive : proto::SlotRole::kActive);
+  }
+}
+
+// Through StrutNode: pool queries beyond kPoolQueryFramesPerCycle a cycle are refused and counted;
+// the flood reads no slot and checks no signature in the steps; and a signed activation (a store
+// change the upload server did not make) is reflected in the next answers.
+TEST(StrutNodeUpload, APoolQueryFloodIsRateLimitedAndAnsweredFromTheSummary) {
+  StrutBench b(kStrut);
+  FakeVerifier verifier;
+  b.node.set_pool_trust(&verifier, kRobot);
+  const Pool pool = make_pool(78, ramp_targets(0.66f, 0.003f));
+  const auto record = fake_signed_record(pool, kRobot);
+  std::copy(record.begin(), record.end(), b.store.slots[0].begin());
+  b.store.sizes[0] = record.size();
+  ASSERT_TRUE(b.node.init());
+  b.cycle(5);  // no goal: the board holds; the summary is made in the first step
+  const auto flood = [&](int cycles) {
+    const int reads = b.store.reads;
+    const int checks = verifier.calls;
+    const std::uint32_t refused = b.node.telemetry().pool_query_rate_refused;
+    b.can.sent.clear();
+    for (int c = 0; c < cycles; ++c) {
+      for (int i = 0; i < 50; ++i)
+        b.push_msg(proto::PoolQueryMsg{.session = kSession, .targets = kMe});
+      b.cycle();
+    }
+    EXPECT_EQ(b.store.reads, reads) << "a query read the store in step()";
+    EXPECT_EQ(verifier.calls, checks) << "a query checked a signature in step()";
+    EXPECT_EQ(b.node.telemetry().pool_query_rate_refused - refused,
+              static_cast<std::uint32_t>(cycles * (50 - kPoolQueryFramesPerCycle)));
+    return sent_of<proto::PoolSlotMsg>(b.can);
+  };
+  auto slots = flood(20);
+  ASSERT_EQ(slots.size(), 20u);
+  for (const auto& m : slots) {
+    if (m.slot != 0) continue;
+    EXPECT_EQ(m.role, proto::SlotRole::kInactive);
+    EXPECT_EQ(m.state, static_cast<std::uint8_t>(PoolError::kOk));
+    EXPECT_EQ(m.pool_version, 78u);
+  }
+  const command::SignedCommand activate{.command = command::Command::kActivate,
+                                        .targets = kMe,
+                                        .session = kSession,
+                                        .counter = 1,
+                                        .pool_version = pool.version,
+                                        .pool_crc32 = pool.crc32};
+  for (const hal::CanFrame& f : fake_signed_command(activate, kRobot)) b.push(f);
+  b.cycle(2);
+  ASSERT_EQ(b.store.active, 0);
+  ASSERT_EQ(b.node.telemetry().pool_version, 78u);
+  b.cycle();  // the summary is made again
+  slots = flood(4);
+  ASSERT_EQ(slots.size(), 4u);
+  for (const auto& m : slots) {
+    if (m.slot == 0) {
+      EXPECT_EQ(m.role, proto::SlotRole::kActive) << "after the activation";
+    }
+  }
 }
 
 }  // namespace
