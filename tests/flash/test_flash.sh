@@ -75,12 +75,15 @@ good_crc="$(dpkg-deb --fsys-tarfile "$good" | tar -xO ./usr/share/superball/stru
   sed -n 's/^pool_crc32: //p')"
 liar_crc="$(printf '0x%08x' $(( (good_crc ^ 0x5a) & 0xffffffff )))"
 variant liar "0.2.1+liar" "$arch" "" "s/^pool_crc32: .*/pool_crc32: $liar_crc/"
-# The build's packages trust its test key; one that trusts a robot's key (for the other
-# architecture, so that the board's own check stops it), and one whose manifest does not say.
+# The build's packages trust its test key; for the refusal (host run only, below) one that trusts
+# a robot's key (for the other architecture, so that the board's own check stops it), and one
+# whose manifest does not say.
 grep -qx 'robot_test_key: yes' "$t/var-old/usr/share/superball/strut-fw.manifest" ||
   fail "the test-key package's manifest does not say robot_test_key: yes"
-variant robotkey "$version" "$other_arch" "" "s/^robot_test_key: .*/robot_test_key: no/"
-variant nokeyfield "$version" "$arch" "" "/^robot_test_key: /d"
+if [ "$bus" = 0 ]; then
+  variant robotkey "$version" "$other_arch" "" "s/^robot_test_key: .*/robot_test_key: no/"
+  variant nokeyfield "$version" "$arch" "" "/^robot_test_key: /d"
+fi
 cp "$good" "$t/corrupt.deb"
 size="$(stat -c %s "$good")"
 printf 'garbage!' | dd of="$t/corrupt.deb" bs=1 seek=$((size / 2)) conv=notrunc status=none
