@@ -1,9 +1,10 @@
 // The control step's cost on this machine, or under qemu-user for a board image: one StrutNode
 // on fakes rolling over every face (five peers' status frames every cycle, a goal every 100 ms),
 // step() alone timed with the monotonic clock. Run by hand (docs/RESULTS.md), not a test:
-//   bench_strut_step [STEPS]          e.g. qemu-aarch64 -L /usr/aarch64-linux-gnu
+//   bench_strut_step [STEPS [QUERIES]]  e.g. qemu-aarch64 -L /usr/aarch64-linux-gnu
 //                                          -E LD_LIBRARY_PATH=/lib
 //                                          build/arm64/tests/bench_strut_step
+// QUERIES (default 0): pool_query frames addressed to the board in every cycle, a flood.
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -19,8 +20,10 @@ int main(int argc, char** argv) {
   namespace topo = sb::topo;
   using Clock = std::chrono::steady_clock;
   const long steps = argc > 1 ? std::atol(argv[1]) : 20'000;
-  if (steps <= 0) {
-    std::fprintf(stderr, "bench_strut_step: STEPS must be a positive number\n");
+  const long queries = argc > 2 ? std::atol(argv[2]) : 0;
+  if (steps <= 0 || queries < 0) {
+    std::fprintf(stderr,
+                 "bench_strut_step: STEPS must be a positive number, QUERIES not negative\n");
     return 2;
   }
   test::StrutBench b(3);
@@ -55,6 +58,9 @@ int main(int argc, char** argv) {
       b.push_msg(proto::GoalMsg{
           .direction_body = {1.0f, 0.0f, 0.0f}, .sequence = goal_sequence++, .valid = true});
     }
+    for (long q = 0; q < queries; ++q) {
+      b.push_msg(proto::PoolQueryMsg{.session = 0, .targets = 0x3F});
+    }
     b.endcaps[0].in_contact = ((contacts >> (2 * me)) & 1u) != 0;
     b.endcaps[1].in_contact = ((contacts >> (2 * me + 1)) & 1u) != 0;
     b.clock.advance_us(cycle_us);
@@ -69,7 +75,7 @@ int main(int argc, char** argv) {
   const auto at = [&](double q) {
     return step_us[static_cast<std::size_t>(q * static_cast<double>(step_us.size() - 1))];
   };
-  std::printf("steps %ld mean %.2f us median %.2f us p99 %.2f us max %.2f us\n", steps,
-              sum / static_cast<double>(steps), at(0.5), at(0.99), step_us.back());
+  std::printf("steps %ld queries/cycle %ld mean %.2f us median %.2f us p99 %.2f us max %.2f us\n",
+              steps, queries, sum / static_cast<double>(steps), at(0.5), at(0.99), step_us.back());
   return 0;
 }
