@@ -28,8 +28,16 @@ enum class Result : std::uint8_t {
   kTimeout = 9,         // the rest of the command did not arrive in time
   kBadCommand = 10,     // an unknown command code
   kEstopAsserted = 11,  // clear faults: a stop source still repeats its estop frame
+  kCounterJump = 12,    // counter more than kMaxCounterStep above the highest accepted one
 };
-inline constexpr int kResultCount = 12;
+inline constexpr int kResultCount = 13;
+
+// A board takes a counter at most this far above the highest one it accepted, and keeps nothing
+// of a command that asks for more: a forged answer to a counter query (which is unsigned) cannot
+// make the host sign a counter that would leave the board nothing to accept afterwards.
+inline constexpr std::uint32_t kMaxCounterStep = 1u << 16;
+// The host signs no counter above this: a board near the end of its counters says so instead.
+inline constexpr std::uint32_t kLastCounter = 0xFFFFFFFFu - kMaxCounterStep;
 
 constexpr const char* to_string(Command c) {
   switch (c) {
@@ -75,6 +83,8 @@ constexpr const char* to_string(Result r) {
       return "bad_command";
     case Result::kEstopAsserted:
       return "estop_asserted";
+    case Result::kCounterJump:
+      return "counter_jump";
   }
   return "?";
 }

@@ -151,6 +151,11 @@ void CommandServer::execute() {
     job_reply_counter_ = held;
     return;
   }
+  if (job_cmd_.counter - held > command::kMaxCounterStep) {
+    job_result_ = Result::kCounterJump;
+    job_reply_counter_ = held;
+    return;
+  }
   if (!signature_ok()) {
     job_result_ = Result::kBadSignature;
     return;

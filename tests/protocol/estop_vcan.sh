@@ -9,6 +9,7 @@
 #     clean status frames of its peers: it latches on their e-stop bits (estop_source 251);
 #   - a signed clear while `superball estop` asserts: refused "estop_asserted" by all six, logged;
 #   - a clear by a key the boards do not trust, and the recorded clear replayed: refused;
+#   - a node answering every counter query first with a forged counter: nothing is kept;
 #   - the source stopped, the signed clear: all six carried out, and the robot rolls again.
 #   estop_vcan.sh STRUT_FW SUPERBALL TEST_KEY_DIR
 set -euo pipefail
@@ -194,6 +195,33 @@ n=$(replay "$work/clear.log")
 sleep 0.3
 expect_all_held "after the rogue and the replayed clear"
 echo "rogue key: refused by six; the refused clear replayed ($n frames): nothing released"
+
+# --- a node that answers every counter query first, with a forged counter near the end --------
+# (It used to make the host sign 0xFFFFFFFF, after which no board ever took a command again.)
+for forged in 0xFFFFFFFE 4000000; do
+  # Debian's python3: a version manager's shim takes seconds to start in the sandbox.
+  /usr/bin/python3 "$(dirname "${BASH_SOURCE[0]}")/forge_counter_replies.py" vcan0 "$forged" \
+    >"$work/forger.txt" 2>&1 &
+  forger=$!
+  bg+=("$forger")
+  for _ in $(seq 50); do grep -q listening "$work/forger.txt" && break; sleep 0.1; done
+  rc=0
+  sb clear-faults --bus vcan0 --sign-key "$test_key" >"$work/forged.txt" || rc=$?
+  kill "$forger" 2>/dev/null || true
+  wait "$forger" 2>/dev/null || true
+  [ "$rc" -ne 0 ] || fail "forged counter $forged: exit 0: $(cat "$work/forged.txt")"
+  grep -q "forged answers to query" "$work/forger.txt" || fail "the forger answered nothing"
+  if [ "$forged" = 0xFFFFFFFE ]; then
+    [ "$(grep -c 'near its end' "$work/forged.txt")" -ge 1 ] ||
+      fail "forged counter $forged: $(cat "$work/forged.txt")"
+  else
+    [ "$(grep -c 'counter_jump' "$work/forged.txt")" -ge 1 ] ||
+      fail "forged counter $forged: $(cat "$work/forged.txt")"
+  fi
+done
+expect_all_held "after the forged counter answers"
+echo "forged counter answers (0xFFFFFFFE, 4000000) ahead of the boards: not signed, or refused" \
+  "by the boards (counter_jump); nothing kept"
 
 # --- the source ended: the signed clear releases all six, and the robot rolls again -------------
 t0=$(date +%s.%N)

@@ -104,6 +104,41 @@ TEST_F(CommandClientTest, EveryBoardTakesOneCounterAboveTheHighest) {
   EXPECT_EQ(second.frames_sent(), 1u + fw::command::kCommandFrames);
 }
 
+// A node without the key answers the counter query for a board before it does (answers are
+// unsigned). Near the counters' end the host signs nothing; a high but not final forgery is
+// signed, refused by the board and kept by none; either way the next command goes through.
+TEST_F(CommandClientTest, AForgedCounterAnswerLocksNoBoardOut) {
+  for (const std::uint32_t forged : {0xFFFFFFFEu, 4'000'000u}) {
+    CommandClient c(Command::kClearFaults, 0, 0, all(), fake_signer(kRobot));
+    std::vector<hal::CanFrame> query = c.start(now);
+    deliver(query);
+    hal::CanFrame f;
+    ASSERT_TRUE(fw::proto::encode(
+        fw::proto::CommandReplyMsg{.strut = 2,
+                                   .session = static_cast<std::uint8_t>(fw::proto::kHostNode),
+                                   .command = static_cast<std::uint8_t>(Command::kQueryCounter),
+                                   .result = static_cast<std::uint8_t>(Result::kCounter),
+                                   .counter = forged},
+        f));
+    deliver(c.on_frame(f, now));
+    run(c, false);
+    EXPECT_FALSE(c.all_done()) << forged;
+    const CommandBoardResult& two = c.results()[2];
+    EXPECT_TRUE(two.conflicting_answers) << "the real board answered too";
+    if (forged >= fw::command::kLastCounter) {
+      EXPECT_EQ(two.outcome, CommandOutcome::kCounterExhausted);
+      EXPECT_NE(describe(two).find("near its end"), std::string::npos) << describe(two);
+    } else {
+      EXPECT_EQ(two.result, Result::kCounterJump) << describe(two);
+    }
+    for (auto& b : boards) EXPECT_EQ(b->store.counter, 0u) << "no board keeps a counter";
+  }
+  CommandClient after(Command::kClearFaults, 0, 0, all(), fake_signer(kRobot));
+  run(after);
+  EXPECT_TRUE(after.all_done());
+  EXPECT_EQ(after.counter(), 1u);
+}
+
 // The figure in docs/RESULTS.md: one command to six boards on a clean bus.
 TEST_F(CommandClientTest, FramesAndBitsOfOneCommandToSixBoards) {
   CommandClient c(Command::kClearFaults, 0, 0, all(), fake_signer(kRobot));

@@ -152,6 +152,23 @@ TEST_F(CommandServerTest, AReplayedSequenceIsRefusedAlsoAfterAReboot) {
   EXPECT_EQ(store.active, 0);
 }
 
+// A counter more than kMaxCounterStep above the one held is refused and nothing of it kept, so a
+// forged answer to a counter query cannot lead the host to sign one that uses the board's
+// counters up (0xFFFFFFFF would leave nothing to accept, ever).
+TEST_F(CommandServerTest, ACounterFarAboveTheHeldOneIsRefusedAndNotKept) {
+  store.counter = 5;
+  for (const std::uint32_t far : {0xFFFFFFFFu, 5u + command::kMaxCounterStep + 1u}) {
+    send(cmd(Command::kClearFaults, far));
+    EXPECT_EQ(last_result(), Result::kCounterJump) << far;
+    EXPECT_EQ(replies().back().counter, 5u) << "it names the counter held";
+    EXPECT_EQ(store.counter, 5u) << far;
+  }
+  EXPECT_EQ(send(cmd(Command::kClearFaults, 5u + command::kMaxCounterStep)),
+            CommandEffect::kClearFaults)
+      << "at the bound: taken";
+  EXPECT_EQ(store.counter, 5u + command::kMaxCounterStep);
+}
+
 TEST_F(CommandServerTest, ARogueKeyChangesNothingAndUsesUpNoCounter) {
   const Pool p = put_pool(0, 10);
   EXPECT_EQ(send(cmd(Command::kActivate, 100, p), kStranger), CommandEffect::kNone);

@@ -15,6 +15,9 @@ std::string describe(const CommandBoardResult& r) {
       return "timed out";
     case CommandOutcome::kNotAsked:
       return "not asked (another board did not answer the counter query)";
+    case CommandOutcome::kCounterExhausted:
+      return "not sent: the counter answered (" + std::to_string(r.counter) +
+             ") is near its end; a forged answer, or a store to renew";
     case CommandOutcome::kAnswered:
       break;
   }
@@ -23,6 +26,8 @@ std::string describe(const CommandBoardResult& r) {
   if (r.result == Result::kReplayed) s += " (holds counter " + std::to_string(r.counter) + ")";
   if (r.result == Result::kBusy) s += " (held by session " + std::to_string(r.detail) + ")";
   if (r.result == Result::kEstopAsserted) s += " (a stop source still repeats its estop frame)";
+  if (r.result == Result::kCounterJump) s += " (holds counter " + std::to_string(r.counter) + ")";
+  if (r.conflicting_answers) s += "; another node answered for this board too (forged frames)";
   return s;
 }
 
@@ -38,6 +43,8 @@ CommandClient::CommandClient(Command command, std::uint32_t pool_version, std::u
     if (s < 0 || s >= 6 || index_of(s) >= 0) continue;
     boards_.push_back(CommandBoardResult{.strut = s});
     misses_.push_back(0);
+    answered_query_.push_back(false);
+    query_counter_.push_back(0);
   }
   command_.targets = targets();
   if (boards_.empty()) stage_ = Stage::kDone;
@@ -96,8 +103,13 @@ void CommandClient::after_answer(std::uint64_t now_us, std::vector<hal::CanFrame
   }
   // Every board told its counter: one above the highest, so that every board takes it.
   std::uint32_t highest = 0;
+  for (const CommandBoardResult& b : boards_) highest = std::max(highest, b.counter);
+  if (highest >= fw::command::kLastCounter) {
+    for (CommandBoardResult& b : boards_) b.outcome = CommandOutcome::kCounterExhausted;
+    stage_ = Stage::kDone;
+    return;
+  }
   for (CommandBoardResult& b : boards_) {
-    highest = std::max(highest, b.counter);
     b.outcome = CommandOutcome::kPending;
     b.result = Result::kNone;
   }
@@ -118,20 +130,31 @@ std::vector<hal::CanFrame> CommandClient::on_frame(const hal::CanFrame& frame,
   const int i = index_of(m.strut);
   if (i < 0 || m.session != config_.session) return out;
   CommandBoardResult& b = boards_[i];
-  if (b.outcome != CommandOutcome::kPending) return out;
   const auto result = static_cast<Result>(m.result);
+  if (result == Result::kCounter && answered_query_[i] && m.counter != query_counter_[i]) {
+    b.conflicting_answers = true;
+  }
+  if (b.outcome != CommandOutcome::kPending) return out;
   if (stage_ == Stage::kQuery) {
     if (result != Result::kCounter) return out;
   } else {
-    // Only the answer to this command: same command and counter (replayed names the board's).
+    // Only the answer to this command: same command and counter (replayed and counter_jump name
+    // the board's).
     if (m.command != static_cast<std::uint8_t>(command_.command)) return out;
-    if (result != Result::kReplayed && m.counter != command_.counter) return out;
+    if (result != Result::kReplayed && result != Result::kCounterJump &&
+        m.counter != command_.counter) {
+      return out;
+    }
     if (result == Result::kBusy) return out;  // asked again at the next round
   }
   b.outcome = CommandOutcome::kAnswered;
   b.result = result;
   b.detail = m.detail;
   b.counter = m.counter;
+  if (stage_ == Stage::kQuery) {
+    answered_query_[i] = true;
+    query_counter_[i] = m.counter;
+  }
   misses_[i] = 0;
   after_answer(now_us, out);
   return out;

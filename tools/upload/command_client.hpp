@@ -35,7 +35,15 @@ struct CommandClientConfig {
   int max_retries = 4;                       // repeats without an answer before a timeout
 };
 
-enum class CommandOutcome : std::uint8_t { kPending, kAnswered, kTimedOut, kNotAsked };
+// kCounterExhausted: not sent, the boards' counter is within kMaxCounterStep of its end (a forged
+// answer to the query, or a store whose counters are used up).
+enum class CommandOutcome : std::uint8_t {
+  kPending,
+  kAnswered,
+  kTimedOut,
+  kNotAsked,
+  kCounterExhausted
+};
 
 struct CommandBoardResult {
   int strut = 0;
@@ -44,6 +52,9 @@ struct CommandBoardResult {
   std::uint8_t detail = 0;
   std::uint32_t counter = 0;  // the board's answer to the query, then to the command
   int retries = 0;
+  // Another answer to the counter query with another counter came for this board: some node
+  // forges its frames (answers are unsigned); the first one was taken.
+  bool conflicting_answers = false;
   bool done() const {
     return outcome == CommandOutcome::kAnswered && result == fw::command::Result::kDone;
   }
@@ -85,6 +96,8 @@ class CommandClient {
   std::array<hal::CanFrame, fw::command::kCommandFrames> frames_{};
   std::vector<CommandBoardResult> boards_;
   std::vector<int> misses_;
+  std::vector<bool> answered_query_;
+  std::vector<std::uint32_t> query_counter_;
   Stage stage_ = Stage::kQuery;
   std::uint64_t deadline_us_ = 0;
   std::uint64_t frames_sent_ = 0;
