@@ -62,8 +62,8 @@ heard=$(grep -c '^WATCHDOG=1$' "$work/notify.log" || true)
 echo "ok: $periods periods, $kicks kicks heard, SCHED_FIFO and locked memory"
 
 rc=0
-"$strut_fw" --bus vcan0 --strut 2 --duration 0.2 --watchdog "dev:$work/no-watchdog" \
-  2>"$work/dev.err" || rc=$?
+"$strut_fw" --bus vcan0 --strut 2 --store "$work/store" --duration 0.2 \
+  --watchdog "dev:$work/no-watchdog" 2>"$work/dev.err" || rc=$?
 [ "$rc" -eq 2 ] || fail "missing watchdog device: exit $rc"
 [ "$(wc -l <"$work/dev.err")" -eq 1 ] || fail "expected one line, got: $(cat "$work/dev.err")"
 grep -q "cannot open watchdog $work/no-watchdog: No such file or directory" "$work/dev.err" ||
@@ -72,7 +72,7 @@ echo "ok: $(cat "$work/dev.err")"
 
 # Send failures: vcan0 down for 0.3 s while the board runs. The frames lost are counted, the node
 # knew its status frames were not sent, and the bus-error fault (bit 7) was raised.
-"$strut_fw" --bus vcan0 --strut 2 --duration 1.5 --stats-json "$work/down.json" \
+"$strut_fw" --bus vcan0 --strut 2 --store "$work/store" --duration 1.5 --stats-json "$work/down.json" \
   2>"$work/down.err" &
 board=$!
 sleep 0.5
