@@ -239,12 +239,7 @@ std::size_t FilePolicyStore::read_safety_record(std::span<std::uint8_t> out) con
 }
 
 bool FilePolicyStore::write_safety_record(std::span<const std::uint8_t> bytes) {
-  if (bytes.size() > kSafetyRecordMaxBytes) {
-    last_errno_ = EFBIG;
-    return false;
-  }
-  last_errno_ = replace_file(kSafetyName, kSafetyTempName, bytes);
-  return last_errno_ == 0;
+  return write_record(kSafetyName, kSafetyTempName, bytes, kSafetyRecordMaxBytes);
 }
 
 std::size_t FilePolicyStore::read_key_record(std::span<std::uint8_t> out) const {
@@ -252,11 +247,12 @@ std::size_t FilePolicyStore::read_key_record(std::span<std::uint8_t> out) const 
 }
 
 bool FilePolicyStore::write_key_record(std::span<const std::uint8_t> bytes) {
-  if (bytes.size() > kKeyRecordMaxBytes) {
-    last_errno_ = EFBIG;
-    return false;
-  }
-  last_errno_ = replace_file(kKeyName, kKeyTempName, bytes);
+  return write_record(kKeyName, kKeyTempName, bytes, kKeyRecordMaxBytes);
+}
+
+bool FilePolicyStore::write_record(const char* name, const char* tmp_name,
+                                   std::span<const std::uint8_t> bytes, std::size_t max_bytes) {
+  last_errno_ = bytes.size() > max_bytes ? EFBIG : replace_file(name, tmp_name, bytes);
   return last_errno_ == 0;
 }
 

@@ -70,6 +70,9 @@ class FilePolicyStore final : public PolicyStore {
   // Replaces name with bytes through tmp_name; returns 0 or the errno of the failing step.
   int replace_file(const char* name, const char* tmp_name, std::span<const std::uint8_t> bytes);
   std::size_t read_file(const char* name, std::span<std::uint8_t> out) const;
+  // A whole record file, refused (EFBIG) above max_bytes; the old file stays on any failure.
+  bool write_record(const char* name, const char* tmp_name, std::span<const std::uint8_t> bytes,
+                    std::size_t max_bytes);
   // Writes the marker for `order`; on success adopts it, on failure believes the disk.
   bool write_order(int newest, int previous);
   void read_marker();

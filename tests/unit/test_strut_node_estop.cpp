@@ -25,6 +25,15 @@ constexpr int kStrut = 2;
 constexpr int kFace = 4;
 constexpr std::uint8_t kSource = 42;
 
+// A clear faults to all six, signed with `key`, queued for the bench's board.
+void push_signed_clear(StrutBench& b, const hal::PublicKey& key, std::uint32_t counter) {
+  const command::SignedCommand c{.command = command::Command::kClearFaults,
+                                 .targets = 0x3F,
+                                 .session = proto::kHostNode,
+                                 .counter = counter};
+  for (const hal::CanFrame& f : fake_signed_command(c, key)) b.push(f);
+}
+
 class EstopNode : public testing::Test {
  protected:
   void SetUp() override {
@@ -51,13 +60,7 @@ class EstopNode : public testing::Test {
     run(3);
     return b.commanded() != before;
   }
-  void push_clear() {
-    const command::SignedCommand c{.command = command::Command::kClearFaults,
-                                   .targets = 0x3F,
-                                   .session = proto::kHostNode,
-                                   .counter = ++counter};
-    for (const hal::CanFrame& f : fake_signed_command(c, kRobotKey)) b.push(f);
-  }
+  void push_clear() { push_signed_clear(b, kRobotKey, ++counter); }
   void push_estop() {
     b.push_msg(proto::EstopMsg{.stop = true, .sequence = seq++, .source_node = kSource});
   }
@@ -317,13 +320,7 @@ TEST(EstopNodeStore, LostOrUnwritableSafetyStateKeepsTheBoardStoppedUntilASigned
     EXPECT_EQ(b.node.telemetry().safety_write_failed, c.fail_writes);
     EXPECT_TRUE(b.node.telemetry().estop_latched);
     EXPECT_EQ(b.node.telemetry().fault_word & kFaultEstop, kFaultEstop) << "and says why";
-    for (const hal::CanFrame& f : fake_signed_command({.command = command::Command::kClearFaults,
-                                  .targets = 0x3F,
-                                  .session = proto::kHostNode,
-                                  .counter = 1},
-                                                      key)) {
-      b.push(f);
-    }
+    push_signed_clear(b, key, 1);
     b.cycle(2);
     EXPECT_EQ(b.node.commands().stats().last_result,
               c.clear_releases ? command::Result::kDone : command::Result::kStoreFailed);
@@ -413,13 +410,7 @@ TEST(EstopNodeWorker, AnEstopFrameWhileTheClearIsCarriedOutSurvivesIt) {
   b.push_msg(proto::EstopMsg{.stop = true, .sequence = seq++, .source_node = kSource});
   cycle_and_work(40);  // latched and stored; the source stops
   ASSERT_EQ(stored_record(b.store).latched, true);
-  for (const hal::CanFrame& f : fake_signed_command({.command = command::Command::kClearFaults,
-                                .targets = 0x3F,
-                                .session = proto::kHostNode,
-                                .counter = 1},
-                                                    key)) {
-    b.push(f);
-  }
+  push_signed_clear(b, key, 1);
   b.cycle();  // the clear is judged and handed to the worker
   ASSERT_TRUE(worker.pending());
   b.push_msg(proto::EstopMsg{.stop = true, .sequence = seq++, .source_node = kSource});
