@@ -145,6 +145,25 @@ class SafetyLog {
   std::uint32_t overtaken_ = 0;
 };
 
+// What the node's state says at the end of the run: faults, the e-stop latch and its record, the
+// pool it runs.
+void note_node_state(const StrutNode& node, RunStats& stats) {
+  const StrutTelemetry& t = node.telemetry();
+  stats.fault_word = t.fault_word;
+  stats.fault_history = t.fault_history;
+  stats.estop_latched = t.estop_latched;
+  stats.estop_boot_held = t.estop_boot_held;
+  stats.estop_source = t.estop_source;
+  stats.safety_boot_state = to_string(t.safety_boot_state);
+  stats.safety_write_failed = t.safety_write_failed;
+  stats.estop_unreadable = t.estop_unreadable;
+  stats.clears_overtaken = t.clears_overtaken;
+  stats.clears_refused_estop = node.commands().stats().clears_refused_estop;
+  stats.pool_version = t.pool_version;
+  stats.pool_crc32 = t.pool_crc32;
+  stats.pool_source = t.pool_source == PoolSource::kStore ? "store" : "builtin";
+}
+
 }  // namespace
 
 void report_safety(const StrutTelemetry& t, const StrutFwArgs& args, std::FILE* log) {
@@ -319,20 +338,8 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
   stats.setpoints_sent = drives.stats().setpoints_sent;
   stats.drive_feedback_frames = drives.stats().rest_length_frames + drives.stats().tension_frames;
   stats.endcap_frames = endcaps.stats().frames;
-  stats.fault_word = t.fault_word;
-  stats.fault_history = t.fault_history;
-  stats.estop_latched = t.estop_latched;
-  stats.estop_boot_held = t.estop_boot_held;
-  stats.estop_source = t.estop_source;
-  stats.safety_boot_state = to_string(t.safety_boot_state);
-  stats.safety_write_failed = t.safety_write_failed;
-  stats.estop_unreadable = t.estop_unreadable;
-  stats.clears_overtaken = t.clears_overtaken;
+  note_node_state(node, stats);
   stats.clears_done = clear_log.done();
-  stats.clears_refused_estop = node.commands().stats().clears_refused_estop;
-  stats.pool_version = t.pool_version;
-  stats.pool_crc32 = t.pool_crc32;
-  stats.pool_source = t.pool_source == PoolSource::kStore ? "store" : "builtin";
   stats.exit_signal = shutdown_signal();
   stats.receive = receive_stats(t, port.rx_left_over());
   stats.watchdog = watchdog.kind();
