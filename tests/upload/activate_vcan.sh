@@ -162,7 +162,7 @@ sleep 0.1
 [ $(( $(fault_word 3) & 1 )) -eq 0 ] || fail "the last clear did not release the e-stop"
 echo "clear-faults: signed ok; replayed and rogue refused"
 
-# --- a reboot keeps the counter: the recorded clear is still refused ------------------------------
+# --- a reboot keeps the counter (and the latch): the recorded clear is still refused --------------
 for s in 0 1 2 3 4 5; do kill "${pids[$s]}"; done
 wait "${pids[@]}" 2>/dev/null || true
 start 0 1 2 3 4 5
@@ -171,6 +171,11 @@ sleep 0.1
 replay "$work/clear.log" >/dev/null
 sleep 0.3
 [ $(( $(fault_word 3) & 1 )) -eq 1 ] || fail "after a reboot a replayed clear-faults released the e-stop"
+# The latch is kept in the stores too: the boards that run the activated pool below must be
+# cleared first, once the frame no longer asserts.
+sleep 0.4
+sb clear-faults --bus vcan0 --sign-key "$test_key" >"$work/clear2.txt" ||
+  fail "clear before the hil run: $(cat "$work/clear2.txt")"
 for s in 0 1 2 3 4 5; do kill "${pids[$s]}"; done
 wait "${pids[@]}" 2>/dev/null || true
 pids=()
