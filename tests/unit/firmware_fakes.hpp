@@ -219,6 +219,12 @@ class FakeStore : public hal::PolicyStore {
   std::size_t key_size = 0;
 };
 
+#if defined(__clang__)
+#define SB_TEST_NO_VPTR_CHECK __attribute__((no_sanitize("vptr")))
+#else
+#define SB_TEST_NO_VPTR_CHECK
+#endif
+
 // A worker that runs its job only when the test says so: step() goes on meanwhile.
 class ManualWorker final : public hal::BackgroundWorker {
  public:
@@ -230,7 +236,9 @@ class ManualWorker final : public hal::BackgroundWorker {
   }
   bool idle() const override { return pending_ == nullptr; }
   bool pending() const { return pending_ != nullptr; }
-  void run_pending() {
+  // The jobs are the firmware's, built without RTTI, so UBSan's vptr check (which needs their
+  // typeinfo) cannot judge this call; everything else about it is still checked.
+  SB_TEST_NO_VPTR_CHECK void run_pending() {
     if (pending_ == nullptr) return;
     pending_->run();
     pending_ = nullptr;
