@@ -390,6 +390,19 @@ Outcome reboot(test::CrashDisk& disk, bool keep_unsynced_entries) {
           read_slot(*result.store, 1)};
 }
 
+// How many units (each byte, create, fsync, rename and unlink) `change` uses on a copy of `base`:
+// the cuts a crash test makes.
+template <typename Change>
+long units_used(const test::CrashDisk& base, Change change) {
+  test::CrashDisk probe = base;
+  auto s = FilePolicyStore::open("disk", probe);
+  EXPECT_TRUE(s.store);
+  if (!s.store) return 0;
+  probe.arm(-1);
+  change(*s.store);
+  return probe.units_used();
+}
+
 // Slot 0 = A active, then an upload of B into slot 1 and its activation, cut after every unit
 // (each byte of both files, each create, fsync, rename and unlink) with the page cache lost.
 TEST(FilePolicyStoreCrash, UploadCutAtEveryByteLeavesTheOldOrTheNewPool) {
@@ -405,15 +418,7 @@ TEST(FilePolicyStoreCrash, UploadCutAtEveryByteLeavesTheOldOrTheNewPool) {
     ASSERT_TRUE(s.store->write(0, a) && s.store->activate(0));
   }
   base.power_cycle();
-  long total = 0;
-  {
-    test::CrashDisk probe = base;
-    auto s = FilePolicyStore::open("disk", probe);
-    ASSERT_TRUE(s.store);
-    probe.arm(-1);
-    upload(*s.store);
-    total = probe.units_used();
-  }
+  const long total = units_used(base, [&](FilePolicyStore& s) { upload(s); });
   ASSERT_GT(total, static_cast<long>(kRecordBytes));
   for (const bool keep : {false, true}) {
     int saw_old = 0, saw_new = 0;
@@ -492,15 +497,8 @@ TEST(FilePolicyStoreCrash, SafetyRecordCutAtEveryByteIsTheOldOrTheNew) {
     ASSERT_TRUE(s.store->write_safety_record(old_record));
   }
   base.power_cycle();
-  long total = 0;
-  {
-    test::CrashDisk probe = base;
-    auto s = FilePolicyStore::open("disk", probe);
-    ASSERT_TRUE(s.store);
-    probe.arm(-1);
-    ASSERT_TRUE(s.store->write_safety_record(new_record));
-    total = probe.units_used();
-  }
+  const long total =
+      units_used(base, [&](FilePolicyStore& s) { EXPECT_TRUE(s.write_safety_record(new_record)); });
   int saw_old = 0, saw_new = 0;
   for (long n = 0; n <= total; ++n) {
     test::CrashDisk disk = base;
@@ -539,15 +537,7 @@ TEST(FilePolicyStoreCrash, RewritingTheFallbackCutAtEveryByteNeverMakesNewConten
     ASSERT_TRUE(s.store->write(1, b) && s.store->activate(1));
   }
   base.power_cycle();
-  long total = 0;
-  {
-    test::CrashDisk probe = base;
-    auto s = FilePolicyStore::open("disk", probe);
-    ASSERT_TRUE(s.store);
-    probe.arm(-1);
-    ASSERT_TRUE(s.store->write(0, c));
-    total = probe.units_used();
-  }
+  const long total = units_used(base, [&](FilePolicyStore& s) { EXPECT_TRUE(s.write(0, c)); });
   for (const bool keep : {false, true}) {
     for (long n = 0; n <= total; ++n) {
       test::CrashDisk disk = base;
