@@ -258,28 +258,31 @@ int check_config(const FirmwareConfig& c, const char* source, std::FILE* log) {
            c.cycle_period_us);
     }
   }
-  if (c.recovery.flop_hard_timeout_us < c.recovery.flop_timeout_us) {
-    fail("recovery.flop_hard_timeout_us = %" PRIu32
-         " must not be below recovery.flop_timeout_us = %" PRIu32,
-         c.recovery.flop_hard_timeout_us, c.recovery.flop_timeout_us);
-  }
-  // The board's watch on a drive's heartbeat must outlast the drive's own period, or every drive
-  // is lost between two heartbeats.
-  if (c.drive.heartbeat_consumer_timeout_ms <= c.drive.heartbeat_producer_ms) {
-    fail("drive.heartbeat_consumer_timeout_ms = %" PRIu32
-         " must be longer than drive.heartbeat_producer_ms = %" PRIu32,
-         c.drive.heartbeat_consumer_timeout_ms, c.drive.heartbeat_producer_ms);
-  }
-  if (c.drive.bringup_retry_max_us < c.drive.bringup_retry_us) {
-    fail("drive.bringup_retry_max_us = %" PRIu32
-         " must not be below drive.bringup_retry_us = %" PRIu32,
-         c.drive.bringup_retry_max_us, c.drive.bringup_retry_us);
-  }
-  // Likewise the drives' watch on the board (0x1016:1) must outlast the board's period.
-  if (c.drive.master_heartbeat_timeout_ms <= c.drive.master_heartbeat_ms) {
-    fail("drive.master_heartbeat_timeout_ms = %" PRIu32
-         " must be longer than drive.master_heartbeat_ms = %" PRIu32,
-         c.drive.master_heartbeat_timeout_ms, c.drive.master_heartbeat_ms);
+  // Bounds that must outlast, or not fall below, another field: the hard flop timeout its soft
+  // one; the board's watch on a drive's heartbeat the drive's period (or every drive is lost
+  // between two heartbeats), and the drives' watch on the board (0x1016:1) the board's period;
+  // the bring-up back-off's ceiling its first wait.
+  const struct {
+    const char* key;
+    std::uint32_t value;
+    const char* other_key;
+    std::uint32_t other;
+    bool strictly_longer;
+  } ordered[] = {
+      {"recovery.flop_hard_timeout_us", c.recovery.flop_hard_timeout_us, "recovery.flop_timeout_us",
+       c.recovery.flop_timeout_us, false},
+      {"drive.heartbeat_consumer_timeout_ms", c.drive.heartbeat_consumer_timeout_ms,
+       "drive.heartbeat_producer_ms", c.drive.heartbeat_producer_ms, true},
+      {"drive.bringup_retry_max_us", c.drive.bringup_retry_max_us, "drive.bringup_retry_us",
+       c.drive.bringup_retry_us, false},
+      {"drive.master_heartbeat_timeout_ms", c.drive.master_heartbeat_timeout_ms,
+       "drive.master_heartbeat_ms", c.drive.master_heartbeat_ms, true},
+  };
+  for (const auto& o : ordered) {
+    if (o.strictly_longer ? o.value <= o.other : o.value < o.other) {
+      fail("%s = %" PRIu32 " must %s %s = %" PRIu32, o.key, o.value,
+           o.strictly_longer ? "be longer than" : "not be below", o.other_key, o.other);
+    }
   }
   return bad;
 }
