@@ -390,17 +390,26 @@ Outcome reboot(test::CrashDisk& disk, bool keep_unsynced_entries) {
           read_slot(*result.store, 1)};
 }
 
-// How many units (each byte, create, fsync, rename and unlink) `change` uses on a copy of `base`:
-// the cuts a crash test makes.
+// `change` on a copy of `base` whose power fails after `cut` units (each byte, create, fsync,
+// rename and unlink; -1: never), the store closed again: the disk as the change left it.
+template <typename Change>
+test::CrashDisk run_cut(const test::CrashDisk& base, long cut, Change change) {
+  test::CrashDisk disk = base;
+  {
+    auto s = FilePolicyStore::open("disk", disk);
+    EXPECT_TRUE(s.store);
+    if (s.store) {
+      disk.arm(cut);
+      change(*s.store);
+    }
+  }
+  return disk;
+}
+
+// How many units `change` uses: the cuts a crash test makes.
 template <typename Change>
 long units_used(const test::CrashDisk& base, Change change) {
-  test::CrashDisk probe = base;
-  auto s = FilePolicyStore::open("disk", probe);
-  EXPECT_TRUE(s.store);
-  if (!s.store) return 0;
-  probe.arm(-1);
-  change(*s.store);
-  return probe.units_used();
+  return run_cut(base, -1, change).units_used();
 }
 
 // Slot 0 = A active, then an upload of B into slot 1 and its activation, cut after every unit
@@ -418,18 +427,12 @@ TEST(FilePolicyStoreCrash, UploadCutAtEveryByteLeavesTheOldOrTheNewPool) {
     ASSERT_TRUE(s.store->write(0, a) && s.store->activate(0));
   }
   base.power_cycle();
-  const long total = units_used(base, [&](FilePolicyStore& s) { upload(s); });
+  const long total = units_used(base, upload);
   ASSERT_GT(total, static_cast<long>(kRecordBytes));
   for (const bool keep : {false, true}) {
     int saw_old = 0, saw_new = 0;
     for (long n = 0; n <= total; ++n) {
-      test::CrashDisk disk = base;
-      {
-        auto s = FilePolicyStore::open("disk", disk);
-        ASSERT_TRUE(s.store);
-        disk.arm(n);
-        upload(*s.store);
-      }
+      test::CrashDisk disk = run_cut(base, n, upload);
       const Outcome o = reboot(disk, keep);
       const std::string at = "cut at unit " + std::to_string(n) + (keep ? " (entries kept)" : "");
       if (o.active == 0) {
@@ -501,13 +504,8 @@ TEST(FilePolicyStoreCrash, SafetyRecordCutAtEveryByteIsTheOldOrTheNew) {
       units_used(base, [&](FilePolicyStore& s) { EXPECT_TRUE(s.write_safety_record(new_record)); });
   int saw_old = 0, saw_new = 0;
   for (long n = 0; n <= total; ++n) {
-    test::CrashDisk disk = base;
-    {
-      auto s = FilePolicyStore::open("disk", disk);
-      ASSERT_TRUE(s.store);
-      disk.arm(n);
-      s.store->write_safety_record(new_record);
-    }
+    test::CrashDisk disk =
+        run_cut(base, n, [&](FilePolicyStore& s) { s.write_safety_record(new_record); });
     disk.power_cycle(false);
     auto s = FilePolicyStore::open("disk", disk);
     ASSERT_TRUE(s.store);
@@ -540,13 +538,7 @@ TEST(FilePolicyStoreCrash, RewritingTheFallbackCutAtEveryByteNeverMakesNewConten
   const long total = units_used(base, [&](FilePolicyStore& s) { EXPECT_TRUE(s.write(0, c)); });
   for (const bool keep : {false, true}) {
     for (long n = 0; n <= total; ++n) {
-      test::CrashDisk disk = base;
-      {
-        auto s = FilePolicyStore::open("disk", disk);
-        ASSERT_TRUE(s.store);
-        disk.arm(n);
-        s.store->write(0, c);
-      }
+      test::CrashDisk disk = run_cut(base, n, [&](FilePolicyStore& s) { s.write(0, c); });
       const Outcome o = reboot(disk, keep);
       const std::string at = "cut at unit " + std::to_string(n) + (keep ? " (entries kept)" : "");
       EXPECT_EQ(o.active, 1) << at;
