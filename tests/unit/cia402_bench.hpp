@@ -292,4 +292,26 @@ class DriveBus {
   int cycles = 0;
 };
 
+// A StrutNode whose four drives are the bus's bank (strut-fw's wiring), its pool all 0.85 m:
+// init() also makes the bus step it before the bank, each cycle.
+struct BoardOnBus {
+  static Pool flat_pool() {
+    PoolTargets targets{};
+    for (auto& kind : targets) kind.fill(0.85f);
+    return make_pool(1, targets);
+  }
+  bool init() {
+    bus.node = &node;
+    return node.init();
+  }
+
+  DriveBus bus;
+  fw::test::FakeCanPort robot_bus;
+  fw::test::FakeStore store;
+  fw::test::FakeEndcap e0, e1;
+  StrutNode node{0,
+                 StrutHardware{robot_bus, bus.clock, bus.bank.drive_pointers(), {&e0, &e1}, store},
+                 flat_pool()};
+};
+
 }  // namespace sb::fw::cia402::test

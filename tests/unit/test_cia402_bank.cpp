@@ -328,17 +328,10 @@ TEST(Cia402Bringup, AnSdoTimeoutIsRetriedThenTheBringupAfterTheBackOff) {
 }
 
 TEST(Cia402Board, StrutNodeHoldsWithTheDriveFeedbackFaultWhileABringupKeepsFailing) {
-  DriveBus bus;
-  fw::test::FakeCanPort robot_bus;
-  fw::test::FakeStore store;
-  fw::test::FakeEndcap e0, e1;
-  PoolTargets targets{};
-  for (auto& kind : targets) kind.fill(0.85f);
-  StrutNode node(0,
-                 StrutHardware{robot_bus, bus.clock, bus.bank.drive_pointers(), {&e0, &e1}, store},
-                 make_pool(1, targets));
-  ASSERT_TRUE(node.init());
-  bus.node = &node;
+  BoardOnBus board;
+  ASSERT_TRUE(board.init());
+  DriveBus& bus = board.bus;
+  StrutNode& node = board.node;
   bus.script_bringup(true);
   const std::deque<Exchange> attempt = refusing_attempt(bus);
   bus.script[2] = attempt;
@@ -729,17 +722,10 @@ TEST(Cia402Bringup, FramesThePortRefusesAreCountedAndSentInALaterCycle) {
 // ---- under a StrutNode ----------------------------------------------------------------------
 
 TEST(Cia402Board, StrutNodeHoldsWithTheDriveFeedbackFaultOnADriveFaultAndRollsAfterTheReset) {
-  DriveBus bus;
-  fw::test::FakeCanPort robot_bus;
-  fw::test::FakeStore store;
-  fw::test::FakeEndcap e0, e1;
-  PoolTargets targets{};
-  for (auto& kind : targets) kind.fill(0.85f);
-  StrutNode node(0,
-                 StrutHardware{robot_bus, bus.clock, bus.bank.drive_pointers(), {&e0, &e1}, store},
-                 make_pool(1, targets));
-  ASSERT_TRUE(node.init());
-  bus.node = &node;
+  BoardOnBus board;
+  ASSERT_TRUE(board.init());
+  DriveBus& bus = board.bus;
+  StrutNode& node = board.node;
   bus.bring_up(true, kPos);
   EXPECT_TRUE(node.telemetry().fault_word & kFaultDriveFeedback) << "not enabled yet";
   bus.enable_all();
