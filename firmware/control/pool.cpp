@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "firmware/common/crc32.hpp"
+#include "hal/crc32.hpp"
 
 namespace sb::fw {
 namespace {

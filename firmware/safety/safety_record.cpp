@@ -1,6 +1,6 @@
 #include "firmware/safety/safety_record.hpp"
 
-#include "firmware/common/crc32.hpp"
+#include "hal/crc32.hpp"
 
 namespace sb::fw {
 

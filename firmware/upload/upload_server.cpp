@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <span>
 
-#include "firmware/common/crc32.hpp"
 #include "firmware/common/freshness.hpp"
+#include "hal/crc32.hpp"
 
 namespace sb::fw {
 

@@ -10,10 +10,10 @@
 #include <span>
 #include <vector>
 
-#include "firmware/common/crc32.hpp"
 #include "firmware/control/key_record.hpp"
 #include "firmware/control/pool.hpp"
 #include "firmware/control/pool_trust.hpp"
+#include "hal/crc32.hpp"
 #include "tests/fuzz/fuzz_input.hpp"
 #include "tests/unit/fake_verifier.hpp"
 
@@ -24,7 +24,7 @@ using fuzz::check;
 
 void put_crc(std::vector<std::uint8_t>& b, std::size_t crc_offset) {
   if (b.size() < crc_offset + 4) return;
-  const std::uint32_t c = fw::crc32(std::span<const std::uint8_t>(b.data(), crc_offset));
+  const std::uint32_t c = sb::crc32(std::span<const std::uint8_t>(b.data(), crc_offset));
   for (int i = 0; i < 4; ++i) b[crc_offset + i] = static_cast<std::uint8_t>(c >> (8 * i));
 }
 

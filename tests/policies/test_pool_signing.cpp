@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "firmware/common/crc32.hpp"
 #include "firmware/control/pool_trust.hpp"
+#include "hal/crc32.hpp"
 #include "hal/linux/sodium_signature_verifier.hpp"
 #include "policies/pool_file.hpp"
 #include "policies/pool_signing.hpp"
@@ -42,7 +42,7 @@ unsigned mode_of(const fs::path& p) {
 
 void reseal(std::vector<std::uint8_t>& bytes) {
   const std::uint32_t crc =
-      fw::crc32(std::span<const std::uint8_t>(bytes).first(fw::kPoolCrcOffset));
+      sb::crc32(std::span<const std::uint8_t>(bytes).first(fw::kPoolCrcOffset));
   for (std::size_t i = 0; i < 4; ++i) {
     bytes[fw::kPoolCrcOffset + i] = static_cast<std::uint8_t>(crc >> (8 * i));
   }

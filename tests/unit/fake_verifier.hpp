@@ -7,9 +7,9 @@
 #include <cstdint>
 #include <span>
 
-#include "firmware/common/crc32.hpp"
 #include "firmware/control/key_record.hpp"
 #include "firmware/control/pool.hpp"
+#include "hal/crc32.hpp"
 #include "hal/signature_verifier.hpp"
 
 namespace sb::fw::test {

@@ -9,9 +9,9 @@
 #include <set>
 #include <vector>
 
-#include "firmware/common/crc32.hpp"
 #include "firmware/control/agents.hpp"
 #include "firmware/control/pool.hpp"
+#include "hal/crc32.hpp"
 #include "hal/policy_store.hpp"
 
 namespace sb::fw {

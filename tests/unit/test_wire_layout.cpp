@@ -9,11 +9,11 @@
 #include <type_traits>
 #include <vector>
 
-#include "firmware/common/crc32.hpp"
 #include "firmware/control/key_record.hpp"
 #include "firmware/control/pool.hpp"
 #include "firmware/protocol/messages.hpp"
 #include "hal/can_frame.hpp"
+#include "hal/crc32.hpp"
 #include "hal/policy_store.hpp"
 
 namespace sb::fw::test {

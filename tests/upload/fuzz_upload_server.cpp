@@ -12,8 +12,8 @@
 #include <set>
 #include <vector>
 
-#include "firmware/common/crc32.hpp"
 #include "firmware/upload/upload_server.hpp"
+#include "hal/crc32.hpp"
 #include "tests/unit/fake_verifier.hpp"
 #include "tests/unit/firmware_fakes.hpp"
 #include "tests/unit/strut_bench.hpp"
@@ -91,7 +91,7 @@ struct Harness {
       }
       if (!found) std::abort();
     }
-    if (end_crcs[holder].count(fw::crc32(w)) == 0) std::abort();
+    if (end_crcs[holder].count(sb::crc32(w)) == 0) std::abort();
     if (fw::check_pool_record(w, fw::RestLengthLimits{}, trust) != fw::PoolError::kOk) std::abort();
   }
 
@@ -143,7 +143,7 @@ struct Harness {
       case 3: {  // end: the genuine CRC, or one from the input
         fw::proto::UploadEndMsg m{
             .session = session,
-            .transfer_crc32 = fw::crc32(record),
+            .transfer_crc32 = sb::crc32(record),
             .frames = static_cast<std::uint8_t>(fw::upload_frames_for(record.size()))};
         const std::uint8_t how = in.next();
         if ((how & 1) != 0) m.transfer_crc32 = in.next() | in.next() << 8 | in.next() << 16;

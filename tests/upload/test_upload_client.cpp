@@ -79,7 +79,7 @@ TEST(UploadClient, BeginBlocksFromTheSlowestBoardEndAndStored) {
   ASSERT_EQ(end.size(), 1u);
   fw::proto::UploadEndMsg e;
   ASSERT_TRUE(fw::proto::decode(end[0], e));
-  EXPECT_EQ(e.transfer_crc32, fw::crc32(record));
+  EXPECT_EQ(e.transfer_crc32, sb::crc32(record));
   EXPECT_EQ(e.frames, 34);
   c.on_frame(ack(4, AckKind::kStored, 34), 70);
   EXPECT_FALSE(c.done());

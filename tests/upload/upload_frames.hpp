@@ -5,10 +5,10 @@
 #include <span>
 #include <vector>
 
-#include "firmware/common/crc32.hpp"
 #include "firmware/control/pool.hpp"
 #include "firmware/protocol/messages.hpp"
 #include "firmware/upload/upload_server.hpp"
+#include "hal/crc32.hpp"
 
 namespace sb::fw::test {
 

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 
-#include "firmware/common/crc32.hpp"
 #include "firmware/upload/upload_server.hpp"
+#include "hal/crc32.hpp"
 
 namespace sb::upload {
 
@@ -144,7 +144,7 @@ void UploadClient::send_block(std::uint64_t now_us, std::vector<hal::CanFrame>& 
 void UploadClient::send_end(std::uint64_t now_us, std::vector<hal::CanFrame>& out) {
   fw::proto::UploadEndMsg m;
   m.session = config_.session;
-  m.transfer_crc32 = fw::crc32(record_);
+  m.transfer_crc32 = sb::crc32(record_);
   m.frames = static_cast<std::uint8_t>(frames_);
   hal::CanFrame f;
   if (fw::proto::encode(m, f)) emit(f, out);

@@ -1,12 +1,13 @@
 #pragma once
 // CRC-32 (IEEE 802.3 / ISO-HDLC: reflected polynomial 0xEDB88320, init and final xor 0xFFFFFFFF),
 // the one zlib, Python's binascii.crc32 and most host tools compute, so pools can be checked off
-// the board with standard tools.
+// the board with standard tools. In hal because the stores' own files carry it too (the firmware
+// and the backends both use it; it depends on nothing).
 #include <array>
 #include <cstdint>
 #include <span>
 
-namespace sb::fw {
+namespace sb {
 
 constexpr std::array<std::uint32_t, 256> make_crc32_table() {
   std::array<std::uint32_t, 256> table{};
@@ -35,4 +36,4 @@ constexpr std::uint32_t crc32(std::span<const std::uint8_t> bytes) {
   return crc32_final(crc32_update(crc32_init(), bytes));
 }
 
-}  // namespace sb::fw
+}  // namespace sb
