@@ -72,8 +72,15 @@ struct UploadConfig {
 // The signed commands over CAN (command/command_server.hpp).
 struct CommandConfig {
   // A command whose remaining frames (arguments, signature parts) do not arrive within this is
-  // dropped with a "timeout" reply; its 12 frames take about 2 ms on a quiet bus.
+  // dropped with a "timeout" reply; its 18 frames take about 3 ms on a quiet bus.
   std::uint32_t frame_timeout_us = 500'000;
+  // The robot this board belongs to, in every signed command's record: a command made for
+  // another robot that trusts the same key is refused. Each robot of a lab gets its own.
+  std::uint32_t robot_id = 1;
+  // A challenge answers one verified command within this long of being drawn; the host needs a
+  // query, a signature and ~20 frames, tens of milliseconds. Short, so that frames recorded for
+  // a board that missed them are stale by the time anyone could replay them.
+  std::uint32_t challenge_lifetime_us = 3'000'000;
 };
 
 // The CiA 402 drives on a strut's own drive bus (firmware/drives/cia402): the winch between the

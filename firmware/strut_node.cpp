@@ -60,7 +60,8 @@ StrutNode::StrutNode(int strut_id, const StrutHardware& hardware, const Pool& bu
       guard_(config.rest_length, config.max_target_step_m, config.feedback_timeout_us),
       recovery_(config.recovery),
       upload_(strut_id, hardware.can, hardware.store, trust_, config.rest_length, config.upload),
-      command_(strut_id, hardware.can, hardware.store, trust_, config.rest_length, config.command) {
+      command_(strut_id, hardware.can, hardware.store, trust_, config.rest_length, config.command,
+               hardware.entropy) {
   // The settle window in cycles, within what the ring holds.
   const std::uint32_t period_us = config_.cycle_period_us > 0 ? config_.cycle_period_us : 1u;
   const std::uint32_t window = config_.recovery.settled_window_us / period_us;
@@ -199,6 +200,7 @@ void StrutNode::handle_frame(const hal::CanFrame& frame) {
     }
     case proto::MsgId::kCommandBegin:
     case proto::MsgId::kCommandArgs:
+    case proto::MsgId::kCommandNonce:
     case proto::MsgId::kCommandSignature:
       if (command_rate_.take(rx_us)) {
         command_.on_frame(frame, rx_us);

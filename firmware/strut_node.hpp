@@ -28,6 +28,7 @@
 #include "hal/can_port.hpp"
 #include "hal/clock.hpp"
 #include "hal/endcap_sensor.hpp"
+#include "hal/entropy.hpp"
 #include "hal/muscle_drive.hpp"
 #include "hal/policy_store.hpp"
 
@@ -43,6 +44,8 @@ struct StrutHardware {
   // endcaps[0] is node 2*strut, endcaps[1] node 2*strut + 1.
   std::array<hal::EndcapSensor*, kEndcapsPerStrut> endcaps{};
   hal::PolicyStore& store;
+  // What the signed commands' challenges are drawn from; without it the board takes none.
+  hal::Entropy* entropy = nullptr;
 };
 
 enum class PoolSource : std::uint8_t { kBuiltIn, kStore };

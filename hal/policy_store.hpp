@@ -43,15 +43,12 @@ class PolicyStore {
   virtual bool activate(int slot) = 0;
   // Nothing active: the board runs its built-in pool after the next boot.
   virtual bool activate_builtin() { return false; }
+  // The stored activation order could not be read back as written (a damaged file): nothing is
+  // active, and the board says why instead of guessing which slot was meant.
+  virtual bool order_damaged() const { return false; }
   // The stored key record, as read() (0: none); and its replacement, as write(), kept on failure.
   virtual std::size_t read_key_record(std::span<std::uint8_t> /*out*/) const { return 0; }
   virtual bool write_key_record(std::span<const std::uint8_t> /*bytes*/) { return false; }
-  // The highest signed-command counter the board accepted (firmware/command), kept beside the
-  // slots so that a reboot does not reopen recorded commands to a replay; 0 when none was.
-  virtual std::uint32_t command_counter() const { return 0; }
-  // Replaces it durably; false on a storage failure, the old value kept. A store that cannot
-  // keep it makes the board refuse every signed command.
-  virtual bool write_command_counter(std::uint32_t /*counter*/) { return false; }
   // The safety record (the e-stop latch), as read() (0: none) and write(), kept on failure. Its
   // content is the firmware's to judge; a store that cannot keep it leaves the board stopped.
   virtual std::size_t read_safety_record(std::span<std::uint8_t> /*out*/) const { return 0; }

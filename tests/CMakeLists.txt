@@ -58,6 +58,8 @@ superball_test(test_file_policy_store hal/test_file_policy_store.cpp)
 target_link_libraries(test_file_policy_store PRIVATE sb_hal_linux)
 superball_test(test_monotonic_clock hal/test_monotonic_clock.cpp)
 target_link_libraries(test_monotonic_clock PRIVATE sb_hal_linux)
+superball_test(test_getrandom_entropy hal/test_getrandom_entropy.cpp)
+target_link_libraries(test_getrandom_entropy PRIVATE sb_hal_linux)
 
 # superball_vcan_test(name target [args...]): runs a test binary that needs a real vcan0 as ONE
 # ctest entry, through tools/vcan-sandbox (a user-mode-linux boot of ~5 s when the host kernel

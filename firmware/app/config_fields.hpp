@@ -59,6 +59,9 @@ void firmware_config_fields(V& v, C& c) {
   });
   v.group("command", c.command, [](auto& g, auto& k) {
     g.field("frame_timeout_us", k.frame_timeout_us, U{10'000}, U{60'000'000});
+    // The signals carrying it are 16 bits wide.
+    g.field("robot_id", k.robot_id, U{0}, U{65'535});
+    g.field("challenge_lifetime_us", k.challenge_lifetime_us, U{100'000}, U{60'000'000});
   });
   // The winch ranges span any plausible servo and spool; a zero would divide.
   v.group("drive", c.drive, [](auto& g, auto& d) {

@@ -2,7 +2,7 @@
 // The store of a board started without --store: nothing is ever active, so StrutNode runs its
 // built-in pool, and uploads are refused. It keeps no safety record, so the board stays stopped
 // (an e-stop would not survive a restart), unless strut-fw was told --volatile-safety (a bench):
-// then the record and the signed commands' counter live in RAM and a restart forgets them.
+// then the record lives in RAM and a restart forgets it.
 #include "hal/policy_store.hpp"
 #include "hal/ram_record.hpp"
 
@@ -15,11 +15,6 @@ class NullPolicyStore final : public hal::PolicyStore {
   std::size_t read(int /*slot*/, std::span<std::uint8_t> /*out*/) const override { return 0; }
   bool write(int /*slot*/, std::span<const std::uint8_t> /*bytes*/) override { return false; }
   bool activate(int /*slot*/) override { return false; }
-  std::uint32_t command_counter() const override { return counter_; }
-  bool write_command_counter(std::uint32_t counter) override {
-    counter_ = counter;
-    return true;
-  }
   std::size_t read_safety_record(std::span<std::uint8_t> out) const override {
     return safety_.read(out);
   }
@@ -30,7 +25,6 @@ class NullPolicyStore final : public hal::PolicyStore {
 
  private:
   bool volatile_;
-  std::uint32_t counter_ = 0;
   hal::RamRecord<hal::kSafetyRecordMaxBytes> safety_;
 };
 

@@ -24,6 +24,7 @@
 #include "firmware/drives/cia402/cia402_drive_bank.hpp"
 #include "firmware/drives/frame_fanout.hpp"
 #include "firmware/strut_node.hpp"
+#include "hal/linux/getrandom_entropy.hpp"
 #include "hal/linux/monotonic_clock.hpp"
 #include "hal/linux/socketcan_port.hpp"
 #include "hal/linux/sodium_signature_verifier.hpp"
@@ -78,7 +79,7 @@ class ClearFaultsLog {
     if (c.last_command != command::Command::kClearFaults) return;
     if (c.last_result == command::Result::kDone) {
       ++done_;
-      std::fprintf(log, "strut-fw: strut %d: clear faults carried out (signed, counter kept)\n",
+      std::fprintf(log, "strut-fw: strut %d: clear faults carried out (signed, its challenge used up)\n",
                    node.strut_id());
     } else {
       std::fprintf(log, "strut-fw: strut %d: clear faults refused: %s%s\n", node.strut_id(),
@@ -249,9 +250,13 @@ int run_strut_fw(const StrutFwArgs& args, const FirmwareConfig& config) {
                                         config.feedback_timeout_us);
   CanEndcapSensorPair endcaps(args.strut, cycle_clock, config.status_timeout_us);
   FrameFanout<2> sink({&drives, &endcaps});
-  const StrutHardware hw{port, cycle_clock,
+  hal::GetrandomEntropy entropy;
+  const StrutHardware hw{port,
+                         cycle_clock,
                          use_cia402 ? cia402_drives.drive_pointers() : drives.drive_pointers(),
-                         endcaps.sensor_pointers(), board_store.store()};
+                         endcaps.sensor_pointers(),
+                         board_store.store(),
+                         &entropy};
   StrutNode node(args.strut, hw, policies::kBuiltinPool, config);
   node.set_firmware_version(kFirmwareVersionId);  // in its heartbeat, as --version says
   const hal::SodiumSignatureVerifier verifier;

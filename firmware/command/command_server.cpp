@@ -26,12 +26,23 @@ bool changes_pool(Command c) {
   return c == Command::kActivate || c == Command::kRollBack || c == Command::kBuiltin;
 }
 
+// What a reply names of the challenge it answers: enough for the host to tell its attempts apart.
+std::uint32_t challenge_tag(std::uint64_t challenge) {
+  return static_cast<std::uint32_t>(challenge);
+}
+
 }  // namespace
 
 CommandServer::CommandServer(int strut, hal::CanPort& can, hal::PolicyStore& store,
                              const PoolTrust& trust, const RestLengthLimits& limits,
-                             const CommandConfig& config)
-    : strut_(strut), can_(can), store_(store), trust_(trust), limits_(limits), config_(config) {}
+                             const CommandConfig& config, hal::Entropy* entropy)
+    : strut_(strut),
+      can_(can),
+      store_(store),
+      trust_(trust),
+      limits_(limits),
+      config_(config),
+      entropy_(entropy) {}
 
 bool CommandServer::on_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
   const proto::MessageDesc* m = proto::find_message(frame.id);
@@ -48,6 +59,16 @@ bool CommandServer::on_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
         cmd_.pool_version = msg.pool_version;
         cmd_.pool_crc32 = msg.pool_crc32;
         have_args_ = true;
+        last_rx_us_ = now_us;
+      }
+      return true;
+    }
+    case proto::MsgId::kCommandNonce: {
+      proto::CommandNonceMsg msg;
+      if (proto::decode(frame, msg) && state_ == State::kReceiving && msg.session == session_ &&
+          msg.strut < topo::kRods && (cmd_.targets & (1u << msg.strut)) != 0) {
+        cmd_.challenges[msg.strut] = msg.challenge;
+        nonces_ = static_cast<std::uint8_t>(nonces_ | (1u << msg.strut));
         last_rx_us_ = now_us;
       }
       return true;
@@ -74,17 +95,21 @@ bool CommandServer::on_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
 void CommandServer::on_begin(const proto::CommandBeginMsg& m, std::uint64_t now_us) {
   if ((m.targets & (1u << strut_)) == 0) return;
   const auto cmd = static_cast<Command>(m.command);
-  if (cmd == Command::kQueryCounter) {
-    reply(m.session, cmd, Result::kCounter, 0, store_.command_counter());
+  if (cmd == Command::kQueryChallenge) {
+    answer_challenge(m.session, now_us);
     return;
   }
   if (!command::is_signed(cmd)) {
-    reply(m.session, cmd, Result::kBadCommand, 0, m.counter);
+    reply(m.session, cmd, Result::kBadCommand, 0, 0);
+    return;
+  }
+  if (m.robot_id != config_.robot_id) {
+    reply(m.session, cmd, Result::kWrongRobot, 0, 0);
     return;
   }
   if (busy() && m.session != session_) {
     ++stats_.busy;
-    reply(m.session, cmd, Result::kBusy, static_cast<std::uint8_t>(session_), m.counter);
+    reply(m.session, cmd, Result::kBusy, static_cast<std::uint8_t>(session_), 0);
     return;
   }
   if (state_ == State::kExecuting) return;  // the holder's command is being carried out
@@ -94,21 +119,73 @@ void CommandServer::on_begin(const proto::CommandBeginMsg& m, std::uint64_t now_
   cmd_ = command::SignedCommand{.command = cmd,
                                 .targets = m.targets,
                                 .session = static_cast<std::uint8_t>(m.session),
-                                .counter = m.counter};
+                                .robot_id = m.robot_id};
   have_args_ = false;
+  nonces_ = 0;
   parts_ = 0;
   signature_.fill(0);
   last_rx_us_ = now_us;
 }
 
+bool CommandServer::challenge_live(std::uint64_t now_us) const {
+  return challenge_held_ && !older_than(challenge_drawn_us_, now_us, config_.challenge_lifetime_us);
+}
+
+void CommandServer::answer_challenge(int session, std::uint64_t now_us) {
+  if (!challenge_live(now_us)) {
+    std::array<std::uint8_t, command::kChallengeBytes> bytes{};
+    challenge_held_ = false;
+    if (entropy_ == nullptr || !entropy_->fill(bytes)) {
+      reply(session, Command::kQueryChallenge, Result::kNoEntropy, 0, 0);
+      return;
+    }
+    challenge_ = 0;
+    for (std::size_t i = 0; i < bytes.size(); ++i) {
+      challenge_ |= static_cast<std::uint64_t>(bytes[i]) << (8 * i);
+    }
+    // 0 names no challenge in a record (a non-target's); a source that yields it is broken.
+    if (challenge_ == 0) {
+      reply(session, Command::kQueryChallenge, Result::kNoEntropy, 0, 0);
+      return;
+    }
+    challenge_held_ = true;
+    challenge_drawn_us_ = now_us;
+    ++stats_.challenges_drawn;
+  }
+  const proto::CommandChallengeMsg m{.strut = strut_,
+                                     .challenge = challenge_,
+                                     .robot_id = static_cast<std::uint16_t>(config_.robot_id)};
+  hal::CanFrame frame;
+  if (!proto::encode(m, frame) || can_.send(frame, 0) != hal::CanStatus::kOk) ++stats_.tx_failures;
+}
+
 bool CommandServer::complete() const {
-  return state_ == State::kReceiving && have_args_ && parts_ == kAllParts;
+  return state_ == State::kReceiving && have_args_ && parts_ == kAllParts &&
+         nonces_ == cmd_.targets;
+}
+
+bool CommandServer::answered_at_once(std::uint64_t now_us) {
+  const std::uint64_t mine = cmd_.challenges[static_cast<std::size_t>(strut_)];
+  // A repeat of the command just answered (its reply was lost): the same answer, nothing done.
+  if (have_last_ && cmd_ == last_) {
+    reply(session_, cmd_.command, last_result_, last_detail_, mine);
+    drop();
+    return true;
+  }
+  if (!challenge_live(now_us) || mine != challenge_) {
+    ++stats_.stale_challenges;
+    reply(session_, cmd_.command, Result::kStaleChallenge, 0, mine);
+    drop();
+    return true;
+  }
+  return false;
 }
 
 CommandEffect CommandServer::step(std::uint64_t now_us, bool holding, bool estop_asserted,
                                   std::uint32_t estop_events) {
   if (state_ == State::kExecuting) return worker_->idle() ? finish() : CommandEffect::kNone;
   if (complete()) {
+    if (answered_at_once(now_us)) return CommandEffect::kNone;
     if (!worker_->idle()) return CommandEffect::kNone;  // the upload's write: next cycle
     job_cmd_ = cmd_;
     job_signature_ = signature_;
@@ -120,7 +197,8 @@ CommandEffect CommandServer::step(std::uint64_t now_us, bool holding, bool estop
     return worker_->idle() ? finish() : CommandEffect::kNone;  // an inline worker
   }
   if (state_ == State::kReceiving && older_than(last_rx_us_, now_us, config_.frame_timeout_us)) {
-    reply(session_, cmd_.command, Result::kTimeout, 0, cmd_.counter);
+    reply(session_, cmd_.command, Result::kTimeout, 0,
+          cmd_.challenges[static_cast<std::size_t>(strut_)]);
     drop();
   }
   return CommandEffect::kNone;
@@ -138,32 +216,9 @@ bool CommandServer::signature_ok() const {
 void CommandServer::execute() {
   job_effect_ = CommandEffect::kNone;
   job_detail_ = 0;
-  job_reply_counter_ = job_cmd_.counter;
-  // A repeat of the command just answered (its reply was lost): the same answer, nothing done.
-  if (have_last_ && job_cmd_ == last_) {
-    job_result_ = last_result_;
-    job_detail_ = last_detail_;
-    return;
-  }
-  const std::uint32_t held = store_.command_counter();
-  if (job_cmd_.counter <= held) {
-    job_result_ = Result::kReplayed;
-    job_reply_counter_ = held;
-    return;
-  }
-  if (job_cmd_.counter - held > command::kMaxCounterStep) {
-    job_result_ = Result::kCounterJump;
-    job_reply_counter_ = held;
-    return;
-  }
-  if (!signature_ok()) {
+  job_verified_ = signature_ok();
+  if (!job_verified_) {
     job_result_ = Result::kBadSignature;
-    return;
-  }
-  // Kept before anything is done, so a command refused now (rolling, not held) cannot be
-  // replayed once it would be carried out.
-  if (!store_.write_command_counter(job_cmd_.counter)) {
-    job_result_ = Result::kStoreFailed;
     return;
   }
   if (changes_pool(job_cmd_.command) && !job_holding_) {
@@ -184,7 +239,11 @@ void CommandServer::execute() {
 
 CommandEffect CommandServer::finish() {
   drop();
-  reply(job_cmd_.session, job_cmd_.command, job_result_, job_detail_, job_reply_counter_);
+  // Used up by a verified command, whatever it did: refused now (rolling), it cannot be sent
+  // again once it would be carried out.
+  if (job_verified_) challenge_held_ = false;
+  reply(job_cmd_.session, job_cmd_.command, job_result_, job_detail_,
+        job_cmd_.challenges[static_cast<std::size_t>(strut_)]);
   return job_effect_;
 }
 
@@ -235,20 +294,20 @@ Result CommandServer::carry_out(CommandEffect& effect, std::uint8_t& detail) {
       detail = 1;
       return Result::kDone;
     case Command::kNone:
-    case Command::kQueryCounter:
+    case Command::kQueryChallenge:
       break;
   }
   return Result::kBadCommand;
 }
 
 void CommandServer::reply(int session, Command cmd, Result result, std::uint8_t detail,
-                          std::uint32_t counter) {
+                          std::uint64_t challenge) {
   stats_.last_result = result;
   stats_.last_command = cmd;
   if (result == Result::kEstopAsserted) ++stats_.clears_refused_estop;
   if (result == Result::kDone) {
     ++stats_.done;
-  } else if (result != Result::kCounter && result != Result::kBusy) {
+  } else if (result != Result::kBusy) {
     ++stats_.refused;
   }
   proto::CommandReplyMsg m;
@@ -257,7 +316,7 @@ void CommandServer::reply(int session, Command cmd, Result result, std::uint8_t 
   m.command = static_cast<std::uint8_t>(cmd);
   m.result = static_cast<std::uint8_t>(result);
   m.detail = detail;
-  m.counter = counter;
+  m.challenge_tag = challenge_tag(challenge);
   hal::CanFrame frame;
   if (!proto::encode(m, frame) || can_.send(frame, 0) != hal::CanStatus::kOk) ++stats_.tx_failures;
 }

@@ -1,36 +1,26 @@
 #pragma once
-// The board's side of the signed commands (frames in protocol/message_table.hpp, class 9):
+// The board's side of the signed commands (frames in protocol/message_table.hpp, class 9; the
+// rules in docs/ARCHITECTURE.md, "Signed commands"):
 //
 //   host                                  board
-//   command_begin(query_counter)       -> command_reply(counter = highest counter accepted)
-//   command_begin(command, targets,    -> an addressed board collects the command: its
-//     counter)                            arguments and the ten signature parts, in any order
-//   command_args(version, CRC)
-//   command_signature parts 0..9
-//                                      -> in step(), once complete: the counter must be above
-//                                         the store's, the Ed25519 signature of the command
-//                                         record (signed_command.hpp) must verify under the
-//                                         robot key or the store's rotated key; then the counter
-//                                         is kept (before anything else, so a refused command
-//                                         cannot be replayed later either), then the command is
-//                                         carried out; command_reply(result)
+//   command_begin(query_challenge)     -> command_challenge(challenge, robot id): a random
+//                                         challenge, drawn when none is live
+//   command_begin(command, targets,    -> an addressed board of that robot collects the command:
+//     robot id), command_args,            arguments, every target's challenge and the ten
+//     command_nonce per target,           signature parts, in any order
+//     command_signature parts 0..9
+//                                      -> once complete: this board's challenge must be its live
+//                                         one, the Ed25519 signature of the record must verify;
+//                                         then the challenge is used up and the command carried
+//                                         out; command_reply(result)
 //
-// A recorded frame sequence replayed later carries a counter the board already took: refused
-// ("replayed"), also after a reboot, since the counter lives in the store. A node without the
-// robot's secret key cannot make a signature: refused ("bad_signature"). The host's repeat of a
-// command whose reply it missed (same session and counter) gets the same reply again, and no
-// second action.
+// A challenge is drawn from hal::Entropy, lives challenge_lifetime_us and answers one verified
+// command: a recorded command names a challenge that is gone (also after a reboot, which keeps
+// none), so it is refused as stale without any state kept in the store. Only a verified command
+// uses a challenge up, so nothing a node without the key sends can take the key holder's.
 //
-// Activation runs the pool of the named version and CRC when a store slot holds it and it passes
-// every boot check (pool_trust.hpp); roll back and built-in change the activation order. All
-// three only while the robot holds (no muscle driven), as the upload. What the board runs then is
-// what it would run after a reboot: step() tells the node to reload its pool. Clear faults is
-// honoured at any time, once the store holds the unlatched safety record (safety_record.hpp).
-//
-// One command at a time: a second session's gets "busy" with the holder's session. The checks and
-// the store writes (counter, activation order) and the new boot-pool choice run on the
-// background worker (hal/background_worker.hpp), never in the control step; a later step()
-// answers and hands the node its effect. Fixed buffers; nothing allocates, throws or waits.
+// One command at a time: a second session's gets "busy". The signature check, the store writes
+// and the new boot-pool choice run on the background worker, never in the control step.
 #include <array>
 #include <cstdint>
 
@@ -41,6 +31,7 @@
 #include "firmware/protocol/messages.hpp"
 #include "hal/background_worker.hpp"
 #include "hal/can_port.hpp"
+#include "hal/entropy.hpp"
 #include "hal/policy_store.hpp"
 
 namespace sb::fw {
@@ -50,8 +41,10 @@ enum class CommandEffect : std::uint8_t { kNone, kPoolChanged, kClearFaults };
 
 struct CommandStats {
   std::uint32_t done = 0;
-  std::uint32_t refused = 0;  // every reply other than done, counter and busy
+  std::uint32_t refused = 0;  // every reply other than done and busy
   std::uint32_t busy = 0;
+  std::uint32_t challenges_drawn = 0;
+  std::uint32_t stale_challenges = 0;      // commands naming a challenge this board does not hold
   std::uint32_t clears_refused_estop = 0;  // clear faults refused while a stop source asserted
   std::uint32_t tx_failures = 0;
   command::Result last_result = command::Result::kNone;
@@ -61,10 +54,11 @@ struct CommandStats {
 class CommandServer {
  public:
   // `trust` is the board's (StrutNode::pool_trust()): the keys a command is checked against.
+  // Without `entropy` the board draws no challenge and so takes no signed command.
   CommandServer(int strut, hal::CanPort& can, hal::PolicyStore& store, const PoolTrust& trust,
-                const RestLengthLimits& limits, const CommandConfig& config);
+                const RestLengthLimits& limits, const CommandConfig& config, hal::Entropy* entropy);
 
-  // Handles a command_begin / args / signature frame; false for any other frame.
+  // Handles a command_begin / args / nonce / signature frame; false for any other frame.
   bool on_frame(const hal::CanFrame& frame, std::uint64_t now_us);
 
   // Once per control cycle: a complete command is handed to the worker and, once the worker is
@@ -100,18 +94,22 @@ class CommandServer {
   };
 
   void on_begin(const proto::CommandBeginMsg& m, std::uint64_t now_us);
+  void answer_challenge(int session, std::uint64_t now_us);
+  bool challenge_live(std::uint64_t now_us) const;
   bool complete() const;
+  // In the control step, before the worker: a repeat of the last command, or a stale challenge.
+  bool answered_at_once(std::uint64_t now_us);
   // On the worker: every check and store write of job_cmd_; results in the job_ fields.
   void execute();
   CommandEffect finish();
-  // The command itself, after the counter was kept.
+  // The command itself, once its signature verified.
   command::Result carry_out(CommandEffect& effect, std::uint8_t& detail);
   // Activates `slot` when its record passes the boot checks (and matches, for activate).
   command::Result activate_checked(int slot, bool match, CommandEffect& effect,
                                    std::uint8_t& detail);
   bool signature_ok() const;
   void reply(int session, command::Command cmd, command::Result result, std::uint8_t detail,
-             std::uint32_t counter);
+             std::uint64_t challenge);
   void drop() { state_ = State::kIdle; }
 
   int strut_;
@@ -120,15 +118,23 @@ class CommandServer {
   const PoolTrust& trust_;
   RestLengthLimits limits_;
   CommandConfig config_;
+  hal::Entropy* entropy_;
+
+  // This board's challenge: live from challenge_drawn_us_ for the configured lifetime, until a
+  // verified command uses it up. Control-step state only.
+  std::uint64_t challenge_ = 0;
+  bool challenge_held_ = false;
+  std::uint64_t challenge_drawn_us_ = 0;
 
   State state_ = State::kIdle;
   int session_ = -1;
   command::SignedCommand cmd_{};
   bool have_args_ = false;
+  std::uint8_t nonces_ = 0;  // bit r: strut r's challenge arrived
   std::uint16_t parts_ = 0;  // bit k: signature part k arrived
   hal::Signature signature_{};
   std::uint64_t last_rx_us_ = 0;
-  // The last command carried out or refused after its signature was checked, for a repeat.
+  // The last command whose signature verified, for a repeat (its challenge is used up).
   command::SignedCommand last_{};
   bool have_last_ = false;
   command::Result last_result_ = command::Result::kNone;
@@ -145,7 +151,7 @@ class CommandServer {
   std::uint32_t job_estop_events_ = 0;
   command::Result job_result_ = command::Result::kNone;
   std::uint8_t job_detail_ = 0;
-  std::uint32_t job_reply_counter_ = 0;
+  bool job_verified_ = false;
   CommandEffect job_effect_ = CommandEffect::kNone;
   BootPool job_boot_{};
 };

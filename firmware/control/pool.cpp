@@ -78,6 +78,8 @@ const char* to_string(PoolError e) {
       return "store write failed";
     case PoolError::kStaleKey:
       return "key record not newer than the one held";
+    case PoolError::kOrderDamaged:
+      return "activation order damaged";
   }
   return "?";
 }

@@ -95,6 +95,7 @@ enum class PoolError : std::uint8_t {
   kActiveSlot,        // a write into the active slot: only the inactive one is written
   kStoreFailed,       // the store refused or failed the write
   kStaleKey,          // a key record whose serial is not above the one the board holds
+  kOrderDamaged,      // the store's activation order is damaged: nothing is taken as active
 };
 
 const char* to_string(PoolError e);

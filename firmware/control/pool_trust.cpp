@@ -108,6 +108,10 @@ BootPool select_boot_pool(const hal::PolicyStore& store, const RestLengthLimits&
     boot.error = PoolError::kStoreUnavailable;
     return boot;
   }
+  if (store.order_damaged()) {
+    boot.error = PoolError::kOrderDamaged;
+    return boot;
+  }
   const int order[2] = {store.active_slot(), store.previous_slot()};
   for (int i = 0; i < 2; ++i) {
     const int slot = order[i];

@@ -121,8 +121,10 @@ enum class MsgId : std::uint8_t {
   kCommandArgs,
   kCommandSignature,
   kCommandReply,
+  kCommandNonce,
+  kCommandChallenge,
 };
-inline constexpr int kMessageCount = 21;
+inline constexpr int kMessageCount = 23;
 
 struct MessageDesc {
   MsgId key{};
@@ -381,16 +383,17 @@ inline constexpr std::array<MessageDesc, kMessageCount> kMessages{{
      .comment = "Who signed a slot's record and where it came from; follows its pool_slot"},
 
     {.key = MsgId::kCommandBegin, .name = "command_begin", .msg_class = MsgClass::kSignedCommand,
-     .node_count = kUploadSessions, .sender = Sender::kHost, .period_ms = 0, .dlc = 6,
+     .node_count = kUploadSessions, .sender = Sender::kHost, .period_ms = 0, .dlc = 4,
      .signals = {{
-         uint_sig("command", 0, 8, "command/command_codes.hpp: 1 query counter (unsigned, "
+         uint_sig("command", 0, 8, "command/command_codes.hpp: 1 query challenge (unsigned, "
                                    "answered at once), 2 activate, 3 roll back, 4 built-in pool, "
                                    "5 clear faults"),
          uint_sig("targets", 8, 6, "bit r: strut r is addressed (and named in the signature)"),
-         uint_sig("counter", 16, 32, "above every counter the board accepted before (replay)"),
+         uint_sig("robot_id", 16, 16, "the robot the command is for (its boards' robot_id); "
+                                      "signed"),
      }},
-     .comment = "Opens a signed command; command_args and the command_signature parts follow; "
-                "the instance is the host's session (node id)"},
+     .comment = "Opens a signed command; command_args, one command_nonce per target and the "
+                "command_signature parts follow; the instance is the host's session (node id)"},
 
     {.key = MsgId::kCommandArgs, .name = "command_args", .msg_class = MsgClass::kSignedCommand,
      .node_base = kUploadSessions, .node_count = kUploadSessions, .sender = Sender::kHost,
@@ -415,12 +418,32 @@ inline constexpr std::array<MessageDesc, kMessageCount> kMessages{{
      .signals = {{
          uint_sig("session", 0, 8, "the session answered"),
          uint_sig("command", 8, 8, "the command answered"),
-         uint_sig("result", 16, 8, "command/command_codes.hpp: 1 done, 2 counter, 3 busy, ..."),
+         uint_sig("result", 16, 8, "command/command_codes.hpp: 1 done, 3 busy, 4 stale "
+                                   "challenge, ..."),
          uint_sig("detail", 24, 8, "done: 1 if what the board runs changed; busy: the holder"),
-         uint_sig("counter", 32, 32, "the command's counter; query and replayed: the highest "
-                                     "the board accepted"),
+         uint_sig("challenge_tag", 32, 32, "low 32 bits of this board's challenge in the "
+                                           "command answered (0: none)"),
      }},
      .comment = "A board's answer to a signed command, one per addressed board"},
+
+    {.key = MsgId::kCommandNonce, .name = "command_nonce", .msg_class = MsgClass::kSignedCommand,
+     .node_base = 3 * kUploadSessions, .node_count = kUploadSessions, .sender = Sender::kHost,
+     .period_ms = 0, .dlc = 7,
+     .signals = {{
+         uint_sig("strut", 0, 8, "the target whose challenge this is, 0..5"),
+         uint_sig("challenge", 8, 48, "that board's challenge, as its command_challenge said"),
+     }},
+     .comment = "One target's challenge in the signed command record; one per target"},
+
+    {.key = MsgId::kCommandChallenge, .name = "command_challenge",
+     .msg_class = MsgClass::kSignedCommand, .node_base = 72, .node_count = 6,
+     .sender = Sender::kStrutBoard, .period_ms = 0, .dlc = 8,
+     .signals = {{
+         uint_sig("challenge", 0, 48, "random, never 0; good for one verified command within its "
+                                      "lifetime (command.challenge_lifetime_us)"),
+         uint_sig("robot_id", 48, 16, "the robot this board belongs to (command.robot_id)"),
+     }},
+     .comment = "A board's answer to query challenge: what the next signed command must name"},
 }};
 // clang-format on
 

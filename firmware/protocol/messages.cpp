@@ -89,7 +89,7 @@ namespace cmd_begin {
 constexpr MsgId kId = MsgId::kCommandBegin;
 constexpr int kCommand = signal_index(kId, "command");
 constexpr int kTargets = signal_index(kId, "targets");
-constexpr int kCounter = signal_index(kId, "counter");
+constexpr int kRobot = signal_index(kId, "robot_id");
 }  // namespace cmd_begin
 
 namespace cmd_args {
@@ -111,8 +111,20 @@ constexpr int kSession = signal_index(kId, "session");
 constexpr int kCommand = signal_index(kId, "command");
 constexpr int kResult = signal_index(kId, "result");
 constexpr int kDetail = signal_index(kId, "detail");
-constexpr int kCounter = signal_index(kId, "counter");
+constexpr int kTag = signal_index(kId, "challenge_tag");
 }  // namespace cmd_reply
+
+namespace cmd_nonce {
+constexpr MsgId kId = MsgId::kCommandNonce;
+constexpr int kStrut = signal_index(kId, "strut");
+constexpr int kChallenge = signal_index(kId, "challenge");
+}  // namespace cmd_nonce
+
+namespace cmd_challenge {
+constexpr MsgId kId = MsgId::kCommandChallenge;
+constexpr int kChallenge = signal_index(kId, "challenge");
+constexpr int kRobot = signal_index(kId, "robot_id");
+}  // namespace cmd_challenge
 
 namespace begin {
 constexpr MsgId kId = MsgId::kUploadBegin;
@@ -543,7 +555,7 @@ bool encode(const CommandBeginMsg& m, hal::CanFrame& out) {
   f.instance = m.session;
   f.set(cmd_begin::kCommand, m.command);
   f.set(cmd_begin::kTargets, m.targets);
-  f.set(cmd_begin::kCounter, m.counter);
+  f.set(cmd_begin::kRobot, m.robot_id);
   return f.pack(out);
 }
 
@@ -553,7 +565,7 @@ bool decode(const hal::CanFrame& frame, CommandBeginMsg& out) {
   out.session = f.instance;
   out.command = f.u8(cmd_begin::kCommand);
   out.targets = f.u8(cmd_begin::kTargets);
-  out.counter = static_cast<std::uint32_t>(f.get(cmd_begin::kCounter));
+  out.robot_id = static_cast<std::uint16_t>(f.get(cmd_begin::kRobot));
   return true;
 }
 
@@ -604,7 +616,7 @@ bool encode(const CommandReplyMsg& m, hal::CanFrame& out) {
   f.set(cmd_reply::kCommand, m.command);
   f.set(cmd_reply::kResult, m.result);
   f.set(cmd_reply::kDetail, m.detail);
-  f.set(cmd_reply::kCounter, m.counter);
+  f.set(cmd_reply::kTag, m.challenge_tag);
   return f.pack(out);
 }
 
@@ -616,7 +628,41 @@ bool decode(const hal::CanFrame& frame, CommandReplyMsg& out) {
   out.command = f.u8(cmd_reply::kCommand);
   out.result = f.u8(cmd_reply::kResult);
   out.detail = f.u8(cmd_reply::kDetail);
-  out.counter = static_cast<std::uint32_t>(f.get(cmd_reply::kCounter));
+  out.challenge_tag = static_cast<std::uint32_t>(f.get(cmd_reply::kTag));
+  return true;
+}
+
+bool encode(const CommandNonceMsg& m, hal::CanFrame& out) {
+  Fields<cmd_nonce::kId> f;
+  f.instance = m.session;
+  f.set(cmd_nonce::kStrut, m.strut);
+  f.set(cmd_nonce::kChallenge, static_cast<std::int64_t>(m.challenge));
+  return f.pack(out);
+}
+
+bool decode(const hal::CanFrame& frame, CommandNonceMsg& out) {
+  Fields<cmd_nonce::kId> f;
+  if (!f.unpack(frame)) return false;
+  out.session = f.instance;
+  out.strut = f.u8(cmd_nonce::kStrut);
+  out.challenge = static_cast<std::uint64_t>(f.get(cmd_nonce::kChallenge));
+  return true;
+}
+
+bool encode(const CommandChallengeMsg& m, hal::CanFrame& out) {
+  Fields<cmd_challenge::kId> f;
+  f.instance = m.strut;
+  f.set(cmd_challenge::kChallenge, static_cast<std::int64_t>(m.challenge));
+  f.set(cmd_challenge::kRobot, m.robot_id);
+  return f.pack(out);
+}
+
+bool decode(const hal::CanFrame& frame, CommandChallengeMsg& out) {
+  Fields<cmd_challenge::kId> f;
+  if (!f.unpack(frame)) return false;
+  out.strut = f.instance;
+  out.challenge = static_cast<std::uint64_t>(f.get(cmd_challenge::kChallenge));
+  out.robot_id = static_cast<std::uint16_t>(f.get(cmd_challenge::kRobot));
   return true;
 }
 

@@ -173,7 +173,7 @@ struct CommandBeginMsg {
   int session = 0;
   std::uint8_t command = 0;
   std::uint8_t targets = 0;  // bit r: strut r
-  std::uint32_t counter = 0;
+  std::uint16_t robot_id = 0;
   constexpr bool operator==(const CommandBeginMsg&) const = default;
 };
 
@@ -197,8 +197,22 @@ struct CommandReplyMsg {
   std::uint8_t command = 0;
   std::uint8_t result = 0;
   std::uint8_t detail = 0;
-  std::uint32_t counter = 0;
+  std::uint32_t challenge_tag = 0;
   constexpr bool operator==(const CommandReplyMsg&) const = default;
+};
+
+struct CommandNonceMsg {
+  int session = 0;
+  std::uint8_t strut = 0;
+  std::uint64_t challenge = 0;  // 48 bits
+  constexpr bool operator==(const CommandNonceMsg&) const = default;
+};
+
+struct CommandChallengeMsg {
+  int strut = 0;
+  std::uint64_t challenge = 0;  // 48 bits
+  std::uint16_t robot_id = 0;
+  constexpr bool operator==(const CommandChallengeMsg&) const = default;
 };
 
 // encode: false when the instance (strut / node) is out of the message's range.
@@ -224,6 +238,8 @@ bool encode(const CommandBeginMsg& m, hal::CanFrame& out);
 bool encode(const CommandArgsMsg& m, hal::CanFrame& out);
 bool encode(const CommandSignatureMsg& m, hal::CanFrame& out);
 bool encode(const CommandReplyMsg& m, hal::CanFrame& out);
+bool encode(const CommandNonceMsg& m, hal::CanFrame& out);
+bool encode(const CommandChallengeMsg& m, hal::CanFrame& out);
 
 bool decode(const hal::CanFrame& f, EstopMsg& out);
 bool decode(const hal::CanFrame& f, StrutStatusMsg& out);
@@ -246,5 +262,7 @@ bool decode(const hal::CanFrame& f, CommandBeginMsg& out);
 bool decode(const hal::CanFrame& f, CommandArgsMsg& out);
 bool decode(const hal::CanFrame& f, CommandSignatureMsg& out);
 bool decode(const hal::CanFrame& f, CommandReplyMsg& out);
+bool decode(const hal::CanFrame& f, CommandNonceMsg& out);
+bool decode(const hal::CanFrame& f, CommandChallengeMsg& out);
 
 }  // namespace sb::fw::proto

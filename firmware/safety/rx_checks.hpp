@@ -27,9 +27,9 @@ inline constexpr std::uint64_t kGoalPeriod_us = period_us(proto::MsgId::kGoal);
 // The navigator sends one goal a period; a second allows for its timing jitter. More is a flood
 // that could steer the robot faster than any navigator does.
 inline constexpr int kGoalFramesPerPeriod = 2;
-// A signed command is kCommandFrames frames sent in one burst; two hosts' whole commands may land
-// in one status period (one cycle). More is a flood aimed at the signature checks.
-inline constexpr int kCommandFramesPerCycle = 2 * command::kCommandFrames;
+// A signed command is at most kMaxCommandFrames frames sent in one burst; two hosts' whole commands
+// may land in one status period (one cycle). More is a flood aimed at the signature checks.
+inline constexpr int kCommandFramesPerCycle = 2 * command::kMaxCommandFrames;
 // A pool query is one frame, answered over the next cycles from a summary (upload_server.hpp);
 // a host sends one and repeats it only after a timeout. Two hosts' in one status period (one
 // cycle) are allowed; more is a flood.

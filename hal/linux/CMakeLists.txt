@@ -1,6 +1,7 @@
 # Linux backends of the hal interfaces, the ones the strut boards run: SocketCAN (real or vcan),
 # CLOCK_MONOTONIC, the crash-safe file-backed A/B policy store, Ed25519 verification
-# (libsodium; Debian libsodium-dev), and the watchdog (/dev/watchdog or systemd's notify socket).
+# (libsodium; Debian libsodium-dev), getrandom(2), and the watchdog (/dev/watchdog or systemd's
+# notify socket).
 add_library(sb_hal_linux STATIC
   open_error.cpp
   monotonic_clock.cpp
@@ -9,6 +10,7 @@ add_library(sb_hal_linux STATIC
   file_policy_store.cpp
   posix_file_ops.cpp
   sodium_signature_verifier.cpp
+  getrandom_entropy.cpp
   dev_watchdog.cpp
   systemd_watchdog.cpp)
 # No exceptions, like the firmware. RTTI stays on: these classes' vtables (and so their typeinfo)

@@ -6,7 +6,11 @@
 #include <array>
 #include <cerrno>
 #include <cstring>
+#include <iterator>
 #include <new>
+#include <string_view>
+
+#include "hal/crc32.hpp"
 
 namespace sb::hal {
 
@@ -18,16 +22,17 @@ constexpr const char* kMarkerName = "active";
 constexpr const char* kMarkerTempName = "active.tmp";
 constexpr const char* kKeyName = "key.bin";
 constexpr const char* kKeyTempName = "key.bin.tmp";
-constexpr const char* kCounterName = "counter";
-constexpr const char* kCounterTempName = "counter.tmp";
 constexpr const char* kSafetyName = "safety";
 constexpr const char* kSafetyTempName = "safety.tmp";
-// Every file the store keeps: a directory with none of them is a new board's.
+// Every file the store keeps: a directory with none of them is a new board's. "counter" held the
+// signed commands' counter before they took challenges; a store that has one is not blank.
 constexpr std::array<const char*, 6> kStoreFiles = {kSlotNames[0], kSlotNames[1], kMarkerName,
-                                                    kKeyName,      kCounterName,  kSafetyName};
-constexpr std::size_t kCounterBytes = 4;
-// The longest valid marker, "1 0\n", and one byte more to tell a longer file from it.
-constexpr std::size_t kMarkerReadBytes = 5;
+                                                    kKeyName,      "counter",     kSafetyName};
+// The marker's checksum field: " crc32=" and eight lowercase hex digits of the order's text.
+constexpr std::string_view kMarkerCrcTag = " crc32=";
+constexpr std::size_t kMarkerCrcDigits = 8;
+// The longest valid marker, "1 0 crc32=xxxxxxxx\n", and one byte more to tell a longer file.
+constexpr std::size_t kMarkerReadBytes = 3 + kMarkerCrcTag.size() + kMarkerCrcDigits + 2;
 // A short read or write moves at least one byte, and nothing here is larger than this.
 constexpr int kMaxIoCalls = static_cast<int>(kPolicySlotBytes) + 2;
 
@@ -63,6 +68,21 @@ bool slot_digit(std::uint8_t c) {
   return c >= '0' && c < '0' + kPolicySlots;
 }
 
+constexpr char kHexDigits[] = "0123456789abcdef";
+
+// The order's text: "1 0", "0", or "-" (nothing active).
+std::size_t order_text(int newest, int previous, std::span<std::uint8_t, 3> out) {
+  if (newest < 0) {
+    out[0] = '-';
+    return 1;
+  }
+  out[0] = static_cast<std::uint8_t>('0' + newest);
+  if (previous < 0) return 1;
+  out[1] = ' ';
+  out[2] = static_cast<std::uint8_t>('0' + previous);
+  return 3;
+}
+
 }  // namespace
 
 FilePolicyStoreOpenResult FilePolicyStore::open(const char* directory, FileOps& ops) {
@@ -95,7 +115,6 @@ FilePolicyStoreOpenResult FilePolicyStore::open(const char* directory, FileOps& 
   for (const char* tmp : kSlotTempNames) ops.unlinkat(fd, tmp);
   ops.unlinkat(fd, kMarkerTempName);
   ops.unlinkat(fd, kKeyTempName);
-  ops.unlinkat(fd, kCounterTempName);
   ops.unlinkat(fd, kSafetyTempName);
 
   result.store.reset(new (std::nothrow) FilePolicyStore(ops, fd));
@@ -105,7 +124,6 @@ FilePolicyStoreOpenResult FilePolicyStore::open(const char* directory, FileOps& 
     return result;
   }
   result.store->read_marker();
-  result.store->read_counter();
   result.store->blank_ = true;
   for (const char* name : kStoreFiles) {
     const int f = ops.openat(fd, name, O_RDONLY, 0);
@@ -124,41 +142,48 @@ FilePolicyStore::~FilePolicyStore() {
 
 void FilePolicyStore::read_marker() {
   order_[0] = order_[1] = -1;
+  order_damaged_ = false;
   std::array<std::uint8_t, kMarkerReadBytes> text{};
   const std::size_t n = read_file(kMarkerName, text);
-  // The newline is optional; anything else but one or two distinct slot digits is no marker.
+  // Anything but an order, its checksum and a newline is damaged: the built-in pool runs. Only a
+  // marker that is not there at all is no damage: nothing was ever activated.
+  order_damaged_ = true;
+  if (n == 0) {
+    const int fd = ops_.openat(dir_fd_, kMarkerName, O_RDONLY, 0);
+    if (fd >= 0) {
+      ops_.close(fd);
+    } else if (errno == ENOENT) {
+      order_damaged_ = false;
+    }
+    return;
+  }
   std::size_t len = n;
-  if (len > 0 && text[len - 1] == '\n') --len;
-  if (len == 1 && slot_digit(text[0])) {
-    order_[0] = text[0] - '0';
-  } else if (len == 3 && slot_digit(text[0]) && text[1] == ' ' && slot_digit(text[2]) &&
-             text[0] != text[2]) {
-    order_[0] = text[0] - '0';
-    order_[1] = text[2] - '0';
+  if (len > text.size() - 1 || text[len - 1] != '\n') return;
+  --len;
+  if (len < kMarkerCrcTag.size() + kMarkerCrcDigits) return;
+  const std::size_t order_len = len - kMarkerCrcTag.size() - kMarkerCrcDigits;
+  const std::span<const std::uint8_t> order(text.data(), order_len);
+  const std::span<const std::uint8_t> tag(text.data() + order_len, kMarkerCrcTag.size());
+  if (!std::equal(tag.begin(), tag.end(), kMarkerCrcTag.begin())) return;
+  std::uint32_t crc = 0;
+  for (std::size_t i = 0; i < kMarkerCrcDigits; ++i) {
+    const std::uint8_t c = text[order_len + kMarkerCrcTag.size() + i];
+    const char* digit = std::find(std::begin(kHexDigits), std::end(kHexDigits) - 1, c);
+    if (digit == std::end(kHexDigits) - 1) return;
+    crc = (crc << 4) | static_cast<std::uint32_t>(digit - kHexDigits);
   }
-}
-
-void FilePolicyStore::read_counter() {
-  std::array<std::uint8_t, kCounterBytes + 1> bytes{};
-  counter_ = 0;
-  if (read_file(kCounterName, bytes) != kCounterBytes) return;
-  for (std::size_t i = 0; i < kCounterBytes; ++i) {
-    counter_ |= static_cast<std::uint32_t>(bytes[i]) << (8 * i);
+  if (crc != crc32(order)) return;
+  if (order_len == 1 && order[0] == '-') {
+    order_damaged_ = false;
+  } else if (order_len == 1 && slot_digit(order[0])) {
+    order_[0] = order[0] - '0';
+    order_damaged_ = false;
+  } else if (order_len == 3 && slot_digit(order[0]) && order[1] == ' ' && slot_digit(order[2]) &&
+             order[0] != order[2]) {
+    order_[0] = order[0] - '0';
+    order_[1] = order[2] - '0';
+    order_damaged_ = false;
   }
-}
-
-bool FilePolicyStore::write_command_counter(std::uint32_t counter) {
-  std::array<std::uint8_t, kCounterBytes> bytes{};
-  for (std::size_t i = 0; i < kCounterBytes; ++i) {
-    bytes[i] = static_cast<std::uint8_t>(counter >> (8 * i));
-  }
-  last_errno_ = replace_file(kCounterName, kCounterTempName, bytes);
-  if (last_errno_ == 0) {
-    counter_ = counter;
-  } else {
-    read_counter();  // as for the marker: believe the disk
-  }
-  return last_errno_ == 0;
 }
 
 std::size_t FilePolicyStore::read_file(const char* name, std::span<std::uint8_t> out) const {
@@ -212,20 +237,19 @@ bool FilePolicyStore::activate_builtin() {
 }
 
 bool FilePolicyStore::write_order(int newest, int previous) {
-  std::array<std::uint8_t, 4> text{};
-  std::size_t n = 0;
-  if (newest >= 0) {
-    text[n++] = static_cast<std::uint8_t>('0' + newest);
-    if (previous >= 0) {
-      text[n++] = ' ';
-      text[n++] = static_cast<std::uint8_t>('0' + previous);
-    }
+  std::array<std::uint8_t, kMarkerReadBytes> text{};
+  std::size_t n = order_text(newest, previous, std::span<std::uint8_t, 3>(text.data(), 3));
+  std::uint32_t crc = crc32(std::span<const std::uint8_t>(text.data(), n));
+  for (const char c : kMarkerCrcTag) text[n++] = static_cast<std::uint8_t>(c);
+  for (std::size_t i = 0; i < kMarkerCrcDigits; ++i, crc <<= 4) {
+    text[n++] = static_cast<std::uint8_t>(kHexDigits[crc >> 28]);
   }
   text[n++] = '\n';
   last_errno_ = replace_file(kMarkerName, kMarkerTempName, std::span(text.data(), n));
   if (last_errno_ == 0) {
     order_[0] = newest;
     order_[1] = previous;
+    order_damaged_ = false;
   } else {
     // After a failure the marker on disk is the old one or, if only the directory fsync failed,
     // the new one: believe the disk.

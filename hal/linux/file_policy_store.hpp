@@ -1,9 +1,8 @@
 #pragma once
-// hal::PolicyStore backed by a directory: slot0.bin, slot1.bin, key.bin, counter (the signed
-// commands' counter, 4 bytes little-endian), safety (the e-stop latch's record, the firmware's
-// format) and an `active` marker
-// holding the activation order, newest first: "1 0\n" (slot 1 active, slot 0 before it), "0\n",
-// or "\n" (nothing active: the built-in pool).
+// hal::PolicyStore backed by a directory: slot0.bin, slot1.bin, key.bin, safety (the e-stop
+// latch's record, the firmware's format) and an `active` marker holding the activation order,
+// newest first, and its CRC-32: "1 0 crc32=xxxxxxxx\n" (slot 1 active, slot 0 before it), "0 ...",
+// or "- ..." (nothing active: the built-in pool). A marker that does not check is damaged.
 //
 // Every change replaces a whole file the crash-safe way (write a temp file, fsync it, rename it
 // over the old one, fsync the directory), so a power cut at any byte leaves either the old or the
@@ -54,9 +53,7 @@ class FilePolicyStore final : public PolicyStore {
   bool activate_builtin() override;
   std::size_t read_key_record(std::span<std::uint8_t> out) const override;
   bool write_key_record(std::span<const std::uint8_t> bytes) override;
-  // Read at open() (a missing or malformed file is 0) and kept, like the marker.
-  std::uint32_t command_counter() const override { return counter_; }
-  bool write_command_counter(std::uint32_t counter) override;
+  bool order_damaged() const override { return order_damaged_; }
   std::size_t read_safety_record(std::span<std::uint8_t> out) const override;
   bool write_safety_record(std::span<const std::uint8_t> bytes) override;
   // None of the store's files was there at open(): a new board's directory.
@@ -76,13 +73,12 @@ class FilePolicyStore final : public PolicyStore {
   // Writes the marker for `order`; on success adopts it, on failure believes the disk.
   bool write_order(int newest, int previous);
   void read_marker();
-  void read_counter();
 
   FileOps& ops_;
   int dir_fd_ = -1;
   int order_[2] = {-1, -1};  // activation order, newest first; -1: none
   int last_errno_ = 0;
-  std::uint32_t counter_ = 0;
+  bool order_damaged_ = false;
   bool blank_ = false;
 };
 

@@ -37,6 +37,7 @@ struct Board {
   std::array<fw::test::FakeDrive, 4> drives;
   std::array<fw::test::FakeEndcap, 2> endcaps{};
   fw::test::FakeStore store;
+  fw::test::FakeEntropy entropy;
   std::optional<fw::StrutNode> node;
   std::size_t sent_seen = 0;
   // The model: this board must stand still; a clear it carried out releases it from the next
@@ -48,7 +49,10 @@ struct Board {
 
 struct Robot {
   Robot() {
-    for (int s = 0; s < kBoards; ++s) boards[static_cast<std::size_t>(s)].emplace(clock);
+    for (int s = 0; s < kBoards; ++s) {
+      boards[static_cast<std::size_t>(s)].emplace(clock);
+      at(s).entropy.state = static_cast<std::uint64_t>(s) + 1;  // six boards, six sequences
+    }
   }
   Board& at(int s) { return *boards[static_cast<std::size_t>(s)]; }
 
@@ -66,7 +70,8 @@ struct Robot {
                                      clock,
                                      {&b.drives[0], &b.drives[1], &b.drives[2], &b.drives[3]},
                                      {&b.endcaps[0], &b.endcaps[1]},
-                                     b.store},
+                                     b.store,
+                                     &b.entropy},
                    fw::make_pool(7, fw::test::ramp_targets(0.62f, 0.009f)));
     b.node->set_pool_trust(&verifier, key);
     b.node->init();
@@ -155,7 +160,6 @@ struct Robot {
   const hal::PublicKey key = fw::test::fake_key(3);
   int goal_due = 0;
   std::uint8_t goal_sequence = 0;
-  std::uint32_t counter = 0;
 };
 
 }  // namespace
@@ -218,11 +222,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       case 6:  // the store stops (or starts again) writing
         r.at(board).store.fail_safety = !r.at(board).store.fail_safety;
         break;
-      case 7: {  // a signed clear to every board
-        const fw::command::SignedCommand cmd{.command = fw::command::Command::kClearFaults,
-                                             .targets = 0x3F,
-                                             .session = proto::kHostNode,
-                                             .counter = ++r.counter};
+      case 7: {  // a signed clear to every board, after the challenge round
+        r.to_all(fw::test::challenge_query(0x3F));
+        r.cycle(false);
+        fw::command::SignedCommand cmd{.command = fw::command::Command::kClearFaults,
+                                       .targets = 0x3F,
+                                       .session = proto::kHostNode,
+                                       .robot_id = fw::test::kTestRobot};
+        for (int s = 0; s < kBoards; ++s) {
+          cmd.challenges[static_cast<std::size_t>(s)] = fw::test::sent_challenge(r.at(s).can, s);
+        }
         for (const hal::CanFrame& f : fw::test::fake_signed_command(cmd, r.key)) r.to_all(f);
         break;
       }

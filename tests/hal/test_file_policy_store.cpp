@@ -11,13 +11,16 @@
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "hal/crc32.hpp"
 #include "hal/linux/file_policy_store.hpp"
 #include "tests/hal/allocation_counter.hpp"
 #include "tests/hal/crash_disk.hpp"
@@ -36,6 +39,11 @@ std::vector<std::uint8_t> read_slot(const PolicyStore& store, int slot) {
   std::array<std::uint8_t, kPolicySlotBytes> buffer{};
   const std::size_t n = store.read(slot, buffer);
   return {buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(std::min(n, buffer.size()))};
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 void put_file(const std::string& path, const std::string& content) {
@@ -168,33 +176,77 @@ TEST(FilePolicyStore, TornTempFilesAreIgnoredAndRemoved) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("active.tmp")));
 }
 
-TEST(FilePolicyStore, CorruptOrUnreadableMarkerMeansNoActiveSlot) {
-  for (const std::string content : {"", "2\n", "01", "0\n\n", "x", "\x01", "1 \n"}) {
+// The marker as the store writes it: the order's text, " crc32=" and its CRC-32 in hex.
+std::string marker(const std::string& order) {
+  char crc[9];
+  std::snprintf(
+      crc, sizeof crc, "%08x",
+      sb::crc32(std::span(reinterpret_cast<const std::uint8_t*>(order.data()), order.size())));
+  return order + " crc32=" + crc + "\n";
+}
+
+TEST(FilePolicyStore, AMarkerThatDoesNotCheckIsDamagedAndNothingIsActive) {
+  const std::string kOrders[] = {"0", "1", "1 0", "0 1", "-"};
+  for (const std::string& order : kOrders) {
+    TempDir dir;
+    put_file(dir.file("active"), marker(order));
+    auto store = open_store(dir);
+    ASSERT_TRUE(store);
+    EXPECT_FALSE(store->order_damaged()) << order;
+    EXPECT_EQ(store->active_slot(), order == "-" ? -1 : order[0] - '0') << order;
+    EXPECT_EQ(store->previous_slot(), order.size() == 3 ? order[2] - '0' : -1) << order;
+  }
+  // Every byte of a valid marker changed, one at a time; old markers without a checksum; orders
+  // that are no order even with a good checksum; an empty file, one that cannot be read.
+  std::vector<std::string> damaged;
+  const std::string good = marker("1 0");
+  for (std::size_t i = 0; i < good.size(); ++i) {
+    for (const int flip : {0x01, 0x20, 0x80}) {
+      std::string m = good;
+      m[i] = static_cast<char>(m[i] ^ flip);
+      damaged.push_back(m);
+    }
+  }
+  for (const char* old : {"0\n", "1 0\n", "\n", "1 0 crc32=\n"}) damaged.emplace_back(old);
+  for (const char* order : {"0 0", "1 2", "1  0", "2", "", "01"}) damaged.push_back(marker(order));
+  damaged.push_back(good + "x");
+  damaged.push_back(good.substr(0, good.size() - 1));
+  damaged.emplace_back("");
+  for (const std::string& content : damaged) {
     TempDir dir;
     put_file(dir.file("active"), content);
     auto store = open_store(dir);
     ASSERT_TRUE(store);
+    EXPECT_TRUE(store->order_damaged()) << "marker '" << content << "'";
     EXPECT_EQ(store->active_slot(), -1) << "marker '" << content << "'";
+    EXPECT_EQ(store->previous_slot(), -1) << "marker '" << content << "'";
   }
   TempDir dir;
   std::filesystem::create_directory(dir.file("active"));  // open() works, read() fails
   auto store = open_store(dir);
   ASSERT_TRUE(store);
   EXPECT_EQ(store->active_slot(), -1);
-  for (const std::string content : {"0 0\n", "1 2\n", "1  0\n", "1 0 \n"}) {
-    TempDir bad_dir;
-    put_file(bad_dir.file("active"), content);
-    auto bad_store = open_store(bad_dir);
-    ASSERT_TRUE(bad_store);
-    EXPECT_EQ(bad_store->active_slot(), -1) << "marker '" << content << "'";
-  }
-  for (const std::string content : {"0", "1\n", "1 0\n", "0 1"}) {
-    TempDir ok_dir;
-    put_file(ok_dir.file("active"), content);
-    auto ok_store = open_store(ok_dir);
-    ASSERT_TRUE(ok_store);
-    EXPECT_EQ(ok_store->active_slot(), content[0] - '0');
-  }
+  EXPECT_TRUE(store->order_damaged());
+  // No marker at all: nothing was ever activated, which is no damage.
+  TempDir fresh;
+  EXPECT_FALSE(open_store(fresh)->order_damaged());
+}
+
+TEST(FilePolicyStore, TheMarkerWrittenIsTheOrderWithItsChecksumAndRepairsADamagedOne) {
+  TempDir dir;
+  put_file(dir.file("active"), "1 0\n");  // a marker of the format before the checksum
+  auto store = open_store(dir);
+  ASSERT_TRUE(store);
+  ASSERT_TRUE(store->order_damaged());
+  ASSERT_TRUE(store->write(0, bytes(10, 1)));
+  ASSERT_TRUE(store->activate(0));
+  EXPECT_FALSE(store->order_damaged());
+  EXPECT_EQ(read_file(dir.file("active")), marker("0"));
+  ASSERT_TRUE(store->write(1, bytes(10, 2)));
+  ASSERT_TRUE(store->activate(1));
+  EXPECT_EQ(read_file(dir.file("active")), marker("1 0"));
+  ASSERT_TRUE(store->activate_builtin());
+  EXPECT_EQ(read_file(dir.file("active")), marker("-"));
 }
 
 TEST(FilePolicyStore, StorageFailureReturnsFalseAndKeepsTheOldSlot) {
@@ -319,55 +371,6 @@ TEST(FilePolicyStore, ReadOnlyDirectoryIsAClearError) {
   EXPECT_FALSE(mode.store);
   EXPECT_EQ(mode.error.errno_value, EACCES);
   chmod(dir.file("ro").c_str(), 0755);
-}
-
-// The signed commands' counter (firmware/command): kept across instances like the marker; a
-// missing or malformed file is 0; a failed write keeps the old value, in memory and on disk.
-class FailingFsyncFs final : public FileOps {
- public:
-  int open_directory(const char* path) override { return real.open_directory(path); }
-  int openat(int d, const char* n, int f, mode_t m) override { return real.openat(d, n, f, m); }
-  ssize_t read(int fd, void* b, std::size_t n) override { return real.read(fd, b, n); }
-  ssize_t write(int fd, const void* b, std::size_t n) override { return real.write(fd, b, n); }
-  int fsync(int fd) override {
-    if (fail) {
-      errno = EIO;
-      return -1;
-    }
-    return real.fsync(fd);
-  }
-  int close(int fd) override { return real.close(fd); }
-  int renameat(int d, const char* a, const char* b) override { return real.renameat(d, a, b); }
-  int unlinkat(int d, const char* n) override { return real.unlinkat(d, n); }
-  int access_writable(int dir_fd) override { return real.access_writable(dir_fd); }
-  FileOps& real = posix_file_ops();
-  bool fail = false;
-};
-
-TEST(FilePolicyStore, CommandCounterPersistsAndAFailedWriteKeepsTheOld) {
-  TempDir dir;
-  FailingFsyncFs fs;
-  {
-    auto opened = FilePolicyStore::open(dir.path().c_str(), fs);
-    ASSERT_TRUE(opened.store);
-    EXPECT_EQ(opened.store->command_counter(), 0u);
-    ASSERT_TRUE(opened.store->write_command_counter(0xFFFFFFFEu));
-    fs.fail = true;
-    EXPECT_FALSE(opened.store->write_command_counter(0xFFFFFFFFu));
-    EXPECT_EQ(opened.store->last_errno(), EIO);
-    EXPECT_EQ(opened.store->command_counter(), 0xFFFFFFFEu);
-    fs.fail = false;
-  }
-  auto store = open_store(dir);
-  ASSERT_TRUE(store);
-  EXPECT_EQ(store->command_counter(), 0xFFFFFFFEu);
-  EXPECT_FALSE(std::filesystem::exists(dir.file("counter.tmp")));
-  for (const char* malformed : {"", "\x01\x02\x03", "\x01\x02\x03\x04\x05"}) {
-    put_file(dir.file("counter"), malformed);
-    auto again = open_store(dir);
-    ASSERT_TRUE(again);
-    EXPECT_EQ(again->command_counter(), 0u) << std::string(malformed).size() << " bytes";
-  }
 }
 
 // ---- a power cut at every byte (test::CrashDisk) ------------------------------------------------
@@ -592,7 +595,7 @@ TEST(FilePolicyStore, ReadWriteActivateDoNotAllocate) {
 // content, as fast as it can, and is SIGKILLed at a random moment; whatever it was doing, the
 // next open sees one whole version of each file, and the active slot holds a whole pool.
 // The files a board's store holds have the same sizes on every target (32-bit armhf included):
-// a whole pool record, a whole key record, the order marker as text and a 4-byte counter.
+// a whole pool record, a whole key record, and the order marker as text.
 TEST(FilePolicyStore, FileSizesAreTheRecordsOnEveryTarget) {
   TempDir dir;
   auto store = open_store(dir);
@@ -602,7 +605,6 @@ TEST(FilePolicyStore, FileSizesAreTheRecordsOnEveryTarget) {
   ASSERT_TRUE(store->activate(0));
   ASSERT_TRUE(store->activate(1));
   ASSERT_TRUE(store->write_key_record(bytes(120, 0x33)));
-  ASSERT_TRUE(store->write_command_counter(0x01020304u));
   const auto size_of = [&](const char* name) {
     struct stat st {};
     return ::stat(dir.file(name).c_str(), &st) == 0 ? static_cast<long long>(st.st_size) : -1LL;
@@ -610,15 +612,14 @@ TEST(FilePolicyStore, FileSizesAreTheRecordsOnEveryTarget) {
   EXPECT_EQ(size_of("slot0.bin"), 232);
   EXPECT_EQ(size_of("slot1.bin"), static_cast<long long>(kPolicySlotBytes));
   EXPECT_EQ(size_of("key.bin"), 120);
-  EXPECT_EQ(size_of("active"), 4) << "\"1 0\\n\"";
-  EXPECT_EQ(size_of("counter"), 4);
+  EXPECT_EQ(size_of("active"), 19) << "\"1 0 crc32=xxxxxxxx\\n\"";
   // And they read back whole after a reopen.
   store.reset();
   store = open_store(dir);
   ASSERT_TRUE(store);
   EXPECT_EQ(read_slot(*store, 0), bytes(232, 0x11));
   EXPECT_EQ(read_slot(*store, 1).size(), kPolicySlotBytes);
-  EXPECT_EQ(store->command_counter(), 0x01020304u);
+  EXPECT_EQ(store->active_slot(), 1);
 }
 
 TEST(FilePolicyStore, KillMidWriteLeavesOldOrNewNeverTorn) {

@@ -9,17 +9,23 @@ fault_word() {
   echo "$((16#${line: -2}))"
 }
 
-# replay LOG: every host frame of class 9 (signed commands, ids 0x480..0x4AF) in a candump -L log,
+# replay LOG: every host frame of class 9 (signed commands, ids 0x480..0x4BF) in a candump -L log,
 # sent again in order; prints how many.
 replay() {
   local n=0
   while read -r _ _ frame; do
     local id=${frame%%#*}
-    if [ $((16#$id)) -ge $((16#480)) ] && [ $((16#$id)) -lt $((16#4B0)) ]; then
+    if [ $((16#$id)) -ge $((16#480)) ] && [ $((16#$id)) -lt $((16#4C0)) ]; then
       cansend vcan0 "$frame"
       n=$((n + 1))
     fi
   done <"$1"
   [ "$n" -gt 0 ] || fail "replay: no command frames in $1"
   echo "$n"
+}
+
+# query_challenges: what a host asks first (command_begin of session 10, query, all six), so that
+# every board holds a live challenge, as it would while its key holder works.
+query_challenges() {
+  cansend vcan0 "48A#013F0000"
 }

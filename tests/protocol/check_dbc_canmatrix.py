@@ -7,12 +7,16 @@ import sys
 
 def check_robot_bus(db, check, frame, phys):
     """docs/superball.dbc: the robot bus."""
-    # 48 rolling frames, 5 x 16 upload and 3 x 16 command frames of the host sessions,
-    # 4 x 6 upload answers and 6 command replies.
-    check(len(db.frames) == 206, f"expected 206 frames, got {len(db.frames)}")
-    # Command reply of strut 2: session 10, clear_faults, replayed, counter 0x01020304.
+    # 48 rolling frames, 5 x 16 upload and 4 x 16 command frames of the host sessions,
+    # 4 x 6 upload answers, 6 command replies and 6 challenges.
+    check(len(db.frames) == 228, f"expected 228 frames, got {len(db.frames)}")
+    # Command reply of strut 2: session 10, clear_faults, stale challenge, tag 0x01020304.
     cr = frame(0x4C2).decode(bytearray([10, 5, 4, 0, 4, 3, 2, 1]))
-    check(phys(cr, "counter") == 0x01020304 and phys(cr, "session") == 10, "command_reply")
+    check(phys(cr, "challenge_tag") == 0x01020304 and phys(cr, "session") == 10, "command_reply")
+    # Challenge of strut 5: 0x060504030201, robot 0x0807.
+    ch = frame(0x4CD).decode(bytearray([1, 2, 3, 4, 5, 6, 7, 8]))
+    check(phys(ch, "challenge") == 0x060504030201 and phys(ch, "robot_id") == 0x0807,
+          "command_challenge")
     for r in range(6):
         f = frame(0x080 + r)
         check(f.name == f"STRUT_STATUS_STRUT{r}", f"0x{0x080 + r:03X} is {f.name}")

@@ -9,8 +9,9 @@
 #     clean status frames of its peers: it latches on their e-stop bits (estop_source 251);
 #   - a signed clear while `superball estop` asserts: refused "estop_asserted" by all six, logged;
 #   - a clear by a key the boards do not trust, and the recorded clear replayed: refused;
-#   - a node answering every counter query first with a forged counter: nothing is kept;
-#   - the source stopped, the signed clear: all six carried out, and the robot rolls again.
+#   - the source stopped, a clear while a node answers every challenge query first with forged
+#     challenges: refused as stale where signed with a forged one, then done by all six;
+#   - the signed clear again: all six carried out, and the robot rolls again.
 #   estop_vcan.sh STRUT_FW SUPERBALL TEST_KEY_DIR
 set -euo pipefail
 strut_fw=$1 superball=$2 test_key=$3
@@ -95,7 +96,7 @@ done <"$work/status_all.txt" | head -n 200 >"$work/clean_status.txt" || true
 # --- e-stop while rolling: a source that asserts 1 s and ends -------------------------------------
 sb estop --bus vcan0 --duration 1 >"$work/estop1.txt" 2>&1 || fail "estop: $(cat "$work/estop1.txt")"
 sent=$(sed -n 's/^estop: sent \([0-9]*\) frames.*/\1/p' "$work/estop1.txt")
-[ "${sent:-0}" -ge 9 ] && [ "$sent" -le 12 ] || fail "1 s at 100 ms: $sent frames"
+if [ "${sent:-0}" -lt 9 ] || [ "$sent" -gt 12 ]; then fail "1 s at 100 ms: $sent frames"; fi
 sleep 0.4  # past the assert timeout: nobody asserts any more
 expect_all_held "after the e-stop ended"
 for s in 0 1 2 3 4 5; do
@@ -196,32 +197,30 @@ sleep 0.3
 expect_all_held "after the rogue and the replayed clear"
 echo "rogue key: refused by six; the refused clear replayed ($n frames): nothing released"
 
-# --- a node that answers every counter query first, with a forged counter near the end --------
-# (It used to make the host sign 0xFFFFFFFF, after which no board ever took a command again.)
-for forged in 0xFFFFFFFE 4000000; do
-  # Debian's python3: a version manager's shim takes seconds to start in the sandbox.
-  /usr/bin/python3 "$(dirname "${BASH_SOURCE[0]}")/forge_counter_replies.py" vcan0 "$forged" \
-    >"$work/forger.txt" 2>&1 &
-  forger=$!
-  bg+=("$forger")
-  for _ in $(seq 50); do grep -q listening "$work/forger.txt" && break; sleep 0.1; done
-  rc=0
-  sb clear-faults --bus vcan0 --sign-key "$test_key" >"$work/forged.txt" || rc=$?
-  kill "$forger" 2>/dev/null || true
-  wait "$forger" 2>/dev/null || true
-  [ "$rc" -ne 0 ] || fail "forged counter $forged: exit 0: $(cat "$work/forged.txt")"
-  grep -q "forged answers to query" "$work/forger.txt" || fail "the forger answered nothing"
-  if [ "$forged" = 0xFFFFFFFE ]; then
-    [ "$(grep -c 'near its end' "$work/forged.txt")" -ge 1 ] ||
-      fail "forged counter $forged: $(cat "$work/forged.txt")"
-  else
-    [ "$(grep -c 'counter_jump' "$work/forged.txt")" -ge 1 ] ||
-      fail "forged counter $forged: $(cat "$work/forged.txt")"
-  fi
+# --- a node that answers every challenge query first, with forged challenges -------------------
+# (With counters, a forged answer made the host sign 0xFFFFFFFF, after which no board ever took a
+# command again.) The host signs with the forged challenges first, the boards call them stale,
+# the host signs again with the real ones: the key holder's clear goes through.
+# Debian's python3: a version manager's shim takes seconds to start in the sandbox.
+/usr/bin/python3 "$(dirname "${BASH_SOURCE[0]}")/forge_challenges.py" vcan0 1 \
+  >"$work/forger.txt" 2>&1 &
+forger=$!
+bg+=("$forger")
+for _ in $(seq 50); do grep -q listening "$work/forger.txt" && break; sleep 0.1; done
+sb clear-faults --bus vcan0 --sign-key "$test_key" >"$work/forged.txt" ||
+  fail "clear with a forger: $(cat "$work/forged.txt")"
+kill "$forger" 2>/dev/null || true
+wait "$forger" 2>/dev/null || true
+grep -q "forged answers to query" "$work/forger.txt" || fail "the forger answered nothing"
+[ "$(grep -c ': done.*forged frames' "$work/forged.txt")" -eq 6 ] ||
+  fail "clear with a forger: $(cat "$work/forged.txt")"
+for s in 0 1 2 3 4 5; do
+  [ $(( $(fault_word "$s") & 1 )) -eq 0 ] || fail "strut $s still latched after the forged round"
 done
-expect_all_held "after the forged counter answers"
-echo "forged counter answers (0xFFFFFFFE, 4000000) ahead of the boards: not signed, or refused" \
-  "by the boards (counter_jump); nothing kept"
+echo "forged challenge answers ahead of all six boards: the clear was signed again with the real" \
+  "ones and done by six; nothing locks the key holder out"
+cansend vcan0 "000#010000"  # latched again, for the clear below
+sleep 0.4
 
 # --- the source ended: the signed clear releases all six, and the robot rolls again -------------
 t0=$(date +%s.%N)

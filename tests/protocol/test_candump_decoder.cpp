@@ -156,11 +156,15 @@ TEST(CandumpDecoder, EventAndHousekeepingFrames) {
   EXPECT_EQ(value(h, "estop_source"), 10.0);
   EXPECT_EQ(h.find("state")->value_name, "holding");
   const DecodedFrame cb = through_dbc(proto::CommandBeginMsg{
-      .session = proto::kHostNode, .command = 5, .targets = 0x3F, .counter = 4'000'000'000u});
-  EXPECT_EQ(value(cb, "counter"), 4'000'000'000.0);
+      .session = proto::kHostNode, .command = 5, .targets = 0x3F, .robot_id = 65'000});
+  EXPECT_EQ(value(cb, "robot_id"), 65'000.0);
   EXPECT_EQ(cb.find("command")->value_name, "clear_faults");
   const DecodedFrame cr = through_dbc(proto::CommandReplyMsg{.strut = 2, .result = 4});
-  EXPECT_EQ(cr.find("result")->value_name, "replayed");
+  EXPECT_EQ(cr.find("result")->value_name, "stale_challenge");
+  const DecodedFrame ch = through_dbc(
+      proto::CommandChallengeMsg{.strut = 1, .challenge = 0xFFFF'FFFF'FFFFull, .robot_id = 7});
+  EXPECT_EQ(value(ch, "challenge"), 281'474'976'710'655.0);
+  EXPECT_EQ(value(ch, "robot_id"), 7.0);
 }
 
 TEST(CandumpDecoder, SaysWhatItCannotDecode) {

@@ -11,6 +11,7 @@
 #include "hal/can_port.hpp"
 #include "hal/clock.hpp"
 #include "hal/endcap_sensor.hpp"
+#include "hal/entropy.hpp"
 #include "hal/muscle_drive.hpp"
 #include "hal/policy_store.hpp"
 #include "hal/ram_record.hpp"
@@ -178,6 +179,7 @@ class FakeStore : public hal::PolicyStore {
     active = previous = -1;
     return true;
   }
+  bool order_damaged() const override { return damaged_order; }
   std::size_t read_key_record(std::span<std::uint8_t> out) const override {
     const std::size_t n = std::min(out.size(), key_size);
     std::memcpy(out.data(), key_record.data(), n);
@@ -187,13 +189,6 @@ class FakeStore : public hal::PolicyStore {
     if (bytes.size() > key_record.size()) return false;
     std::memcpy(key_record.data(), bytes.data(), bytes.size());
     key_size = bytes.size();
-    return true;
-  }
-
-  std::uint32_t command_counter() const override { return counter; }
-  bool write_command_counter(std::uint32_t c) override {
-    if (fail_counter) return false;
-    counter = c;
     return true;
   }
 
@@ -207,9 +202,8 @@ class FakeStore : public hal::PolicyStore {
 
   int active = -1;
   int previous = -1;
+  bool damaged_order = false;
   mutable int reads = 0;  // read() calls: what a test proves the control step never does
-  std::uint32_t counter = 0;
-  bool fail_counter = false;
   hal::RamRecord<hal::kSafetyRecordMaxBytes> safety;
   bool fail_safety = false;
   bool blank_store = true;  // false: a store with history, whose missing record was lost
@@ -217,6 +211,31 @@ class FakeStore : public hal::PolicyStore {
   std::array<std::size_t, hal::kPolicySlots> sizes{};
   std::array<std::uint8_t, hal::kKeyRecordMaxBytes> key_record{};
   std::size_t key_size = 0;
+};
+
+// Entropy a test can predict (splitmix64 from a seed); `fail` refuses, as getrandom does before the
+// kernel's pool is ready.
+class FakeEntropy final : public hal::Entropy {
+ public:
+  explicit FakeEntropy(std::uint64_t seed = 1) : state(seed) {}
+  bool fill(std::span<std::uint8_t> out) override {
+    if (fail) return false;
+    ++fills;
+    for (std::size_t i = 0; i < out.size(); i += 8) {
+      state += 0x9E3779B97F4A7C15ull;
+      std::uint64_t z = state;
+      z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+      z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+      z ^= z >> 31;
+      for (std::size_t k = i; k < out.size() && k < i + 8; ++k, z >>= 8) {
+        out[k] = static_cast<std::uint8_t>(z);
+      }
+    }
+    return true;
+  }
+  std::uint64_t state;
+  bool fail = false;
+  int fills = 0;
 };
 
 #if defined(__clang__)

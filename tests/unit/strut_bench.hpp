@@ -6,6 +6,7 @@
 #include "firmware/safety/estop_latch.hpp"
 #include "firmware/strut_node.hpp"
 #include "tests/unit/firmware_fakes.hpp"
+#include "tests/unit/signed_commands.hpp"
 
 namespace sb::fw::test {
 
@@ -32,7 +33,8 @@ struct StrutBench {
                            clock,
                            {&drives[0], &drives[1], &drives[2], &drives[3]},
                            {&endcaps[0], &endcaps[1]},
-                           store},
+                           store,
+                           &entropy},
              builtin, config) {
     for (FakeEndcap& e : endcaps) e.clock = &clock;
     can.clock = &clock;
@@ -55,6 +57,19 @@ struct StrutBench {
   void stop_goal() { have_goal_ = false; }
 
   void push(const hal::CanFrame& f) { can.rx.push(f); }
+  // A signed command the way a host sends one: the challenge query, a cycle in which the board
+  // answers, then `c` naming that challenge, signed by `key`, queued for the next cycle. It does
+  // not allocate (the allocation test sends commands).
+  void push_signed(const command::SignedCommand& c, const hal::PublicKey& key) {
+    push(challenge_query(c.targets, c.session));
+    cycle();
+    const command::SignedCommand named =
+        naming(c, node.strut_id(), sent_challenge(can, node.strut_id()));
+    command::CommandFrames frames{};
+    const int n = command::encode_command_frames(
+        named, fake_sign(command::command_record(named), key), frames);
+    for (int i = 0; i < n; ++i) push(frames[static_cast<std::size_t>(i)]);
+  }
   template <typename Msg>
   void push_msg(const Msg& m) {
     hal::CanFrame f;
@@ -113,6 +128,7 @@ struct StrutBench {
   std::array<FakeDrive, topo::kMusclesPerStrut> drives;
   std::array<FakeEndcap, kEndcapsPerStrut> endcaps{};
   FakeStore store;
+  FakeEntropy entropy;
   StrutNode node;
 
  private:

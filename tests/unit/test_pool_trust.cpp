@@ -4,8 +4,8 @@
 // signed by the robot key; the newest valid activated slot runs, else the built-in pool.
 #include <gtest/gtest.h>
 
-#include "firmware/common/crc32.hpp"
 #include "firmware/control/pool_trust.hpp"
+#include "hal/crc32.hpp"
 #include "tests/unit/fake_verifier.hpp"
 #include "tests/unit/last_status.hpp"
 
@@ -197,6 +197,13 @@ TEST_F(PoolTrustTest, BootRunsTheNewestValidActivatedSlot) {
   boot = select_boot_pool(store, limits, trust, scratch);
   EXPECT_EQ(boot.slot, -1) << "neither: the built-in pool";
   EXPECT_EQ(boot.error, PoolError::kBadCrc);
+  // An activation order the store cannot read back: no slot is guessed, whatever it holds.
+  store.slots[0][kPoolTargetsOffset] ^= 0x04;
+  store.damaged_order = true;
+  boot = select_boot_pool(store, limits, trust, scratch);
+  EXPECT_EQ(boot.slot, -1);
+  EXPECT_EQ(boot.error, PoolError::kOrderDamaged);
+  EXPECT_STREQ(to_string(boot.error), "activation order damaged");
 }
 
 TEST(StrutNodeBoot, AnUnsignedOrForeignStoredPoolFallsBackToTheBuiltInPoolWithTheFault) {

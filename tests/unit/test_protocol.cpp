@@ -337,7 +337,7 @@ TEST(Messages, TypedRoundTrips) {
     EXPECT_EQ(out, in);
   }
   {
-    const CommandBeginMsg in{.session = 15, .command = 2, .targets = 0x3F, .counter = 0xFFFFFFFEu};
+    const CommandBeginMsg in{.session = 15, .command = 2, .targets = 0x3F, .robot_id = 0xFFFE};
     CommandBeginMsg out;
     ASSERT_TRUE(encode(in, f));
     EXPECT_EQ(f.id, (9 << 7) | 15);
@@ -362,14 +362,38 @@ TEST(Messages, TypedRoundTrips) {
     EXPECT_FALSE(encode(CommandSignatureMsg{.session = kUploadSessions}, f));
   }
   {
-    const CommandReplyMsg in{
-        .strut = 5, .session = 10, .command = 5, .result = 4, .detail = 1, .counter = 7};
+    const CommandReplyMsg in{.strut = 5,
+                             .session = 10,
+                             .command = 5,
+                             .result = 4,
+                             .detail = 1,
+                             .challenge_tag = 0xFEDCBA98u};
     CommandReplyMsg out;
     ASSERT_TRUE(encode(in, f));
     EXPECT_EQ(f.id, (9 << 7) | 69);
     ASSERT_TRUE(decode(f, out));
     EXPECT_EQ(out, in);
     EXPECT_FALSE(encode(CommandReplyMsg{.strut = 6}, f));
+  }
+  {
+    // The challenge's 48 bits end to end, the highest one included.
+    const CommandNonceMsg in{.session = 15, .strut = 5, .challenge = 0xFFFF'FFFF'FFFEull};
+    CommandNonceMsg out;
+    ASSERT_TRUE(encode(in, f));
+    EXPECT_EQ(f.id, (9 << 7) | 63);
+    EXPECT_EQ(f.dlc, 7);
+    ASSERT_TRUE(decode(f, out));
+    EXPECT_EQ(out, in);
+    EXPECT_FALSE(encode(CommandNonceMsg{.session = kUploadSessions}, f));
+  }
+  {
+    const CommandChallengeMsg in{.strut = 5, .challenge = 0x8000'0000'0001ull, .robot_id = 0xFFFF};
+    CommandChallengeMsg out;
+    ASSERT_TRUE(encode(in, f));
+    EXPECT_EQ(f.id, (9 << 7) | 77);
+    ASSERT_TRUE(decode(f, out));
+    EXPECT_EQ(out, in);
+    EXPECT_FALSE(encode(CommandChallengeMsg{.strut = 6}, f));
   }
   EXPECT_FALSE(encode(StrutStatusMsg{.strut = 6}, f));
 }

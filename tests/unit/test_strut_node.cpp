@@ -113,20 +113,18 @@ class RollingNode : public testing::Test {
     EXPECT_NE(b.commanded(), before);
   }
 
-  // A clear faults command for `targets` with the next counter, signed by `key`.
+  // A clear faults command for `targets`, signed by `key`.
   void push_clear(std::uint8_t targets, const hal::PublicKey& key) {
-    const command::SignedCommand c{.command = command::Command::kClearFaults,
-                                   .targets = targets,
-                                   .session = proto::kHostNode,
-                                   .counter = ++counter};
-    for (const hal::CanFrame& f : fake_signed_command(c, key)) b.push(f);
+    b.push_signed(command::SignedCommand{.command = command::Command::kClearFaults,
+                                         .targets = targets,
+                                         .session = proto::kHostNode},
+                  key);
   }
 
   static constexpr int kStrut = 1;
   static constexpr int kFace = 4;
   const FakeVerifier verifier;
   const hal::PublicKey kRobotKey = fake_key(3);
-  std::uint32_t counter = 0;
   StrutBench b{kStrut};
 };
 

@@ -70,11 +70,12 @@ TEST(NoAllocation, InitAndStepNeverAllocate) {
       b.silence(round % 6, false);
       if (round % 10 == 3) b.push_msg(proto::EstopMsg{.stop = true});
       if (round % 10 == 6) {
-        const command::SignedCommand clear{.command = command::Command::kClearFaults,
-                                           .targets = 0x3F,
-                                           .session = proto::kHostNode,
-                                           .counter = static_cast<std::uint32_t>(round + 1)};
-        for (const hal::CanFrame& f : fake_signed_command(clear, fake_key(1))) b.push(f);
+        b.can.fail_sends = false;  // the challenge must reach the "host"
+        b.push_signed({.command = command::Command::kClearFaults,
+                       .targets = 0x3F,
+                       .session = proto::kHostNode},
+                      fake_key(1));
+        ++steps;  // the challenge round's cycle
       }
       hal::CanFrame junk;
       junk.id = 0x3FF;

@@ -25,13 +25,13 @@ constexpr int kStrut = 2;
 constexpr int kFace = 4;
 constexpr std::uint8_t kSource = 42;
 
-// A clear faults to all six, signed with `key`, queued for the bench's board.
-void push_signed_clear(StrutBench& b, const hal::PublicKey& key, std::uint32_t counter) {
-  const command::SignedCommand c{.command = command::Command::kClearFaults,
-                                 .targets = 0x3F,
-                                 .session = proto::kHostNode,
-                                 .counter = counter};
-  for (const hal::CanFrame& f : fake_signed_command(c, key)) b.push(f);
+// A clear faults to all six, signed with `key`, queued for the bench's board (after the
+// challenge round's cycle).
+void push_signed_clear(StrutBench& b, const hal::PublicKey& key) {
+  b.push_signed(
+      command::SignedCommand{
+          .command = command::Command::kClearFaults, .targets = 0x3F, .session = proto::kHostNode},
+      key);
 }
 
 class EstopNode : public testing::Test {
@@ -60,7 +60,7 @@ class EstopNode : public testing::Test {
     run(3);
     return b.commanded() != before;
   }
-  void push_clear() { push_signed_clear(b, kRobotKey, ++counter); }
+  void push_clear() { push_signed_clear(b, kRobotKey); }
   void push_estop() {
     b.push_msg(proto::EstopMsg{.stop = true, .sequence = seq++, .source_node = kSource});
   }
@@ -81,7 +81,6 @@ class EstopNode : public testing::Test {
   StrutBench b{kStrut};
   const FakeVerifier verifier;
   const hal::PublicKey kRobotKey = fake_key(3);
-  std::uint32_t counter = 0;
   std::uint8_t seq = 0;
   std::vector<proto::HeartbeatMsg> heartbeats;
 };
@@ -173,8 +172,9 @@ TEST_F(EstopNode, ARepeatingSourceLatchesIsNamedAndKeepsTheClearRefused) {
   ASSERT_FALSE(heartbeats.empty());
   EXPECT_EQ(heartbeats.back().estop_source, kSource);
   EXPECT_EQ(heartbeats.back().state, proto::NodeState::kEstopped);
-  // It stops: 300 ms after its last frame a clear is refused, 10 ms later it is carried out.
-  run(static_cast<int>(kEstopAssertTimeout_us / 10'000) - 10);
+  // It stops: 300 ms after its last frame a clear is refused, 10 ms later it is carried out (the
+  // challenge round before each clear takes a cycle).
+  run(static_cast<int>(kEstopAssertTimeout_us / 10'000) - 11);
   push_clear();
   run();
   EXPECT_EQ(b.node.commands().stats().last_result, command::Result::kEstopAsserted);
@@ -320,7 +320,7 @@ TEST(EstopNodeStore, LostOrUnwritableSafetyStateKeepsTheBoardStoppedUntilASigned
     EXPECT_EQ(b.node.telemetry().safety_write_failed, c.fail_writes);
     EXPECT_TRUE(b.node.telemetry().estop_latched);
     EXPECT_EQ(b.node.telemetry().fault_word & kFaultEstop, kFaultEstop) << "and says why";
-    push_signed_clear(b, key, 1);
+    push_signed_clear(b, key);
     b.cycle(2);
     EXPECT_EQ(b.node.commands().stats().last_result,
               c.clear_releases ? command::Result::kDone : command::Result::kStoreFailed);
@@ -410,7 +410,7 @@ TEST(EstopNodeWorker, AnEstopFrameWhileTheClearIsCarriedOutSurvivesIt) {
   b.push_msg(proto::EstopMsg{.stop = true, .sequence = seq++, .source_node = kSource});
   cycle_and_work(40);  // latched and stored; the source stops
   ASSERT_EQ(stored_record(b.store).latched, true);
-  push_signed_clear(b, key, 1);
+  push_signed_clear(b, key);
   b.cycle();  // the clear is judged and handed to the worker
   ASSERT_TRUE(worker.pending());
   b.push_msg(proto::EstopMsg{.stop = true, .sequence = seq++, .source_node = kSource});

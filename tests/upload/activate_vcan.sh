@@ -26,20 +26,26 @@ for v in 4242 4343 4444; do
 done
 sb keys generate "$work/rogue" >/dev/null
 
+fw_args=()  # more strut-fw arguments for the next start
 start() {  # start STRUT...: strut-fw with the store $work/hil/strutN (what hil run --store uses)
   for s in "$@"; do
     mkdir -p "$work/hil/strut$s"
     "$strut_fw" --bus vcan0 --strut "$s" --store "$work/hil/strut$s" --duration 120 \
-      2>>"$work/fw$s.err" &
+      "${fw_args[@]}" 2>>"$work/fw$s.err" &
     pids[s]=$!
   done
   sleep 0.5
+}
+marker_slot() {  # marker_slot S: the newest slot in strut S's activation marker ("0 crc32=...")
+  cut -d' ' -f1 "$work/hil/strut$1/active"
 }
 running_version() {  # running_version: the six boards' pool versions (low 16) from `pools`
   sb pools --bus vcan0 --json | jq -r '[.boards[].running.version_low16] | map(tostring) | join(",")'
 }
 
 start 0 1 2 3 4 5
+# Every board listens before the silent tool's frame goes out (a loaded machine starts them late).
+for s in 0 1 2 3 4 5; do fault_word "$s" >/dev/null; done
 
 # --- a silent second tool holds the boards: busy, with its session ------------------------------
 # upload_begin of session 12 to all six: size 232, version 1, CRC 0 (payload word 0x3A3F | 1<<16).
@@ -68,7 +74,7 @@ sb pools --bus vcan0 --json >"$work/pools.json" || fail "pools --json after acti
 jq -e '[.boards[].slots[0] | .signer == "robot_key" and .origin == "evol" and .role == "active"] | all' \
   "$work/pools.json" >/dev/null || fail "pools: signer/origin/role of slot 0: $(cat "$work/pools.json")"
 for s in 0 1 2 3 4 5; do
-  [ "$(cat "$work/hil/strut$s/active")" = "0" ] || fail "strut $s marker: $(cat "$work/hil/strut$s/active")"
+  [ "$(marker_slot "$s")" = "0" ] || fail "strut $s marker: $(cat "$work/hil/strut$s/active")"
 done
 echo "upload + activation of six boards: upload $(jq .elapsed_s "$work/act.json") s," \
   "activation $(jq .activation.elapsed_s "$work/act.json") s, $(jq .frames_sent "$work/act.json")" \
@@ -104,7 +110,7 @@ wait "$killer" || fail "strut 2 was not killed mid-transfer"
 grep -q "^strut 2: \(timed out\|aborted\)" "$work/killed.txt" || fail "killed: $(cat "$work/killed.txt")"
 start 2
 cmp -s "$work/hil/strut2/slot1.bin" "$work/p4343.bin" || fail "strut 2: slot 1 changed by a cut upload"
-[ "$(cat "$work/hil/strut2/active")" = "0" ] || fail "strut 2: marker changed"
+[ "$(marker_slot 2)" = "0" ] || fail "strut 2: marker changed"
 [ "$(running_version)" = "4242,4242,4242,4242,4242,4242" ] || fail "after the kill: $(running_version)"
 rc=0
 sb activate --bus vcan0 "$work/p4444.json" --sign-key "$test_key" >"$work/partial.txt" || rc=$?
@@ -125,15 +131,21 @@ kill "${bg[0]}" 2>/dev/null || true
 timeout 3 candump -L vcan0,4C0:7C0 >"$work/replies.log" &
 listener=$!
 sleep 0.2
+query_challenges  # the boards hold a live challenge, which the recording does not name
+sleep 0.05
 n=$(replay "$work/commands.log")
 sleep 0.5
 kill "$listener" 2>/dev/null || true
 wait "$listener" 2>/dev/null || true
 [ "$(running_version)" = "4242,4242,4242,4242,4242,4242" ] || fail "after the replay: $(running_version)"
-# command_reply payload byte 2 is the result: 04 replayed.
-replayed=$(awk '{split($3, f, "#"); if (substr(f[2], 5, 2) == "04") n++} END {print n + 0}' "$work/replies.log")
+# command_reply (0x4C0..0x4C5) payload byte 2 is the result: 04 stale_challenge.
+stale() {
+  awk '{split($3, f, "#"); if (f[1] < "4C8" && substr(f[2], 5, 2) == "04") n++} END {print n + 0}' "$1"
+}
+replayed=$(stale "$work/replies.log")
 [ "$replayed" -ge 6 ] || fail "replayed answers: $replayed: $(cat "$work/replies.log")"
-echo "replayed $n recorded command frames: $replayed answers 'replayed', nothing changed"
+echo "replayed $n recorded command frames with live challenges held: $replayed answers" \
+  "'stale_challenge', nothing changed"
 
 # --- clear faults: signed, not replayable, not by a rogue ----------------------------------------
 cansend vcan0 "000#010000"
@@ -149,6 +161,7 @@ kill "$rec" 2>/dev/null || true
 [ $(( $(fault_word 3) & 1 )) -eq 0 ] || fail "clear-faults did not release the e-stop"
 cansend vcan0 "000#010000"
 sleep 0.1
+query_challenges
 replay "$work/clear.log" >/dev/null
 sleep 0.3
 [ $(( $(fault_word 3) & 1 )) -eq 1 ] || fail "a replayed clear-faults released the e-stop"
@@ -162,7 +175,7 @@ sleep 0.1
 [ $(( $(fault_word 3) & 1 )) -eq 0 ] || fail "the last clear did not release the e-stop"
 echo "clear-faults: signed ok; replayed and rogue refused"
 
-# --- a reboot keeps the counter (and the latch): the recorded clear is still refused --------------
+# --- after a reboot (no challenge kept anywhere) the recorded clear is still refused ---------------
 for s in 0 1 2 3 4 5; do kill "${pids[$s]}"; done
 wait "${pids[@]}" 2>/dev/null || true
 start 0 1 2 3 4 5
@@ -171,11 +184,38 @@ sleep 0.1
 replay "$work/clear.log" >/dev/null
 sleep 0.3
 [ $(( $(fault_word 3) & 1 )) -eq 1 ] || fail "after a reboot a replayed clear-faults released the e-stop"
-# The latch is kept in the stores too: the boards that run the activated pool below must be
-# cleared first, once the frame no longer asserts.
-sleep 0.4
-sb clear-faults --bus vcan0 --sign-key "$test_key" >"$work/clear2.txt" ||
-  fail "clear before the hil run: $(cat "$work/clear2.txt")"
+
+# --- boards of another robot that trust the same key: robot 1's commands are not theirs ---------
+for s in 0 1 2 3 4 5; do kill "${pids[$s]}"; done
+wait "${pids[@]}" 2>/dev/null || true
+echo "command.robot_id = 2" >"$work/robot2.conf"
+fw_args=(--config "$work/robot2.conf")
+start 0 1 2 3 4 5
+fw_args=()
+sleep 0.4  # the e-stop frame no longer asserts; the latch is in the stores
+timeout 2 candump -L vcan0,4C0:7F8 >"$work/robot2.log" &
+listener=$!
+sleep 0.2
+query_challenges
+replay "$work/clear.log" >/dev/null
+wait "$listener" 2>/dev/null || true
+# command_reply payload byte 2: 0C wrong_robot.
+wrong=$(awk '{split($3, f, "#"); if (substr(f[2], 5, 2) == "0C") n++} END {print n + 0}' "$work/robot2.log")
+[ "$wrong" -ge 6 ] || fail "robot 1's clear at robot 2: $wrong wrong_robot: $(cat "$work/robot2.log")"
+[ $(( $(fault_word 3) & 1 )) -eq 1 ] || fail "robot 1's recorded clear released robot 2"
+rc=0
+sb clear-faults --bus vcan0 --sign-key "$test_key" --robot-id 1 >"$work/robot1.txt" || rc=$?
+[ "$rc" -ne 0 ] || fail "clear for robot 1 at robot 2: exit 0"
+[ "$(grep -c 'names robot 2' "$work/robot1.txt")" -eq 6 ] || fail "robot 1: $(cat "$work/robot1.txt")"
+[ $(( $(fault_word 3) & 1 )) -eq 1 ] || fail "a clear for robot 1 released robot 2"
+sb clear-faults --bus vcan0 --sign-key "$test_key" --robot-id 2 --json >"$work/robot2.json" ||
+  fail "clear for robot 2: $(cat "$work/robot2.json")"
+jq -e '.ok and ([.boards[] | select(.robot_id == 2 and .ok)] | length == 6)' "$work/robot2.json" \
+  >/dev/null || fail "clear for robot 2: $(cat "$work/robot2.json")"
+sleep 0.1
+[ $(( $(fault_word 3) & 1 )) -eq 0 ] || fail "the clear for robot 2 did not release it"
+echo "robot 2 (same key): robot 1's recorded clear refused by six (wrong_robot), a clear for" \
+  "robot 1 not signed, the clear for robot 2 done by six"
 for s in 0 1 2 3 4 5; do kill "${pids[$s]}"; done
 wait "${pids[@]}" 2>/dev/null || true
 pids=()

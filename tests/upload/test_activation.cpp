@@ -27,6 +27,7 @@ class SixBoards final : public HostBus {
   SixBoards() {
     for (int s = 0; s < 6; ++s) {
       boards.push_back(std::make_unique<StrutBench>(s));
+      boards.back()->entropy.state = static_cast<std::uint64_t>(s) + 1;
       boards.back()->node.set_pool_trust(&verifier, kRobot);
       EXPECT_TRUE(boards.back()->node.init());
     }
@@ -89,7 +90,7 @@ TEST(Activation, EveryBoardHoldingThePoolSwitches) {
   SixBoards bus;
   const fw::Pool p = bus.put_everywhere(4242);
   const ActivationReport r =
-      activate_all_or_none(bus, p.version, p.crc32, kAll, signer(kRobot), fw::proto::kHostNode);
+      activate_all_or_none(bus, p.version, p.crc32, kAll, signer(kRobot), CommandClientConfig{});
   EXPECT_TRUE(r.ok);
   EXPECT_TRUE(r.attempted);
   EXPECT_FALSE(r.rolled_back);
@@ -100,10 +101,10 @@ TEST(Activation, EveryBoardHoldingThePoolSwitches) {
   for (const auto& b : bus.boards) EXPECT_EQ(b->store.active, 0);
   // Again: nothing to change, still all ok.
   const ActivationReport again =
-      activate_all_or_none(bus, p.version, p.crc32, kAll, signer(kRobot), fw::proto::kHostNode);
+      activate_all_or_none(bus, p.version, p.crc32, kAll, signer(kRobot), CommandClientConfig{});
   EXPECT_TRUE(again.ok);
   EXPECT_EQ(again.boards[3].text, "already active");
-  EXPECT_GT(again.counter, r.counter);
+  EXPECT_EQ(again.robot_id, fw::test::kTestRobot);
 }
 
 TEST(Activation, OneBoardHoldingAnotherVersionStopsItForAll) {
@@ -112,7 +113,7 @@ TEST(Activation, OneBoardHoldingAnotherVersionStopsItForAll) {
   const fw::Pool other = fw::make_pool(4343, fw::test::ramp_targets(0.8f, 0.001f));
   ASSERT_TRUE(bus.boards[4]->store.write(0, fw::test::fake_signed_record(other, kRobot)));
   const ActivationReport r =
-      activate_all_or_none(bus, p.version, p.crc32, kAll, signer(kRobot), fw::proto::kHostNode);
+      activate_all_or_none(bus, p.version, p.crc32, kAll, signer(kRobot), CommandClientConfig{});
   EXPECT_FALSE(r.ok);
   EXPECT_FALSE(r.attempted);
   EXPECT_EQ(r.boards[4].text.rfind("does not hold version 4242", 0), 0u) << r.boards[4].text;
@@ -120,7 +121,9 @@ TEST(Activation, OneBoardHoldingAnotherVersionStopsItForAll) {
   EXPECT_EQ(r.boards[0].text, "holds it; not activated (another board does not)");
   bus.pause_ms(20);
   EXPECT_EQ(bus.versions(), kBuiltin);
-  for (const auto& b : bus.boards) EXPECT_EQ(b->store.counter, 0u) << "no command was sent";
+  for (const auto& b : bus.boards) {
+    EXPECT_EQ(b->node.commands().stats().challenges_drawn, 0u) << "no command was sent";
+  }
 }
 
 TEST(Activation, ABoardThatRefusesAfterTheCheckRollsTheOthersBack) {
@@ -134,7 +137,7 @@ TEST(Activation, ABoardThatRefusesAfterTheCheckRollsTheOthersBack) {
   bus.pause_ms(100);
   ASSERT_EQ(rolling.node.telemetry().fault_word, 0) << "rolling";
   const ActivationReport r =
-      activate_all_or_none(bus, p.version, p.crc32, kAll, signer(kRobot), fw::proto::kHostNode);
+      activate_all_or_none(bus, p.version, p.crc32, kAll, signer(kRobot), CommandClientConfig{});
   EXPECT_FALSE(r.ok);
   EXPECT_TRUE(r.attempted);
   EXPECT_TRUE(r.rolled_back);
@@ -149,7 +152,7 @@ TEST(Activation, ARogueKeySwitchesNobody) {
   SixBoards bus;
   const fw::Pool p = bus.put_everywhere(4242);
   const ActivationReport r = activate_all_or_none(bus, p.version, p.crc32, kAll,
-                                                  signer(fake_key(9)), fw::proto::kHostNode);
+                                                  signer(fake_key(9)), CommandClientConfig{});
   EXPECT_FALSE(r.ok);
   EXPECT_FALSE(r.rolled_back) << "nobody switched";
   for (const ActivationBoard& b : r.boards) EXPECT_EQ(b.text, "refused: bad_signature");

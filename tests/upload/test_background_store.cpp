@@ -22,7 +22,7 @@ class BackgroundStore : public testing::Test {
  protected:
   BackgroundStore()
       : upload(kStrut, can, store, trust, RestLengthLimits{}, UploadConfig{}),
-        commands(kStrut, can, store, trust, RestLengthLimits{}, CommandConfig{}) {
+        commands(kStrut, can, store, trust, RestLengthLimits{}, CommandConfig{}, &entropy) {
     trust.verifier = &verifier;
     trust.robot_key = kRobot;
     upload.set_worker(worker);
@@ -55,6 +55,7 @@ class BackgroundStore : public testing::Test {
   std::uint64_t now = 1'000'000;
   FakeCanPort can;
   FakeStore store;
+  FakeEntropy entropy;
   FakeVerifier verifier;
   PoolTrust trust;
   ManualWorker worker;
@@ -121,12 +122,13 @@ TEST_F(BackgroundStore, ACommandWaitsForTheUploadsWriteThenRunsOnTheWorker) {
   send_upload();  // into slot 1
   tick();
   ASSERT_EQ(worker.started, 1);
-  const command::SignedCommand activate{.command = command::Command::kActivate,
-                                        .targets = 0x3F,
-                                        .session = kSession,
-                                        .counter = 1,
-                                        .pool_version = pool.version,
-                                        .pool_crc32 = pool.crc32};
+  commands.on_frame(challenge_query(0x3F), now);
+  const command::SignedCommand activate = naming({.command = command::Command::kActivate,
+                                                  .targets = 0x3F,
+                                                  .session = kSession,
+                                                  .pool_version = pool.version,
+                                                  .pool_crc32 = pool.crc32},
+                                                 kStrut, sent_challenge(can, kStrut));
   for (const hal::CanFrame& fr : fake_signed_command(activate, kRobot)) commands.on_frame(fr, now);
   tick();
   EXPECT_EQ(worker.started, 1) << "one job at a time";
@@ -138,7 +140,6 @@ TEST_F(BackgroundStore, ACommandWaitsForTheUploadsWriteThenRunsOnTheWorker) {
   EXPECT_TRUE(sent_of<proto::CommandReplyMsg>(can).empty());
   worker.run_pending();
   EXPECT_EQ(store.active, 0);
-  EXPECT_EQ(store.counter, 1u);
   tick();
   EXPECT_EQ(effect, CommandEffect::kPoolChanged);
   EXPECT_EQ(commands.boot_pool().slot, 0);

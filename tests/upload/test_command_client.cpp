@@ -1,7 +1,8 @@
 // The host's side of the signed commands (tools/upload/command_client.hpp) against six boards'
-// CommandServers, without a bus: the counter is one above the highest any board holds; a lost
-// reply is asked again and the board does nothing twice; a board silent to the counter query
-// stops the command before anything is signed; a rogue signer changes nothing.
+// CommandServers, without a bus: each board's challenge in one signed record; a lost reply is
+// asked again and the board does nothing twice; a board silent to the query, without entropy or
+// of another robot stops the command before anything is signed; forged challenge answers lock no
+// board out; a rogue signer changes nothing.
 #include <gtest/gtest.h>
 
 #include <optional>
@@ -10,6 +11,7 @@
 #include "firmware/protocol/bus_load.hpp"
 #include "tests/unit/fake_verifier.hpp"
 #include "tests/unit/firmware_fakes.hpp"
+#include "tests/unit/signed_commands.hpp"
 #include "tools/upload/command_client.hpp"
 
 namespace sb::upload {
@@ -25,10 +27,12 @@ CommandSigner fake_signer(const hal::PublicKey& key) {
 }
 
 struct Board {
-  explicit Board(int strut, const fw::PoolTrust& trust)
-      : server(strut, can, store, trust, fw::RestLengthLimits{}, fw::CommandConfig{}) {}
+  Board(int strut, const fw::PoolTrust& trust, const fw::CommandConfig& config = {})
+      : entropy(static_cast<std::uint64_t>(strut) + 1),
+        server(strut, can, store, trust, fw::RestLengthLimits{}, config, &entropy) {}
   fw::test::FakeCanPort can;
   fw::test::FakeStore store;
+  fw::test::FakeEntropy entropy;
   fw::CommandServer server;
   int effects = 0;
   bool silent = false;   // hears nothing
@@ -84,59 +88,116 @@ class CommandClientTest : public testing::Test {
   std::array<std::optional<Board>, 6> boards;
 };
 
-TEST_F(CommandClientTest, EveryBoardTakesOneCounterAboveTheHighest) {
-  boards[4]->store.counter = 50;
+TEST_F(CommandClientTest, EveryBoardTakesTheCommandNamingItsChallenge) {
   CommandClient first(Command::kClearFaults, 0, 0, all(), fake_signer(kRobot));
   run(first);
   EXPECT_TRUE(first.all_done());
-  EXPECT_EQ(first.counter(), 51u);
-  for (auto& b : boards) {
-    EXPECT_EQ(b->store.counter, 51u);
-    EXPECT_EQ(b->effects, 1);
+  EXPECT_EQ(first.robot_id(), fw::test::kTestRobot);
+  for (auto& b : boards) EXPECT_EQ(b->effects, 1);
+  for (const CommandBoardResult& r : first.results()) {
+    EXPECT_NE(r.challenge, 0u);
+    EXPECT_EQ(r.robot_id, fw::test::kTestRobot);
   }
   CommandClient second(Command::kClearFaults, 0, 0, {2, 3}, fake_signer(kRobot));
   run(second);
   EXPECT_TRUE(second.all_done());
-  EXPECT_EQ(second.counter(), 52u);
   EXPECT_EQ(boards[0]->effects, 1) << "not addressed";
   EXPECT_EQ(boards[2]->effects, 2);
-  // 1 query, then the 12 frames of the command, once each.
-  EXPECT_EQ(second.frames_sent(), 1u + fw::command::kCommandFrames);
+  EXPECT_NE(second.results()[0].challenge, first.results()[2].challenge) << "a new one";
+  // 1 query, then begin, args, two challenges and ten signature parts, once each.
+  EXPECT_EQ(second.frames_sent(), 1u + 2u + 2u + fw::command::kSignatureParts);
 }
 
-// A node without the key answers the counter query for a board before it does (answers are
-// unsigned). Near the counters' end the host signs nothing; a high but not final forgery is
-// signed, refused by the board and kept by none; either way the next command goes through.
-TEST_F(CommandClientTest, AForgedCounterAnswerLocksNoBoardOut) {
-  for (const std::uint32_t forged : {0xFFFFFFFEu, 4'000'000u}) {
-    CommandClient c(Command::kClearFaults, 0, 0, all(), fake_signer(kRobot));
-    std::vector<hal::CanFrame> query = c.start(now);
-    deliver(query);
-    hal::CanFrame f;
+// A node without the key answers the query for a board before it does (answers are unsigned):
+// the board calls the forged challenge stale, the host signs again with the real one, and
+// nothing is kept anywhere that could lock the key holder out.
+TEST_F(CommandClientTest, AForgedChallengeAnswerLocksNoBoardOut) {
+  CommandClient c(Command::kClearFaults, 0, 0, all(), fake_signer(kRobot));
+  std::vector<hal::CanFrame> query = c.start(now);
+  hal::CanFrame f;
+  ASSERT_TRUE(fw::proto::encode(
+      fw::proto::CommandChallengeMsg{
+          .strut = 2, .challenge = 0xFFFF'FFFF'FFFFull, .robot_id = fw::test::kTestRobot},
+      f));
+  deliver(c.on_frame(f, now));
+  deliver(query);
+  run(c, false);
+  EXPECT_TRUE(c.all_done()) << describe(c.results()[2]);
+  const CommandBoardResult& two = c.results()[2];
+  EXPECT_TRUE(two.conflicting_answers) << "the real board answered too";
+  EXPECT_NE(two.challenge, 0xFFFF'FFFF'FFFFull) << "signed again with the real one";
+  EXPECT_NE(describe(two).find("forged"), std::string::npos) << describe(two);
+  for (auto& b : boards) EXPECT_EQ(b->effects, 1);
+  // Forged answers for all six before any board answers: the forged ones are signed first (the
+  // real ones come after), called stale, and the real ones signed next.
+  CommandClient six(Command::kClearFaults, 0, 0, all(), fake_signer(kRobot));
+  query = six.start(now);
+  for (int s = 0; s < 6; ++s) {
     ASSERT_TRUE(fw::proto::encode(
-        fw::proto::CommandReplyMsg{.strut = 2,
-                                   .session = static_cast<std::uint8_t>(fw::proto::kHostNode),
-                                   .command = static_cast<std::uint8_t>(Command::kQueryCounter),
-                                   .result = static_cast<std::uint8_t>(Result::kCounter),
-                                   .counter = forged},
+        fw::proto::CommandChallengeMsg{
+            .strut = s, .challenge = 0xABC0u + static_cast<unsigned>(s), .robot_id = 1},
         f));
-    deliver(c.on_frame(f, now));
-    run(c, false);
-    EXPECT_FALSE(c.all_done()) << forged;
-    const CommandBoardResult& two = c.results()[2];
-    EXPECT_TRUE(two.conflicting_answers) << "the real board answered too";
-    if (forged >= fw::command::kLastCounter) {
-      EXPECT_EQ(two.outcome, CommandOutcome::kCounterExhausted);
-      EXPECT_NE(describe(two).find("near its end"), std::string::npos) << describe(two);
-    } else {
-      EXPECT_EQ(two.result, Result::kCounterJump) << describe(two);
-    }
-    for (auto& b : boards) EXPECT_EQ(b->store.counter, 0u) << "no board keeps a counter";
+    deliver(six.on_frame(f, now));
   }
-  CommandClient after(Command::kClearFaults, 0, 0, all(), fake_signer(kRobot));
-  run(after);
-  EXPECT_TRUE(after.all_done());
-  EXPECT_EQ(after.counter(), 1u);
+  deliver(query);
+  run(six, false);
+  EXPECT_TRUE(six.all_done());
+  for (const CommandBoardResult& r : six.results()) {
+    EXPECT_TRUE(r.conflicting_answers);
+    EXPECT_NE(r.challenge, 0xABC0u + static_cast<unsigned>(r.strut));
+  }
+  for (auto& b : boards) EXPECT_EQ(b->effects, 2);
+  // Forged answers that name another robot are not the robot commanded: dropped too.
+  CommandClient robot(Command::kClearFaults, 0, 0, all(), fake_signer(kRobot));
+  query = robot.start(now);
+  ASSERT_TRUE(fw::proto::encode(
+      fw::proto::CommandChallengeMsg{.strut = 4, .challenge = 77, .robot_id = 9}, f));
+  deliver(robot.on_frame(f, now));
+  deliver(query);
+  run(robot, false);
+  EXPECT_TRUE(robot.all_done());
+  EXPECT_TRUE(robot.results()[4].conflicting_answers);
+}
+
+TEST_F(CommandClientTest, ABoardOfAnotherRobotStopsItBeforeAnythingIsSigned) {
+  fw::CommandConfig other;
+  other.robot_id = 2;
+  boards[5].emplace(5, trust, other);
+  int signed_count = 0;
+  const CommandSigner counting = [&](std::span<const std::uint8_t> m) {
+    ++signed_count;
+    return fw::test::fake_sign(m, kRobot);
+  };
+  CommandClient c(Command::kClearFaults, 0, 0, all(), counting);
+  run(c);
+  EXPECT_FALSE(c.all_done());
+  EXPECT_EQ(signed_count, 0);
+  EXPECT_EQ(c.results()[5].outcome, CommandOutcome::kOtherRobot);
+  EXPECT_NE(describe(c.results()[5]).find("robot 2"), std::string::npos);
+  EXPECT_EQ(c.results()[0].outcome, CommandOutcome::kNotAsked);
+  // The operator names robot 2: the five boards of robot 1 are not asked either.
+  CommandClient two(Command::kClearFaults, 0, 0, all(), counting,
+                    CommandClientConfig{.robot_id = 2});
+  run(two);
+  EXPECT_EQ(signed_count, 0);
+  for (int s = 0; s < 5; ++s) EXPECT_EQ(two.results()[s].outcome, CommandOutcome::kOtherRobot);
+  EXPECT_EQ(two.results()[5].outcome, CommandOutcome::kNotAsked);
+  CommandClient only(Command::kClearFaults, 0, 0, {5}, counting,
+                     CommandClientConfig{.robot_id = 2});
+  run(only);
+  EXPECT_TRUE(only.all_done());
+  for (auto& b : boards) EXPECT_EQ(b->effects, b->server.stats().done > 0 ? 1 : 0);
+}
+
+TEST_F(CommandClientTest, ABoardWithoutEntropyStopsItBeforeAnythingIsSigned) {
+  boards[1]->entropy.fail = true;
+  CommandClient c(Command::kClearFaults, 0, 0, all(), fake_signer(kRobot));
+  run(c);
+  EXPECT_FALSE(c.all_done());
+  EXPECT_EQ(c.results()[1].result, Result::kNoEntropy);
+  EXPECT_NE(describe(c.results()[1]).find("cannot draw"), std::string::npos);
+  EXPECT_EQ(c.results()[0].outcome, CommandOutcome::kNotAsked);
+  for (auto& b : boards) EXPECT_EQ(b->effects, 0);
 }
 
 // The figure in docs/RESULTS.md: one command to six boards on a clean bus.
@@ -144,16 +205,16 @@ TEST_F(CommandClientTest, FramesAndBitsOfOneCommandToSixBoards) {
   CommandClient c(Command::kClearFaults, 0, 0, all(), fake_signer(kRobot));
   run(c);
   ASSERT_TRUE(c.all_done());
-  // Query, six counters, 12 command frames, six replies.
-  EXPECT_EQ(wire_frames, 1 + 6 + fw::command::kCommandFrames + 6);
-  EXPECT_EQ(wire_frames, 25);
-  EXPECT_EQ(wire_bits, 3335) << "worst-case stuffed bits";
+  // Query, six challenges, the command (begin, args, six nonces, ten parts), six replies.
+  EXPECT_EQ(wire_frames, 1 + 6 + fw::command::kMaxCommandFrames + 6);
+  EXPECT_EQ(wire_frames, 31);
+  EXPECT_EQ(wire_bits, 4045) << "worst-case stuffed bits";
   std::printf("one signed command to six boards: %d frames, %d bits (worst-case stuffing)\n",
               wire_frames, wire_bits);
 }
 
 TEST_F(CommandClientTest, ALostReplyIsAskedAgainAndNothingHappensTwice) {
-  boards[1]->drop_replies = 2;  // the counter answer and the first command answer
+  boards[1]->drop_replies = 2;  // the challenge and the first command answer
   CommandClient c(Command::kClearFaults, 0, 0, all(), fake_signer(kRobot));
   run(c);
   EXPECT_TRUE(c.all_done());
@@ -198,7 +259,11 @@ TEST_F(CommandClientTest, ARogueSignerIsRefusedEverywhere) {
     EXPECT_EQ(r.result, Result::kBadSignature);
     EXPECT_EQ(describe(r), "refused: bad_signature");
   }
-  for (auto& b : boards) EXPECT_EQ(b->store.counter, 0u);
+  for (auto& b : boards) EXPECT_EQ(b->effects, 0);
+  // Nothing was used up: the key holder's next command goes through.
+  CommandClient after(Command::kClearFaults, 0, 0, all(), fake_signer(kRobot));
+  run(after);
+  EXPECT_TRUE(after.all_done());
 }
 
 }  // namespace

@@ -523,13 +523,12 @@ TEST(StrutNodeUpload, APoolQueryFloodIsRateLimitedAndAnsweredFromTheSummary) {
     EXPECT_EQ(m.state, static_cast<std::uint8_t>(PoolError::kOk));
     EXPECT_EQ(m.pool_version, 78u);
   }
-  const command::SignedCommand activate{.command = command::Command::kActivate,
-                                        .targets = kMe,
-                                        .session = kSession,
-                                        .counter = 1,
-                                        .pool_version = pool.version,
-                                        .pool_crc32 = pool.crc32};
-  for (const hal::CanFrame& f : fake_signed_command(activate, kRobot)) b.push(f);
+  b.push_signed({.command = command::Command::kActivate,
+                 .targets = kMe,
+                 .session = kSession,
+                 .pool_version = pool.version,
+                 .pool_crc32 = pool.crc32},
+                kRobot);
   b.cycle(2);
   ASSERT_EQ(b.store.active, 0);
   ASSERT_EQ(b.node.telemetry().pool_version, 78u);

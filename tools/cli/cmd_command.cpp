@@ -1,7 +1,7 @@
 // superball activate | roll-back | clear-faults: the signed commands over CAN
 // (firmware/command/command_server.hpp; tools/cli/command_bus.hpp). Each is signed with the
-// robot's secret key (--sign-key DIR, a `keys generate` directory) and carries a counter above
-// every one the boards took, so a recorded command cannot be replayed. One line per board; a
+// robot's secret key (--sign-key DIR, a `keys generate` directory) over the robot's id and each
+// board's fresh challenge, so a recorded command cannot be replayed. One line per board; a
 // non-zero exit unless every addressed board carried it out.
 //
 //   activate --bus IFACE POOL     all or none: only when every board holds POOL's version and
@@ -30,9 +30,14 @@ struct CommandArgs {
   std::string pool;
   std::vector<int> struts{0, 1, 2, 3, 4, 5};
   int session = fw::proto::kHostNode;
+  int robot_id = upload::kAnyRobot;
   bool builtin = false;
   bool json = false;
 };
+
+upload::CommandClientConfig client_config(const CommandArgs& a) {
+  return upload::CommandClientConfig{.session = a.session, .robot_id = a.robot_id};
+}
 
 void print_results(const CommandArgs& a, const char* what,
                    const std::vector<upload::CommandBoardResult>& results) {
@@ -47,7 +52,7 @@ void print_results(const CommandArgs& a, const char* what,
       boards.push_back({{"strut", r.strut},
                         {"ok", r.done()},
                         {"result", fw::command::to_string(r.result)},
-                        {"counter", r.counter},
+                        {"robot_id", r.robot_id},
                         {"text", upload::describe(r)}});
     }
     j["boards"] = boards;
@@ -65,7 +70,7 @@ void run_simple(const CommandArgs& a, fw::command::Command c) {
   hal::SocketCanOpenResult opened = open_command_port(a.bus);
   SocketHostBus bus(*opened.port, a.bus);
   print_results(a, fw::command::to_string(c),
-                upload::run_command(bus, c, 0, 0, a.struts, signer_of(key), a.session));
+                upload::run_command(bus, c, 0, 0, a.struts, signer_of(key), client_config(a)));
 }
 
 }  // namespace
@@ -82,6 +87,7 @@ void register_signed_commands(CLI::App& app) {
         ->check(CLI::Range(0, 5));
     c->add_option("--session", a.session, "this host's node id on the bus")
         ->check(CLI::Range(0, fw::proto::kUploadSessions - 1));
+    add_robot_id_option(c, a.robot_id);
     c->add_flag("--json", a.json, "print the result as JSON");
   };
 
@@ -98,7 +104,7 @@ void register_signed_commands(CLI::App& app) {
     hal::SocketCanOpenResult opened = open_command_port(act->bus);
     SocketHostBus bus(*opened.port, act->bus);
     const ActivationReport r = upload::activate_all_or_none(
-        bus, file.pool.version, file.pool.crc32, act->struts, signer_of(key), act->session);
+        bus, file.pool.version, file.pool.crc32, act->struts, signer_of(key), client_config(*act));
     print_activation(r, act->json);
     if (!r.ok) set_exit_code(1);
   });

@@ -41,6 +41,7 @@ struct UploadArgs {
   std::string sign_key;  // --activate: the robot's secret key directory
   bool activate = false;
   int session = fw::proto::kHostNode;
+  int robot_id = upload::kAnyRobot;  // --activate
   int retries = 2;
   bool json = false;
   bool quiet = false;
@@ -146,8 +147,9 @@ void run_upload(const UploadArgs& a) {
   if (a.activate && ok) {
     const auto t1 = std::chrono::steady_clock::now();
     SocketHostBus bus(port, a.bus);
-    activation = upload::activate_all_or_none(bus, file.pool.version, file.pool.crc32, a.struts,
-                                              signer_of(*sign_key), a.session);
+    activation = upload::activate_all_or_none(
+        bus, file.pool.version, file.pool.crc32, a.struts, signer_of(*sign_key),
+        upload::CommandClientConfig{.session = a.session, .robot_id = a.robot_id});
     activate_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     ok = activation->ok;
   }
@@ -177,7 +179,7 @@ void run_upload(const UploadArgs& a) {
       if (activation) {
         act["ok"] = activation->ok;
         act["rolled_back"] = activation->rolled_back;
-        act["counter"] = activation->counter;
+        act["robot_id"] = activation->robot_id;
         nlohmann::json list = nlohmann::json::array();
         for (const ActivationBoard& b : activation->boards) {
           list.push_back({{"strut", b.strut}, {"ok", b.ok}, {"text", b.text}});
@@ -227,6 +229,7 @@ void register_upload_command(CLI::App& app) {
                 "compiled into strut-fw)");
   c->add_option("--session", args->session, "this host's node id on the bus")
       ->check(CLI::Range(0, fw::proto::kUploadSessions - 1));
+  add_robot_id_option(c, args->robot_id);
   c->add_option("--retries", args->retries,
                 "new attempts for boards that timed out or lost frames (default 2)")
       ->check(CLI::Range(0, 10));

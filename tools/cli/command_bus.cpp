@@ -6,7 +6,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+
 #include "firmware/control/pool.hpp"
 #include "firmware/protocol/messages.hpp"
 #include "hal/linux/monotonic_clock.hpp"
@@ -48,6 +50,14 @@ void SocketHostBus::pause_ms(int ms) {
   std::this_thread::sleep_for(std::chrono::milliseconds(ms));
 }
 
+void add_robot_id_option(CLI::App* command, int& robot_id) {
+  command
+      ->add_option("--robot-id", robot_id,
+                   "the robot meant (its boards' command.robot_id; default: the one every "
+                   "addressed board names)")
+      ->check(CLI::Range(0, 65'535));
+}
+
 upload::CommandSigner signer_of(const policies::KeyPair& key) {
   return [key](std::span<const std::uint8_t> m) { return policies::sign_message(m, key); };
 }
@@ -58,7 +68,7 @@ void print_activation(const ActivationReport& r, bool json) {
     j["ok"] = r.ok;
     j["attempted"] = r.attempted;
     j["rolled_back"] = r.rolled_back;
-    j["counter"] = r.counter;
+    j["robot_id"] = r.robot_id;
     nlohmann::json boards = nlohmann::json::array();
     for (const ActivationBoard& b : r.boards) {
       boards.push_back({{"strut", b.strut}, {"ok", b.ok}, {"text", b.text}});

@@ -11,6 +11,10 @@
 #include "policies/pool_signing.hpp"
 #include "tools/upload/activation.hpp"
 
+namespace CLI {
+class App;
+}
+
 namespace sb::cli {
 
 using upload::ActivationBoard;
@@ -35,6 +39,9 @@ class SocketHostBus final : public upload::HostBus {
 };
 
 upload::CommandSigner signer_of(const policies::KeyPair& key);
+
+// --robot-id N: the robot meant (its boards' command.robot_id); a board of another is not asked.
+void add_robot_id_option(CLI::App* command, int& robot_id);
 
 // One line per board and a verdict, or JSON (superball activate, upload --activate).
 void print_activation(const ActivationReport& r, bool json);

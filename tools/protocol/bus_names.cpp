@@ -73,6 +73,7 @@ std::vector<std::string> receivers(const MessageDesc& m, int instance) {
     case MsgId::kPoolSlot:
     case MsgId::kPoolSlotOrigin:
     case MsgId::kCommandReply:
+    case MsgId::kCommandChallenge:
       return {"host"};
     case MsgId::kUploadBegin:
     case MsgId::kUploadData:
@@ -81,6 +82,7 @@ std::vector<std::string> receivers(const MessageDesc& m, int instance) {
     case MsgId::kPoolQuery:
     case MsgId::kCommandBegin:
     case MsgId::kCommandArgs:
+    case MsgId::kCommandNonce:
     case MsgId::kCommandSignature:
       return all_struts();
   }

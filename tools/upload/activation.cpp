@@ -22,9 +22,9 @@ std::string hex32(std::uint32_t v) {
 std::vector<CommandBoardResult> run_command(HostBus& bus, fw::command::Command command,
                                             std::uint32_t pool_version, std::uint32_t pool_crc32,
                                             const std::vector<int>& struts,
-                                            const CommandSigner& signer, int session) {
-  CommandClient client(command, pool_version, pool_crc32, struts, signer,
-                       CommandClientConfig{.session = session});
+                                            const CommandSigner& signer,
+                                            const CommandClientConfig& config) {
+  CommandClient client(command, pool_version, pool_crc32, struts, signer, config);
   bus.send(client.start(bus.now_us()));
   while (!client.done()) {
     hal::CanFrame f;
@@ -89,9 +89,11 @@ std::vector<HeldReport> check_held(HostBus& bus, std::uint32_t pool_version,
 
 ActivationReport activate_all_or_none(HostBus& bus, std::uint32_t pool_version,
                                       std::uint32_t pool_crc32, const std::vector<int>& struts,
-                                      const CommandSigner& signer, int session) {
+                                      const CommandSigner& signer,
+                                      const CommandClientConfig& config) {
   ActivationReport report;
-  const std::vector<HeldReport> held = check_held(bus, pool_version, pool_crc32, struts, session);
+  const std::vector<HeldReport> held =
+      check_held(bus, pool_version, pool_crc32, struts, config.session);
   bool all_hold = true;
   for (const HeldReport& h : held) all_hold = all_hold && h.holds;
   if (!all_hold) {
@@ -105,17 +107,17 @@ ActivationReport activate_all_or_none(HostBus& bus, std::uint32_t pool_version,
   }
   report.attempted = true;
   const std::vector<CommandBoardResult> results = run_command(
-      bus, fw::command::Command::kActivate, pool_version, pool_crc32, struts, signer, session);
+      bus, fw::command::Command::kActivate, pool_version, pool_crc32, struts, signer, config);
   bool all_done = true;
   std::vector<int> switched;
   for (const CommandBoardResult& r : results) {
     all_done = all_done && r.done();
     if (r.changed()) switched.push_back(r.strut);
-    report.counter = std::max(report.counter, r.counter);
+    if (r.outcome == CommandOutcome::kAnswered) report.robot_id = r.robot_id;
   }
   std::vector<CommandBoardResult> undone;
   if (!all_done && !switched.empty()) {
-    undone = run_command(bus, fw::command::Command::kRollBack, 0, 0, switched, signer, session);
+    undone = run_command(bus, fw::command::Command::kRollBack, 0, 0, switched, signer, config);
     report.rolled_back = true;
   }
   for (const CommandBoardResult& r : results) {

@@ -25,7 +25,8 @@ class HostBus {
 std::vector<CommandBoardResult> run_command(HostBus& bus, fw::command::Command command,
                                             std::uint32_t pool_version, std::uint32_t pool_crc32,
                                             const std::vector<int>& struts,
-                                            const CommandSigner& signer, int session);
+                                            const CommandSigner& signer,
+                                            const CommandClientConfig& config);
 
 struct HeldReport {
   int strut = 0;
@@ -46,10 +47,10 @@ struct ActivationBoard {
 };
 
 struct ActivationReport {
-  bool ok = false;            // every board runs the pool now
-  bool attempted = false;     // the activation was sent (every board held the pool)
-  bool rolled_back = false;   // some boards had switched and were switched back
-  std::uint32_t counter = 0;  // of the activation
+  bool ok = false;           // every board runs the pool now
+  bool attempted = false;    // the activation was sent (every board held the pool)
+  bool rolled_back = false;  // some boards had switched and were switched back
+  int robot_id = kAnyRobot;  // the robot the activation was signed for
   std::vector<ActivationBoard> boards;
 };
 
@@ -58,6 +59,7 @@ struct ActivationReport {
 // the new pool.
 ActivationReport activate_all_or_none(HostBus& bus, std::uint32_t pool_version,
                                       std::uint32_t pool_crc32, const std::vector<int>& struts,
-                                      const CommandSigner& signer, int session);
+                                      const CommandSigner& signer,
+                                      const CommandClientConfig& config);
 
 }  // namespace sb::upload
