@@ -148,6 +148,8 @@ superball_test(test_drive_fault_spec cli/test_drive_fault_spec.cpp)
 target_link_libraries(test_drive_fault_spec PRIVATE sb_cli_parse)
 superball_test(test_board_emulation cli/test_board_emulation.cpp)
 target_link_libraries(test_board_emulation PRIVATE sb_cli_parse)
+superball_test(test_command_line cli/test_command_line.cpp)
+target_link_libraries(test_command_line PRIVATE sb_cli_parse)
 add_test(NAME tools.check_demo_summary
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_check_demo_summary.sh
                  ${PROJECT_SOURCE_DIR}/tools/lib/check-demo-summary)
@@ -156,7 +158,8 @@ add_test(NAME tools.run_firmware_config
                  $<TARGET_FILE:superball_cli>)
 add_test(NAME tools.train_from_pool
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_train_from_pool.sh
-                 $<TARGET_FILE:superball_cli> ${PROJECT_SOURCE_DIR}/policies/pools/evolved_0.3mps.json)
+                 $<TARGET_FILE:superball_cli> ${PROJECT_SOURCE_DIR}/policies/pools/evolved_0.3mps.json
+                 ${PROJECT_SOURCE_DIR})
 
 # The firmware in closed loop with the virtual robot (in-process lockstep runner).
 superball_test(test_closed_loop lockstep/test_closed_loop.cpp)

@@ -1,7 +1,11 @@
 # Host tools. The CLI composes the layers; every verb is one cmd_*.cpp.
 # Option parsers the verbs share, in a library of their own so tests can link them.
-add_library(sb_cli_parse STATIC cli/board_emulation.cpp cli/drive_fault_spec.cpp cli/kill_spec.cpp)
+add_library(sb_cli_parse STATIC cli/board_emulation.cpp cli/command_line.cpp cli/drive_fault_spec.cpp
+                                cli/kill_spec.cpp)
 superball_defaults(sb_cli_parse)
+# A recorded command names paths relative to this tree, whichever machine trained.
+set_source_files_properties(cli/command_line.cpp PROPERTIES
+                            COMPILE_DEFINITIONS SB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(sb_cli_parse PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sb_cli_parse PUBLIC sb_lockstep)
 

@@ -2,9 +2,12 @@
 # `superball train flop --from-pool POOL`: the run starts from the pool (the pool file, its CRC
 # and its targets recorded in the checkpoint and the new pool's origin), and --resume refuses it
 # (a resumed run takes its start from its checkpoint); --stop-penalty-bound needs --penalise-stops.
-#   test_train_from_pool.sh SUPERBALL POOL
+# The record names the pool relative to the repository and the output by its name only, so a
+# committed pool's origin reads the same on every machine.
+#   test_train_from_pool.sh SUPERBALL POOL REPO
 set -euo pipefail
-superball="$1" pool="$2"
+superball="$1" pool="$2" repo="$3"
+pool_in_repo="${pool#"$repo"/}"
 d="$(mktemp -d)"
 trap 'rm -rf "$d"' EXIT
 fail() { echo "FAIL $*"; exit 1; }
@@ -18,8 +21,12 @@ want="$(jq -c "[.targets_m.closed, .targets_m.open] | transpose | $tenths_mm" "$
 got="$(jq -c ".options.initial_team | $tenths_mm" "$d/run/checkpoint.json")"
 [ "$got" = "$want" ] || fail "checkpoint's initial team $got is not the pool's $want"
 crc="$(jq -r .crc32 "$pool")"
-[ "$(jq -r '.options.initial_pool' "$d/run/checkpoint.json")" = "$pool (CRC $crc)" ] || fail "pool file and CRC not recorded"
+[ "$(jq -r '.options.initial_pool' "$d/run/checkpoint.json")" = "$pool_in_repo (CRC $crc)" ] || fail "pool file and CRC not recorded"
 jq -e '.origin.config.initial_pool' "$d/run/pool.json" >/dev/null || fail "the new pool's origin does not say where it started"
+command="$(jq -r '.origin.command' "$d/run/pool.json")"
+[[ $command == "superball train flop --out run --from-pool $pool_in_repo --generations 1 "* ]] ||
+  fail "recorded command: $command"
+[[ $command != *"$d"* && $command != *"$repo"* ]] || fail "a machine's path in the record: $command"
 
 rc=0
 msg="$("$superball" train flop --resume "$d/run" --from-pool "$pool" --generations 2 2>&1)" || rc=$?

@@ -3,12 +3,11 @@
 #include <unistd.h>
 
 #include <cstdio>
-#include <fstream>
 #include <memory>
-#include <sstream>
 #include <stdexcept>
 
 #include "policies/pool_file.hpp"
+#include "tools/cli/command_line.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/progress.hpp"
 #include "tools/cli/sim_options.hpp"
@@ -37,35 +36,6 @@ struct TrainArgs {
   int threads = 0;
   bool quiet = false;
 };
-
-// The command line as a person would retype it: /proc/self/cmdline, program name shortened to
-// its file name, words quoted where the shell would split them.
-std::string command_line() {
-  std::ifstream in("/proc/self/cmdline", std::ios::binary);
-  std::stringstream raw;
-  raw << in.rdbuf();
-  std::string out;
-  std::string word;
-  bool first = true;
-  while (std::getline(raw, word, '\0')) {
-    if (first) {
-      const std::size_t slash = word.rfind('/');
-      word = slash == std::string::npos ? word : word.substr(slash + 1);
-    }
-    const bool plain = !word.empty() && word.find_first_not_of(
-                                            "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                            "0123456789-_./=:,+@%") == std::string::npos;
-    std::string q = word;
-    if (!plain) {
-      q = "'";
-      for (char c : word) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-      q += "'";
-    }
-    out += (first ? "" : " ") + q;
-    first = false;
-  }
-  return out.empty() ? "superball train" : out;
-}
 
 std::string duration_text(double s) {
   char buf[48];
@@ -140,9 +110,10 @@ train::TrainOptions resolve_options(const TrainArgs& a, train::ControllerKind ki
     const fw::Pool from = policies::load_pool_file(a.from_pool);
     o.initial_team = train::team_from_pool(from);
     // The file's name and its targets' CRC: a committed pool retrained in place is still named.
-    o.initial_pool = a.from_pool + " (CRC " + policies::crc32_text(from.crc32) + ")";
+    o.initial_pool =
+        own_portable_word(a.from_pool) + " (CRC " + policies::crc32_text(from.crc32) + ")";
   }
-  o.command = command_line();
+  o.command = own_portable_command_line("superball train");
   try {
     o.validate();
   } catch (const sim::ConfigError& e) {
@@ -253,7 +224,7 @@ train::Trainer make_trainer(const TrainArgs& a, const CLI::App& cmd, train::Cont
                              train::controller_name(c.options.controller) + " run, not " +
                              train::controller_name(kind));
   }
-  c.options.command += " && " + command_line();
+  c.options.command += " && " + own_portable_command_line("superball train");
   if (cmd.count("--generations") > 0) c.options.generations = a.options.generations;
   train::Trainer trainer(c.options, c.state);
   return trainer;
