@@ -6,7 +6,6 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 
-#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -20,6 +19,7 @@
 #include "policies/pool_file.hpp"
 #include "policies/pool_signing.hpp"
 #include "tests/hal/temp_dir.hpp"
+#include "tests/unit/thread_cpu_clock.hpp"
 
 namespace sb::policies {
 namespace {
@@ -155,17 +155,16 @@ TEST_F(Signing, ARotationRecordSignedByTheRobotKeyLetsTheSecondKeySign) {
   EXPECT_THROW(make_key_record(other.public_key, 0, robot), SigningError);
 }
 
-// The figure for the results: one board-side check of a signed record, CRC and Ed25519.
+// The figure for the results: one board-side check of a signed record, CRC and Ed25519, in the
+// thread's CPU time (a busy machine stretches the wall clock, not this).
 TEST_F(Signing, VerificationTakesWellUnderAMillisecond) {
   sign_pool_file(file, robot);
   const std::vector<std::uint8_t> bytes = pool_record_bytes(file);
   constexpr int kRounds = 500;
   int ok = 0;
-  const auto t0 = std::chrono::steady_clock::now();
+  const double t0 = sb::test::thread_cpu_s();
   for (int i = 0; i < kRounds; ++i) ok += board_check(bytes) == fw::PoolError::kOk;
-  const double us =
-      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() /
-      kRounds;
+  const double us = (sb::test::thread_cpu_s() - t0) * 1e6 / kRounds;
   EXPECT_EQ(ok, kRounds);
   std::printf("check_pool_record (parse + CRC + Ed25519 verify): %.1f us per pool\n", us);
   RecordProperty("verify_us_per_pool", std::to_string(us));

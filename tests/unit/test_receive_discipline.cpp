@@ -3,7 +3,6 @@
 // bound is tried at both sides.
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cstdio>
 #include <vector>
 
@@ -11,9 +10,12 @@
 #include "firmware/safety/rx_checks.hpp"
 #include "tests/unit/signed_commands.hpp"
 #include "tests/unit/strut_bench.hpp"
+#include "tests/unit/thread_cpu_clock.hpp"
 
 namespace sb::fw::test {
 namespace {
+
+using ::sb::test::thread_cpu_s;
 
 constexpr int kStrut = 1;
 constexpr int kFace = 4;
@@ -134,7 +136,8 @@ TEST(Drain, EverythingAPortQueuesIsTakenInOneCycleAndTheRestCounted) {
 
 // The step's cost per received frame: a cycle's normal traffic (one status frame from each peer)
 // against a full queue of peers' status frames, the node rolling in both. Printed for
-// docs/RESULTS.md; bounded loosely so a pathological cost fails.
+// docs/RESULTS.md; bounded loosely so a pathological cost fails. In the thread's CPU time, so
+// other processes on the machine neither inflate the figure nor fail the bound.
 TEST(Drain, CostPerFrameOfAFullQueue) {
   constexpr int kCycles = 400;
   constexpr std::size_t kNormal = topo::kRods - 1;
@@ -162,9 +165,9 @@ TEST(Drain, CostPerFrameOfAFullQueue) {
             .direction_body = unit_goal(), .sequence = b.goal_sequence++, .valid = true});
       }
       b.clock.advance_us(kCycle_us);
-      const auto t0 = std::chrono::steady_clock::now();
+      const double t0 = thread_cpu_s();
       b.node.step();
-      total_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      total_s += thread_cpu_s() - t0;
       EXPECT_EQ(b.can.rx.size(), 0u);
       EXPECT_EQ(b.node.telemetry().fault_word, 0);
     }

@@ -1,6 +1,6 @@
 // strut-fw's worker thread (firmware/app/thread_worker.hpp): a job runs away from the caller,
-// one at a time, and its writes are visible once idle(); an upload into a store that takes 60 ms
-// per write keeps every step() of the board well inside a cycle.
+// one at a time, and its writes are visible once idle(); the board's step() goes on while an
+// upload's write into a slow store is under way.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -66,24 +66,31 @@ TEST(ThreadWorker, DestructionWaitsForTheJobInFlight) {
   EXPECT_EQ(job.runs.load(), 1);
 }
 
-// A store on slow flash: every write takes 60 ms, six cycles.
-class SlowStore final : public hal::PolicyStore {
+// A store on slow flash: a write lasts until the test ends it, so whether a step returned during
+// a write is a fact, not a guess from its duration (which a busy machine stretches).
+class GatedStore final : public hal::PolicyStore {
  public:
   int active_slot() const override { return inner.active_slot(); }
   std::size_t read(int slot, std::span<std::uint8_t> out) const override {
     return inner.read(slot, out);
   }
   bool write(int slot, std::span<const std::uint8_t> bytes) override {
-    std::this_thread::sleep_for(std::chrono::milliseconds(60));
-    return inner.write(slot, bytes);
+    began = true;
+    writing = true;
+    // Bounded, so a write run inside step() fails the test instead of hanging it.
+    wait_for([&] { return released.load(); }, std::chrono::milliseconds(10'000));
+    const bool ok = inner.write(slot, bytes);
+    writing = false;
+    return ok;
   }
   bool activate(int slot) override { return inner.activate(slot); }
   FakeStore inner;
+  std::atomic<bool> began{false}, writing{false}, released{false};
 };
 
 TEST(ThreadWorker, ASlowStoreWriteNeverHoldsUpTheStep) {
   FakeCanPort can;
-  SlowStore store;
+  GatedStore store;
   FakeVerifier verifier;
   PoolTrust trust{.verifier = &verifier, .robot_key = fake_key(1)};
   UploadServer server(2, can, store, trust, RestLengthLimits{}, UploadConfig{});
@@ -97,19 +104,26 @@ TEST(ThreadWorker, ASlowStoreWriteNeverHoldsUpTheStep) {
     server.on_frame(data_frame(record, s, s % 16 == 0), now);
   }
   server.on_frame(end_frame(record), now);
-  Clock::duration longest{};
-  bool stored = false;
-  for (int cycle = 0; cycle < 100 && !stored; ++cycle) {
+  auto cycle = [&] {
     now += 10'000;
-    const auto t0 = Clock::now();
     server.step(now, true);
-    longest = std::max(longest, Clock::now() - t0);
-    stored = server.stats().stored == 1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  };
+  const auto give_up = Clock::now() + std::chrono::seconds(10);
+  while (!store.writing && Clock::now() < give_up) cycle();
+  ASSERT_TRUE(store.writing) << (store.began ? "the write ran inside step()"
+                                             : "the write never began");
+  for (int k = 0; k < 5; ++k) {
+    cycle();
+    EXPECT_TRUE(store.writing) << "a step returned only once the write ended";
+    EXPECT_EQ(server.stats().stored, 0u);
   }
-  ASSERT_TRUE(stored);
+  store.released = true;
+  ASSERT_TRUE(wait_for([&] {
+    cycle();
+    return server.stats().stored == 1;
+  })) << "the write never finished";
   EXPECT_EQ(store.inner.sizes[0], record.size());
-  EXPECT_LT(longest, std::chrono::milliseconds(5)) << "the 60 ms write ran in the step";
 }
 
 }  // namespace
