@@ -86,6 +86,23 @@ endfunction()
 function(superball_drive_bus_vcan_test name target)
   _superball_sandbox_test(${name} "vcan0;vcan1;vcan2;vcan3;vcan4;vcan5;vcan6" ${target} ${ARGN})
 endfunction()
+# Label perf: a wall-clock figure with its own bound (missed deadlines, speed), which a busy
+# machine fails while the product is right; `tools/superball test` leaves these out, `ctest -L
+# perf` runs them.
+function(_superball_perf name)
+  if(TEST ${name})
+    get_test_property(${name} LABELS _labels)
+    set_tests_properties(${name} PROPERTIES LABELS "${_labels};perf")
+  endif()
+endfunction()
+function(superball_vcan_perf_test name target)
+  superball_vcan_test(${name} ${target} ${ARGN})
+  _superball_perf(${name})
+endfunction()
+function(superball_drive_bus_vcan_perf_test name target)
+  superball_drive_bus_vcan_test(${name} ${target} ${ARGN})
+  _superball_perf(${name})
+endfunction()
 
 # test_socketcan is not gtest-discovered: its cases need vcan0, which only the sandbox has.
 add_executable(test_socketcan hal/test_socketcan.cpp)
