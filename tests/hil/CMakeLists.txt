@@ -23,6 +23,14 @@ superball_vcan_test(vcan.hil.emulated test_hil --gtest_filter=HilEmulated.*)
 if(TEST vcan.hil.emulated)
   set_tests_properties(vcan.hil.emulated PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endif()
+# The same runs timed: missed deadlines depend on the machine's load, so they are perf entries
+# (label perf, left out by `tools/superball test`; run with `ctest -L perf`).
+superball_vcan_perf_test(perf.hil.nominal test_hil --gtest_filter=HilDeadlines.Nominal*)
+superball_vcan_perf_test(perf.hil.drop test_hil --gtest_filter=HilDeadlines.Drop*)
+superball_vcan_perf_test(perf.hil.emulated test_hil --gtest_filter=HilEmulatedDeadlines.*)
+if(TEST perf.hil.emulated)
+  set_tests_properties(perf.hil.emulated PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+endif()
 
 # The server's figures against a fake port: no bus, no sandbox.
 superball_test(test_robot_server_figures test_robot_server_figures.cpp)
@@ -40,6 +48,8 @@ if(TARGET sb_protocol_tools)
   target_compile_definitions(test_hil_cia402 PRIVATE SB_HAVE_CANDUMP_DECODER=1)
 endif()
 superball_drive_bus_vcan_test(vcan.hil.cia402 test_hil_cia402 --gtest_filter=HilCia402.*)
+superball_drive_bus_vcan_perf_test(perf.hil.cia402 test_hil_cia402
+                                   --gtest_filter=HilCia402Timing.*)
 superball_drive_bus_vcan_test(vcan.hil.cia402_faults test_hil_cia402
                               --gtest_filter=HilCia402Faults.*:HilCia402SdoAbort.*)
 superball_drive_bus_vcan_test(vcan.hil.cia402_estop test_hil_cia402 --gtest_filter=HilCia402Estop.*)

@@ -19,11 +19,13 @@ namespace sb::test::hil {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// The sandbox has one CPU for seven real-time processes, so the deadline bound is an environment
-// knob: SUPERBALL_HIL_MAX_MISSED (share of cycles, default 0.01).
-inline double max_missed_share() {
+// Missed deadlines measure the machine as much as the firmware: the sandbox has one CPU for seven
+// real-time processes, and whatever else the host runs takes from it. So only the perf entries
+// (ctest -L perf, the HilDeadlines suites) judge them, against this bound unless the environment
+// sets another: SUPERBALL_HIL_MAX_MISSED (share of cycles). The functional tests print them.
+inline double max_missed_share(double bound) {
   const char* v = std::getenv("SUPERBALL_HIL_MAX_MISSED");
-  return v != nullptr ? std::atof(v) : 0.01;
+  return v != nullptr ? std::atof(v) : bound;
 }
 
 inline fs::path make_temp_dir() {
@@ -101,9 +103,28 @@ inline void expect_clean_boards(const json& s) {
   }
 }
 
-inline void expect_deadlines(const json& s, double max_share = max_missed_share()) {
-  EXPECT_LT(s["missed_deadlines"]["fraction"].get<double>(), max_share)
-      << "missed deadlines: " << s["missed_deadlines"].dump();
+// The boards agree: none names a wrong face for longer than a landing's debounce and pipeline,
+// and in most cycles at rest every board names the right one. A board whose peers' frames went
+// stale (the CPU starved it or them) names no face rather than guess; such cycles lower
+// state_agreement without being wrong (0.968-0.979 measured with two CPU hogs beside the suite),
+// so its bound here is loose and the perf cases hold the tight one.
+inline constexpr double kMinAgreementOnABusyMachine = 0.9;
+inline void expect_boards_agree(const json& s) {
+  const json& a = s["agreement"];
+  EXPECT_LE(a["longest_wrong_face_cycles"].get<int>(), 10) << a.dump();
+  EXPECT_LE(a["wrong_face_cycles"].get<double>(), 0.01 * a["counted_cycles"].get<double>() + 10)
+      << a.dump();
+  EXPECT_GE(s["state_agreement"].get<double>(), kMinAgreementOnABusyMachine) << a.dump();
+}
+
+// The perf entries' one check: the summary exists and the boards and server missed fewer than
+// `bound` of their deadlines (SUPERBALL_HIL_MAX_MISSED overrides it).
+inline void expect_deadlines(const char* name, const Result& r, double bound) {
+  ASSERT_TRUE(r.summary.is_object()) << "no JSON summary; stderr:\n" << r.stderr_text;
+  print_figures(name, r.summary);
+  const double max_share = max_missed_share(bound);
+  EXPECT_LT(r.summary["missed_deadlines"]["fraction"].get<double>(), max_share)
+      << "missed deadlines: " << r.summary["missed_deadlines"].dump();
 }
 
 }  // namespace sb::test::hil

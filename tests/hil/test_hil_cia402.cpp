@@ -2,9 +2,13 @@
 // `--drives cia402 --drive-bus vcanN`, the virtual robot serving 24 virtual CiA 402 drives on
 // vcan1..vcan6 (sim_hal/hil/drive_buses.hpp), all inside the vcan sandbox.
 //
-// Wall time inside the sandbox: HilCia402 ~70 s (30 s with CiA 402 drives, 30 s with the virtual
+// Wall time inside the sandbox: HilCia402 ~90 s (40 s with CiA 402 drives, 40 s with the virtual
 // ones), HilCia402Faults ~35 s, HilCia402SdoAbort ~15 s, HilCia402Estop ~25 s, HilCia402Kill
 // ~20 s.
+//
+// The wall-clock figures (missed deadlines, the bring-up's time, the longest stop, boards seen
+// missing for a moment) depend on what else the machine runs: printed here, judged by
+// HilCia402Timing (ctest perf.hil.cia402, label perf).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -31,12 +35,21 @@ using nlohmann::json;
 
 constexpr int kSeed = 1;
 constexpr double kMinProgress_m = 0.5;
-// A target the robot reaches in about 15 s at the default pool's 30 m/min, with time to spare.
+// A target the robot reaches in about 15 s at the default pool's 30 m/min, with time to spare:
+// the perf run's. Long enough that a run reaches it: in process with --jitter 97 of seeds 1-100
+// do in 30 s, all 100 in 40 s.
 constexpr const char* kNearTarget = "--targets 6,0";
-// Long enough that a run reaches it: in process with --jitter 97 of seeds 1-100 do in 30 s, all
-// 100 in 40 s; the test asks two HIL runs to.
 constexpr int kNearTargetDuration_s = 40;
+// The functional runs' target, half as far: a busy machine slows the rolling (4.2 m in the 40 s
+// beside two CPU hogs, 13.6 s of it in an unknown state), and reaching a target is what they
+// check, not how fast.
+constexpr const char* kTarget = "--targets 3,0";
 constexpr const char* kDriveBuses = "vcan1,vcan2,vcan3,vcan4,vcan5,vcan6";
+// The longest stop of a rolling robot (sim::kLongestAllowedStop_s, the outcome rule's); a loaded
+// machine stretches it (5.2 s measured under load), so the functional test allows twice that,
+// which still fails a robot that stopped rolling.
+constexpr double kLongestStop_s = 5.0;
+constexpr double kLongestStopUnderLoad_s = 2 * kLongestStop_s;
 
 h::Result run(const fs::path& dir, double duration_s, const std::string& extra) {
   std::ostringstream a;
@@ -119,7 +132,7 @@ int expect_drive_log_decodes(const fs::path& log) {
 TEST(HilCia402, SixBoardsOnCia402DrivesRollToTheTargetAsOnTheVirtualOnes) {
   const fs::path dir = h::make_temp_dir();
   ASSERT_FALSE(dir.empty());
-  const h::Result r = run(dir, kNearTargetDuration_s, cia402(kNearTarget));
+  const h::Result r = run(dir, kNearTargetDuration_s, cia402(kTarget));
   ASSERT_TRUE(r.summary.is_object()) << "no JSON summary; stderr:\n" << r.stderr_text;
   h::print_figures("cia402", r.summary);
   print_drive_figures("cia402", r.summary);
@@ -127,8 +140,9 @@ TEST(HilCia402, SixBoardsOnCia402DrivesRollToTheTargetAsOnTheVirtualOnes) {
   EXPECT_EQ(r.exit_status, 0) << s["errors"].dump() << "\n" << r.stderr_text;
   EXPECT_EQ(s["drives"], "cia402");
   EXPECT_TRUE(s["all_alive_at_start"].get<bool>());
-  EXPECT_EQ(s["struts_alive_min"], 6);
-  h::expect_deadlines(s);
+  // Not struts_alive_min: a board starved of the shared CPU for over 100 ms reads as missing for
+  // a moment. Each board is still the one process it started as (expect_clean_boards).
+  EXPECT_EQ(s["struts_alive"], 6);
   h::expect_clean_boards(s);
   for (int i = 0; i < 6; ++i) {
     const json& st = board_stats(s, i);
@@ -136,7 +150,6 @@ TEST(HilCia402, SixBoardsOnCia402DrivesRollToTheTargetAsOnTheVirtualOnes) {
     EXPECT_TRUE(st["drive_bus"]["operational"].get<bool>()) << "strut " << i;
     EXPECT_EQ(st["drive_bus"]["sdo_aborts"], 0) << "strut " << i;
     EXPECT_GT(st["drive_bus"]["enabled_after_ms"].get<int>(), 0) << "strut " << i;
-    EXPECT_LT(st["drive_bus"]["enabled_after_ms"].get<int>(), 3000) << "strut " << i;
   }
   for (const json& state : s["server"]["drive_states"]) EXPECT_EQ(state, "operation enabled");
   for (const json& b : s["server"]["drive_buses"]) {
@@ -147,7 +160,8 @@ TEST(HilCia402, SixBoardsOnCia402DrivesRollToTheTargetAsOnTheVirtualOnes) {
   const double cia402_m = s["progress_toward_goal_m"].get<double>();
   EXPECT_GT(cia402_m, kMinProgress_m);
   EXPECT_EQ(s["targets_reached"], 1) << s["outcome_detail"];
-  EXPECT_LE(s["longest_without_state_change_s"].get<double>(), 5.0) << s["outcome_detail"];
+  EXPECT_LE(s["longest_without_state_change_s"].get<double>(), kLongestStopUnderLoad_s)
+      << s["outcome_detail"];
 #ifdef SB_HAVE_CANDUMP_DECODER
   const int lines = expect_drive_log_decodes(dir / "log" / "drive_bus0.log");
   std::printf("[cia402] drive bus 0 log: %d frames decoded\n", lines);
@@ -157,13 +171,38 @@ TEST(HilCia402, SixBoardsOnCia402DrivesRollToTheTargetAsOnTheVirtualOnes) {
   // rolling is chaotic, so both must reach it; docs/RESULTS.md compares their progress over seeds.
   const fs::path ref_dir = dir / "virtual";
   fs::create_directories(ref_dir);
-  const h::Result ref = run(ref_dir, kNearTargetDuration_s, kNearTarget);
+  const h::Result ref = run(ref_dir, kNearTargetDuration_s, kTarget);
   ASSERT_TRUE(ref.summary.is_object()) << ref.stderr_text;
   h::print_figures("virtual", ref.summary);
   const double virtual_m = ref.summary["progress_toward_goal_m"].get<double>();
   std::printf("[cia402] progress CiA 402 %.3f m, virtual drives %.3f m\n", cia402_m, virtual_m);
   EXPECT_GT(virtual_m, kMinProgress_m);
   EXPECT_EQ(ref.summary["targets_reached"], 1) << ref.summary["outcome_detail"];
+  fs::remove_all(dir);
+}
+
+// perf: a CiA 402 run to the farther target, timed (not in `tools/superball test`): on a quiet
+// machine the boards keep their deadlines and stay in sight, the drives come up in 300-390 ms, no
+// stop lasts 5 s and the robot reaches the target 6 m away within the 40 s.
+TEST(HilCia402Timing, SixBoardsOnCia402DrivesKeepDeadlinesAndBringUpInThreeSeconds) {
+  constexpr double kMaxMissedShare = 0.01;
+  constexpr int kMaxBringUp_ms = 3000;
+  const fs::path dir = h::make_temp_dir();
+  ASSERT_FALSE(dir.empty());
+  const h::Result r = run(dir, kNearTargetDuration_s, cia402(kNearTarget));
+  h::expect_deadlines("cia402", r, kMaxMissedShare);
+  if (testing::Test::HasFatalFailure()) return;
+  const json& s = r.summary;
+  EXPECT_EQ(s["struts_alive_min"], 6);
+  for (int i = 0; i < 6; ++i) {
+    const json& bus = board_stats(s, i)["drive_bus"];
+    std::printf("[cia402] strut %d enabled after %s ms\n", i,
+                bus["enabled_after_ms"].dump().c_str());
+    EXPECT_LT(bus["enabled_after_ms"].get<int>(), kMaxBringUp_ms) << "strut " << i;
+  }
+  EXPECT_LE(s["longest_without_state_change_s"].get<double>(), kLongestStop_s)
+      << s["outcome_detail"];
+  EXPECT_EQ(s["targets_reached"], 1) << s["outcome_detail"];
   fs::remove_all(dir);
 }
 
