@@ -73,12 +73,14 @@ inline Result run_superball(const std::string& superball, const std::string& arg
 // The figures every run is asked for, printed so the ctest log records them.
 inline void print_figures(const char* name, const json& s) {
   std::printf(
-      "[%s] duration %.1fs progress %.3fm agreement %.4f (%s counted) alive %d (min %d) missed "
-      "%s of %s (%.4f; server %s, struts %s) frames %s bus load %.2f%%\n",
+      "[%s] duration %.1fs progress %.3fm agreement %.4f (%s counted, %s unknown, %s wrong) alive "
+      "%d (min %d) missed %s of %s (%.4f; server %s, struts %s) frames %s bus load %.2f%%\n",
       name, s["duration_s"].get<double>(), s["progress_toward_goal_m"].get<double>(),
       s["state_agreement"].get<double>(), s["agreement"]["counted_cycles"].dump().c_str(),
-      s["struts_alive"].get<int>(), s["struts_alive_min"].get<int>(),
-      s["missed_deadlines"]["total"].dump().c_str(), s["missed_deadlines"]["cycles"].dump().c_str(),
+      s["agreement"]["unknown_face_cycles"].dump().c_str(),
+      s["agreement"]["wrong_face_cycles"].dump().c_str(), s["struts_alive"].get<int>(),
+      s["struts_alive_min"].get<int>(), s["missed_deadlines"]["total"].dump().c_str(),
+      s["missed_deadlines"]["cycles"].dump().c_str(),
       s["missed_deadlines"]["fraction"].get<double>(),
       s["missed_deadlines"]["server"].dump().c_str(),
       s["missed_deadlines"]["struts"].dump().c_str(), s["frames"]["total"].dump().c_str(),
@@ -106,9 +108,10 @@ inline void expect_clean_boards(const json& s) {
 // The boards agree: none names a wrong face for longer than a landing's debounce and pipeline,
 // and in most cycles at rest every board names the right one. A board whose peers' frames went
 // stale (the CPU starved it or them) names no face rather than guess; such cycles lower
-// state_agreement without being wrong (0.968-0.979 measured with two CPU hogs beside the suite),
-// so its bound here is loose and the perf cases hold the tight one.
-inline constexpr double kMinAgreementOnABusyMachine = 0.9;
+// state_agreement without being wrong (0.918-0.982 measured with two CPU hogs beside the suite),
+// so its bound here only catches boards that stopped naming faces; the perf cases hold the tight
+// one.
+inline constexpr double kMinAgreementOnABusyMachine = 0.8;
 inline void expect_boards_agree(const json& s) {
   const json& a = s["agreement"];
   EXPECT_LE(a["longest_wrong_face_cycles"].get<int>(), 10) << a.dump();

@@ -6,9 +6,9 @@
 //
 // What these check holds however busy the machine is. The wall-clock figures do not (missed
 // deadlines, the longest stop, boards seen missing for a moment, how many cycles every board
-// named the face: state_agreement's tight bound): printed here, judged by the
-// HilDeadlines cases, the ctest entries perf.hil.* (label perf, which `tools/superball test`
-// leaves out; tests/hil/hil_harness.hpp).
+// named the face: state_agreement's tight bound): printed here, judged by the HilDeadlines
+// cases, the ctest entries perf.hil.* (label perf, which `tools/superball test` leaves out;
+// tests/hil/hil_harness.hpp).
 #include <gtest/gtest.h>
 #include <stdlib.h>
 #include <unistd.h>
