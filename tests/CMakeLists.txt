@@ -88,6 +88,23 @@ endfunction()
 function(superball_drive_bus_vcan_test name target)
   _superball_sandbox_test(${name} "vcan0;vcan1;vcan2;vcan3;vcan4;vcan5;vcan6" ${target} ${ARGN})
 endfunction()
+# Label perf: a wall-clock figure with its own bound (missed deadlines, speed), which a busy
+# machine fails while the product is right; `tools/superball test` leaves these out, `ctest -L
+# perf` runs them.
+function(_superball_perf name)
+  if(TEST ${name})
+    get_test_property(${name} LABELS _labels)
+    set_tests_properties(${name} PROPERTIES LABELS "${_labels};perf")
+  endif()
+endfunction()
+function(superball_vcan_perf_test name target)
+  superball_vcan_test(${name} ${target} ${ARGN})
+  _superball_perf(${name})
+endfunction()
+function(superball_drive_bus_vcan_perf_test name target)
+  superball_drive_bus_vcan_test(${name} ${target} ${ARGN})
+  _superball_perf(${name})
+endfunction()
 
 # test_socketcan is not gtest-discovered: its cases need vcan0, which only the sandbox has.
 add_executable(test_socketcan hal/test_socketcan.cpp)
@@ -150,6 +167,8 @@ superball_test(test_drive_fault_spec cli/test_drive_fault_spec.cpp)
 target_link_libraries(test_drive_fault_spec PRIVATE sb_cli_parse)
 superball_test(test_board_emulation cli/test_board_emulation.cpp)
 target_link_libraries(test_board_emulation PRIVATE sb_cli_parse)
+superball_test(test_command_line cli/test_command_line.cpp)
+target_link_libraries(test_command_line PRIVATE sb_cli_parse)
 add_test(NAME tools.check_demo_summary
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_check_demo_summary.sh
                  ${PROJECT_SOURCE_DIR}/tools/lib/check-demo-summary)
@@ -158,7 +177,8 @@ add_test(NAME tools.run_firmware_config
                  $<TARGET_FILE:superball_cli>)
 add_test(NAME tools.train_from_pool
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_train_from_pool.sh
-                 $<TARGET_FILE:superball_cli> ${PROJECT_SOURCE_DIR}/policies/pools/evolved_0.3mps.json)
+                 $<TARGET_FILE:superball_cli> ${PROJECT_SOURCE_DIR}/policies/pools/evolved_0.3mps.json
+                 ${PROJECT_SOURCE_DIR})
 
 # The firmware in closed loop with the virtual robot (in-process lockstep runner).
 superball_test(test_closed_loop lockstep/test_closed_loop.cpp)
