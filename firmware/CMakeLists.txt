@@ -11,6 +11,8 @@ add_library(sb_firmware STATIC
   control/pool.cpp
   control/pool_trust.cpp
   control/recovery.cpp
+  navigation/flop_odometry.cpp
+  navigation/odometry_estimate.cpp
   protocol/messages.cpp
   safety/safety_record.cpp
   safety/target_guard.cpp

@@ -47,6 +47,9 @@ superball_test(test_time_wrap unit/test_time_wrap.cpp)
 target_link_libraries(test_time_wrap PRIVATE sb_can_drives)
 superball_test(test_wire_layout unit/test_wire_layout.cpp)
 target_link_libraries(test_wire_layout PRIVATE sb_firmware)
+# Flop odometry (firmware/navigation) against the topology and an independent 3D roller.
+superball_test(test_flop_odometry unit/test_flop_odometry.cpp)
+target_link_libraries(test_flop_odometry PRIVATE sb_firmware)
 # The one freshness rule (firmware/common/freshness.hpp) and the receive discipline built on it.
 superball_test(test_freshness unit/test_freshness.cpp)
 target_link_libraries(test_freshness PRIVATE sb_firmware)

@@ -22,6 +22,9 @@ constexpr Vec3f operator*(float k, Vec3f a) {
 constexpr float dot(Vec3f a, Vec3f b) {
   return a.x * b.x + a.y * b.y + a.z * b.z;
 }
+constexpr Vec3f cross(Vec3f a, Vec3f b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
 inline float norm(Vec3f a) {
   return std::sqrt(dot(a, a));
 }
