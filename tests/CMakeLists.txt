@@ -59,6 +59,9 @@ target_link_libraries(test_receive_discipline PRIVATE sb_can_drives)
 # ---- hal/linux backends ----------------------------------------------------------------------
 superball_test(test_file_policy_store hal/test_file_policy_store.cpp)
 target_link_libraries(test_file_policy_store PRIVATE sb_hal_linux)
+# The IIO IMU backend against fake device trees in a temporary directory.
+superball_test(test_iio_imu hal/test_iio_imu.cpp)
+target_link_libraries(test_iio_imu PRIVATE sb_hal_linux)
 superball_test(test_monotonic_clock hal/test_monotonic_clock.cpp)
 target_link_libraries(test_monotonic_clock PRIVATE sb_hal_linux)
 
