@@ -1,8 +1,6 @@
 #include "sim_hal/sensing/contact_sensors.hpp"
 
-#include <cmath>
 #include <limits>
-#include <numbers>
 
 namespace sb::sim {
 
@@ -17,11 +15,7 @@ ContactSensors::ContactSensors(const SimConfig& config, std::uint64_t seed)
       rng_(seed, RngStream::kContactNoise) {}
 
 double ContactSensors::normal_draw() {
-  // Box-Muller from the simulator's own uniform doubles, so the numbers do not depend on the
-  // standard library. 1 − u keeps the logarithm finite.
-  const double u1 = 1.0 - rng_.uniform01();
-  const double u2 = rng_.uniform01();
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+  return rng_.normal();
 }
 
 void ContactSensors::sample(std::uint64_t stamp_us) {

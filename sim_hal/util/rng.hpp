@@ -2,7 +2,9 @@
 // The simulator's only source of randomness. std::mt19937_64 is bit-exactly specified by the
 // standard, but the std distributions are not, so the conversions to doubles are done here: the
 // same seed then gives the same numbers with any standard library.
+#include <cmath>
 #include <cstdint>
+#include <numbers>
 #include <random>
 
 namespace sb::sim {
@@ -27,6 +29,13 @@ class Rng {
   double uniform01() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform01(); }
   bool chance(double probability) { return uniform01() < probability; }
+  // Standard normal, Box-Muller from the uniform doubles above, so it does not depend on the
+  // standard library either. 1 - u keeps the logarithm finite.
+  double normal() {
+    const double u1 = 1.0 - uniform01();
+    const double u2 = uniform01();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+  }
 
  private:
   std::mt19937_64 engine_;
