@@ -12,6 +12,7 @@ add_library(sb_sim STATIC
   physics/rod_clearance.cpp
   physics/rod_world.cpp
   sensing/contact_sensors.cpp
+  sensing/virtual_imu.cpp
   terrain/terrain.cpp
   virtual_robot.cpp
   episode/random_commands.cpp

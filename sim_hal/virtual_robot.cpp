@@ -9,6 +9,7 @@
 #include "sim_hal/physics/rod_clearance.hpp"
 #include "sim_hal/physics/rod_world.hpp"
 #include "sim_hal/sensing/contact_sensors.hpp"
+#include "sim_hal/sensing/virtual_imu.hpp"
 #include "sim_hal/terrain/terrain.hpp"
 
 namespace sb::sim {
@@ -29,6 +30,7 @@ struct VirtualRobot::Impl {
         world(config, terrain),
         cables(config),
         sensors(config, seed),
+        imus(config, seed),
         faults(config.faults, config.physics_dt_s),
         nominal(nominal_nodes_m(config.rod.length_m)),
         rod_clearance(config.rod.radius_m),
@@ -66,6 +68,10 @@ struct VirtualRobot::Impl {
     sensors.end_physics_step();
     ++steps;
     world.read_nodes(nodes);
+    if (imus_enabled) {
+      world.read_rod_motion(rod_motion);
+      imus.after_physics_step(rod_motion, time_us());
+    }
     rod_clearance.sample(nodes);
     apply_due_faults();
   }
@@ -80,6 +86,9 @@ struct VirtualRobot::Impl {
   RodWorld world;
   CableNetwork cables;
   ContactSensors sensors;
+  VirtualImus imus;
+  bool imus_enabled = false;
+  RodMotions rod_motion{};
   FaultSchedule faults;
   NodePositions nominal;
   RodClearanceMonitor rod_clearance;
@@ -174,6 +183,13 @@ hal::ContactReading VirtualRobot::contact_reading(int node) const {
 }
 double VirtualRobot::contact_force_N(int node) const {
   return impl_->sensors.mean_force_N(node);
+}
+
+void VirtualRobot::enable_imus() {
+  impl_->imus_enabled = true;
+}
+const hal::Imu& VirtualRobot::imu(int rod) const {
+  return impl_->imus.imu(rod);
 }
 
 Vec3 VirtualRobot::node_position(int node) const {

@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "hal/endcap_sensor.hpp"
+#include "hal/imu.hpp"
 #include "sim_hal/config/sim_config.hpp"
 #include "sim_hal/physics/rod_contact_stats.hpp"
 #include "sim_hal/vec3.hpp"
@@ -68,6 +69,12 @@ class VirtualRobot {
   hal::ContactReading contact_reading(int node) const;
   // Mean normal force of endcap `node` over the last control period (ground truth, no noise).
   double contact_force_N(int node) const;
+
+  // The virtual IMU at rod `rod`'s centre (config.imu, seeded from the robot's seed). Off until
+  // enable_imus(), so that runs which read no IMU pay nothing for it; invalid until its first
+  // sample after that.
+  void enable_imus();
+  const hal::Imu& imu(int rod) const;
 
   Vec3 node_position(int node) const;
   Vec3 node_velocity(int node) const;

@@ -20,6 +20,10 @@ int SimConfig::physics_steps_per_control_period() const {
   return static_cast<int>(std::lround(1.0 / (control_rate_hz * physics_dt_s)));
 }
 
+int SimConfig::physics_steps_per_imu_sample() const {
+  return static_cast<int>(std::lround(1.0 / (imu.output_rate_hz * physics_dt_s)));
+}
+
 double SimConfig::total_mass_kg() const {
   return topo::kRods * rod.mass_kg;
 }
@@ -127,6 +131,18 @@ void validate(const SimConfig& c) {
   non_negative("contact.force_noise_N", c.contact.force_noise_N);
   non_negative("contact.latency_s", c.contact.latency_s);
 
+  positive("imu.output_rate_hz", c.imu.output_rate_hz);
+  non_negative("imu.accel_noise_density_mps2_per_sqrt_hz",
+               c.imu.accel_noise_density_mps2_per_sqrt_hz);
+  non_negative("imu.rate_noise_density_radps_per_sqrt_hz",
+               c.imu.rate_noise_density_radps_per_sqrt_hz);
+  non_negative("imu.accel_bias_mps2", c.imu.accel_bias_mps2);
+  non_negative("imu.rate_bias_radps", c.imu.rate_bias_radps);
+  non_negative("imu.accel_bias_walk_mps2_per_sqrt_s", c.imu.accel_bias_walk_mps2_per_sqrt_s);
+  non_negative("imu.rate_bias_walk_radps_per_sqrt_s", c.imu.rate_bias_walk_radps_per_sqrt_s);
+  positive("imu.accel_range_mps2", c.imu.accel_range_mps2);
+  positive("imu.rate_range_radps", c.imu.rate_range_radps);
+
   const RandomiseConfig& r = c.randomise;
   const double kHuge = 1e9;
   range("randomise.damping_Ns_per_m", r.damping_Ns_per_m, 0.0, kHuge);
@@ -192,6 +208,10 @@ void validate(const SimConfig& c) {
   const double steps = 1.0 / (c.control_rate_hz * c.physics_dt_s);
   if (steps < 1.0 || std::abs(steps - std::round(steps)) > 1e-9 * steps) {
     fail("physics_dt_s", "must divide the control period 1/control_rate_hz", c.physics_dt_s);
+  }
+  const double imu_steps = 1.0 / (c.imu.output_rate_hz * c.physics_dt_s);
+  if (imu_steps < 1.0 || std::abs(imu_steps - std::round(imu_steps)) > 1e-9 * imu_steps) {
+    fail("imu.output_rate_hz", "must divide the physics rate 1/physics_dt_s", c.imu.output_rate_hz);
   }
   non_negative("gravity_mps2", c.gravity_mps2);
   const double latency_periods = c.contact.latency_s * c.control_rate_hz;

@@ -116,6 +116,34 @@ struct ContactConfig {
 
 inline constexpr int kMaxSensorLatencyPeriods = 32;
 
+// The virtual IMU at each rod's centre (sim_hal/sensing/virtual_imu.hpp). Defaults from the Bosch
+// BMI088 data sheet (BST-BMI088-DS001, rev. 1.4, Sep 2018, tables 1 and 2), a 6-axis part built
+// for robots and drones; 1 g = 9.80665 m/s².
+struct ImuConfig {
+  // Samples per second, both sensors; the part offers 12.5-1600 Hz (accel) and 100-2000 Hz
+  // (gyro); 200 Hz is offered by both and is twice the control rate. Samples are taken at
+  // physics steps, so it must divide the physics rate.
+  double output_rate_hz = 200.0;
+  // White noise: accelerometer 160 µg/√Hz, gyro 0.014 °/s/√Hz (typical). A sample at rate f
+  // carries density·sqrt(f) (1σ): white noise of that density seen through samples 1/f apart,
+  // the discrete form IMU simulators and calibration tools (Kalibr) use.
+  double accel_noise_density_mps2_per_sqrt_hz = 1.569e-3;
+  double rate_noise_density_radps_per_sqrt_hz = 2.443e-4;
+  // Turn-on bias, drawn per axis and IMU from the seed (1σ): zero-g offset ±20 mg, zero-rate
+  // offset ±1 °/s (typical). A board would calibrate them at rest; the simulator does not.
+  double accel_bias_mps2 = 0.196;
+  double rate_bias_radps = 0.01745;
+  // Bias drift, a random walk (1σ after one second). The data sheet gives the gyro's bias
+  // stability, 2 °/h (Allan minimum), and no accelerometer figure: taken as that drift reached in
+  // 100 s for the gyro, 9.7e-6 rad/s / √100 s; for the accelerometer assumed 0.1 mg/√s.
+  double accel_bias_walk_mps2_per_sqrt_s = 9.8e-4;
+  double rate_bias_walk_radps_per_sqrt_s = 9.7e-7;
+  // Full scale: the power-on ranges, ±6 g (ACC_RANGE reset value) and ±2000 °/s (GYRO_RANGE
+  // reset value); a reading beyond them clamps.
+  double accel_range_mps2 = 58.84;
+  double rate_range_radps = 34.91;
+};
+
 enum class TerrainKind : std::uint8_t { kFlat, kIncline, kHills };
 
 struct HillsConfig {
@@ -180,6 +208,7 @@ struct SimConfig {
   CableConfig cable;
   MotorConfig motor;
   ContactConfig contact;
+  ImuConfig imu;
   TerrainConfig terrain;
   FaultConfig faults;
   StartConfig start;
@@ -195,6 +224,7 @@ struct SimConfig {
   double nominal_cable_length_m() const;  // L·sqrt(3/8)
   double initial_rest_length_m() const;   // nominal length − pretension/stiffness
   int physics_steps_per_control_period() const;
+  int physics_steps_per_imu_sample() const;
   double total_mass_kg() const;
   // Critical damping of one cable between two rod ends (see CableConfig::damping_Ns_per_m).
   double critical_cable_damping_Ns_per_m() const;

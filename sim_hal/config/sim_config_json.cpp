@@ -75,6 +75,17 @@ void config_fields(V& v, Config& c) {
     g.field("dropout_probability", k.dropout_probability);
     g.field("latency_s", k.latency_s);
   });
+  v.group("imu", c.imu, [](auto& g, auto& i) {
+    g.field("output_rate_hz", i.output_rate_hz);
+    g.field("accel_noise_density_mps2_per_sqrt_hz", i.accel_noise_density_mps2_per_sqrt_hz);
+    g.field("rate_noise_density_radps_per_sqrt_hz", i.rate_noise_density_radps_per_sqrt_hz);
+    g.field("accel_bias_mps2", i.accel_bias_mps2);
+    g.field("rate_bias_radps", i.rate_bias_radps);
+    g.field("accel_bias_walk_mps2_per_sqrt_s", i.accel_bias_walk_mps2_per_sqrt_s);
+    g.field("rate_bias_walk_radps_per_sqrt_s", i.rate_bias_walk_radps_per_sqrt_s);
+    g.field("accel_range_mps2", i.accel_range_mps2);
+    g.field("rate_range_radps", i.rate_range_radps);
+  });
   v.group("terrain", c.terrain, [](auto& g, auto& t) {
     g.field("kind", t.kind);
     g.field("grade", t.grade);

@@ -15,4 +15,14 @@ struct NodeStates {
 
 using NodeForces = std::array<Vec3, topo::kNodes>;
 
+// A rod as a rigid body, for sensors that ride on it (the virtual IMUs). The rod frame is the
+// rigid body's own: z along the rod towards node 2r+1; x and y the body axes (rod axis + 1) % 3
+// and (rod axis + 2) % 3 when the robot is in its nominal pose.
+struct RodMotion {
+  Mat3 world_from_rod{};
+  Vec3 centre_velocity_mps{};
+  Vec3 angular_velocity_radps{};  // in the world frame
+};
+using RodMotions = std::array<RodMotion, topo::kRods>;
+
 }  // namespace sb::sim

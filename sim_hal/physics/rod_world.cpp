@@ -144,6 +144,19 @@ void RodWorld::read_nodes(NodeStates& out) const {
   }
 }
 
+void RodWorld::read_rod_motion(RodMotions& out) const {
+  for (int rod = 0; rod < topo::kRods; ++rod) {
+    const btRigidBody& body = *rods_[rod];
+    const btMatrix3x3& basis = body.getWorldTransform().getBasis();
+    RodMotion& m = out[rod];
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) m.world_from_rod[r][c] = basis[r][c];
+    }
+    m.centre_velocity_mps = vec(body.getLinearVelocity());
+    m.angular_velocity_radps = vec(body.getAngularVelocity());
+  }
+}
+
 void RodWorld::apply_node_forces(const NodeForces& forces) {
   for (int rod = 0; rod < topo::kRods; ++rod) {
     btRigidBody& body = *rods_[rod];

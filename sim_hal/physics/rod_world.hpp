@@ -30,6 +30,7 @@ class RodWorld {
   void set_pose(const Mat3& rotation, Vec3 translation_m);
 
   void read_nodes(NodeStates& out) const;
+  void read_rod_motion(RodMotions& out) const;
   // Forces at the endcap nodes for the next step (cleared by the step).
   void apply_node_forces(const NodeForces& forces);
   // Changes every rod's velocity by the same amount: a push on the whole robot.

@@ -18,7 +18,12 @@ constexpr std::uint64_t mix_seed(std::uint64_t seed, std::uint64_t stream) {
 }
 
 // Stream ids, so that adding a consumer of randomness never shifts another one's numbers.
-enum class RngStream : std::uint64_t { kContactNoise = 1, kEpisodeCommands = 2, kHills = 3 };
+enum class RngStream : std::uint64_t {
+  kContactNoise = 1,
+  kEpisodeCommands = 2,
+  kHills = 3,
+  kImu = 4,  // one engine per rod: mix_seed(seed, rod) as the seed
+};
 
 class Rng {
  public:

@@ -46,3 +46,6 @@ foreach(part state_machine sdo drive)
   superball_test(test_virtual_cia402_${part} test_virtual_cia402_${part}.cpp)
   target_link_libraries(test_virtual_cia402_${part} PRIVATE sb_canopen_sim)
 endforeach()
+
+superball_test(test_virtual_imu test_virtual_imu.cpp)
+target_link_libraries(test_virtual_imu PRIVATE sb_sim)
