@@ -90,14 +90,45 @@ bool read_axis_attr(const char* dir, int n, const char* type, char axis, const c
   return read_attr_path(device_path(dir, n, attr.data()).c_str(), text);
 }
 
+constexpr IioImu::Matrix kIdentity{{{1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.0}}};
+
+// The type's own mount matrix, else the device's, else none (identity); a malformed one is an
+// error, since taking it as identity would silently turn the axes.
+bool read_mount_matrix(const char* dir, int n, const char* type, IioImu::Matrix& out,
+                       OpenError& error) {
+  std::array<char, 48> attr{};
+  std::array<char, 128> text{};
+  std::snprintf(attr.data(), attr.size(), "in_%s_mount_matrix", type);
+  Path path = device_path(dir, n, attr.data());
+  if (!exists(path.c_str())) path = device_path(dir, n, "mount_matrix");
+  out = kIdentity;
+  if (!exists(path.c_str())) return true;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  const ssize_t got = fd >= 0 ? pread(fd, text.data(), text.size() - 1, 0) : -1;
+  if (fd >= 0) ::close(fd);
+  if (got <= 0) {
+    set_open_error(error, EIO, "iio: %s: cannot read", path.c_str());
+    return false;
+  }
+  text[static_cast<std::size_t>(got)] = '\0';
+  if (!parse_iio_mount_matrix(text.data(), out)) {
+    set_open_error(error, EINVAL, "iio: %s: not a mount matrix (\"x1, y1, z1; x2, y2, z2; ...\")",
+                   path.c_str());
+    return false;
+  }
+  return true;
+}
+
 bool open_channels(const char* dir, const char* type, const char* name, const char* label,
-                   std::array<IioImu::Channel, 3>& channels, OpenError& error) {
+                   std::array<IioImu::Channel, 3>& channels, IioImu::Matrix& mount,
+                   OpenError& error) {
   const int n = find_device(dir, type, name);
   if (n < 0) {
     set_open_error(error, ENODEV, "iio: no %s under %s (no iio:deviceN with in_%s_x_raw%s%s)",
                    label, dir, type, name != nullptr ? " named " : "", name != nullptr ? name : "");
     return false;
   }
+  if (!read_mount_matrix(dir, n, type, mount, error)) return false;
   for (std::size_t a = 0; a < kAxes.size(); ++a) {
     IioImu::Channel& ch = channels[a];
     std::array<char, kAttrBytes> text{};
@@ -129,13 +160,26 @@ bool open_channels(const char* dir, const char* type, const char* name, const ch
   return true;
 }
 
-bool read_channel(const IioImu::Channel& ch, float& out) {
+bool read_channel(const IioImu::Channel& ch, double& out) {
   std::array<char, kAttrBytes> text{};
   long long raw = 0;
   if (!read_attr_fd(ch.fd, text) || !parse_iio_integer(text.data(), raw)) return false;
-  const double value = (static_cast<double>(raw) + ch.offset) * ch.scale;
-  out = static_cast<float>(value);
-  return std::isfinite(out);
+  out = (static_cast<double>(raw) + ch.offset) * ch.scale;
+  return true;
+}
+
+// The three axes of one sensor, through its mount matrix; false if any axis failed.
+bool read_vector(const std::array<IioImu::Channel, 3>& channels, const IioImu::Matrix& mount,
+                 std::array<float, 3>& out) {
+  std::array<double, 3> v{};
+  bool ok = true;
+  for (std::size_t a = 0; a < 3; ++a) ok = read_channel(channels[a], v[a]) && ok;
+  for (std::size_t r = 0; r < 3; ++r) {
+    const double board = mount[r][0] * v[0] + mount[r][1] * v[1] + mount[r][2] * v[2];
+    out[r] = static_cast<float>(board);
+    ok = ok && std::isfinite(out[r]);
+  }
+  return ok;
 }
 
 }  // namespace
@@ -146,6 +190,28 @@ bool parse_iio_integer(const char* text, long long& out) {
   const long long v = std::strtoll(text, &end, 10);
   if (end == text || errno != 0 || !only_space(end)) return false;
   out = v;
+  return true;
+}
+
+bool parse_iio_mount_matrix(const char* text, IioImu::Matrix& out) {
+  const char* p = text;
+  IioImu::Matrix m{};
+  for (std::size_t i = 0; i < 9; ++i) {
+    char* end = nullptr;
+    errno = 0;
+    const double v = std::strtod(p, &end);
+    if (end == p || errno != 0 || !std::isfinite(v)) return false;
+    m[i / 3][i % 3] = v;
+    p = end;
+    while (*p == ' ') ++p;
+    const char sep = i == 8 ? '\0' : (i % 3 == 2 ? ';' : ',');
+    if (sep != '\0') {
+      if (*p != sep) return false;
+      ++p;
+    }
+  }
+  if (!only_space(p)) return false;
+  out = m;
   return true;
 }
 
@@ -162,9 +228,9 @@ IioImuOpenResult IioImu::open(const IioImuOptions& options, const Clock& clock) 
   IioImuOpenResult result;
   std::unique_ptr<IioImu> imu(new IioImu(clock));
   if (!open_channels(options.devices_dir, "accel", options.accel_name, "accelerometer", imu->accel_,
-                     result.error) ||
+                     imu->accel_mount_, result.error) ||
       !open_channels(options.devices_dir, "anglvel", options.gyro_name, "gyro", imu->rate_,
-                     result.error)) {
+                     imu->rate_mount_, result.error)) {
     return result;
   }
   result.imu = std::move(imu);
@@ -182,11 +248,8 @@ IioImu::~IioImu() {
 ImuSample IioImu::read() const {
   ImuSample s;
   s.stamp_us = clock_->now_us();
-  bool ok = true;
-  for (std::size_t a = 0; a < 3; ++a) {
-    ok = read_channel(accel_[a], s.accel_mps2[a]) && ok;
-    ok = read_channel(rate_[a], s.rate_radps[a]) && ok;
-  }
+  const bool accel_ok = read_vector(accel_, accel_mount_, s.accel_mps2);
+  const bool ok = read_vector(rate_, rate_mount_, s.rate_radps) && accel_ok;
   if (!ok) {
     s.accel_mps2 = {};
     s.rate_radps = {};

@@ -107,6 +107,36 @@ TEST(IioImu, FindsAccelerometerAndGyroAsTwoDevicesByName) {
   EXPECT_NEAR(s.rate_radps[0], 2 * 0.001065264, 1e-9);  // shared scale, shared offset
 }
 
+TEST(IioImu, TurnsEachSensorsAxesThroughItsMountMatrix) {
+  // The accelerometer is mounted turned 90 degrees about z (its own matrix); the gyro's device
+  // has only the device-wide one, upside down about x.
+  FakeIioTree tree;
+  tree.add_imu(0, "imu", true, true);
+  tree.write(0, "in_accel_scale", "1\n");
+  tree.write(0, "in_anglvel_scale", "1\n");
+  tree.write(0, "in_accel_mount_matrix", "0, -1, 0; 1, 0, 0; 0, 0, 1\n");
+  tree.write(0, "mount_matrix", "1, 0, 0; 0, -1, 0; 0, 0, -1\n");
+  tree.write(0, "in_accel_x_raw", "3\n");
+  tree.write(0, "in_accel_y_raw", "5\n");
+  tree.write(0, "in_accel_z_raw", "7\n");
+  tree.write(0, "in_anglvel_x_raw", "2\n");
+  tree.write(0, "in_anglvel_y_raw", "4\n");
+  tree.write(0, "in_anglvel_z_raw", "6\n");
+  FakeClock clock;
+  const std::string dir = tree.dir();
+  auto opened = IioImu::open({.devices_dir = dir.c_str()}, clock);
+  ASSERT_TRUE(opened.imu) << opened.error.message();
+  const ImuSample s = opened.imu->read();
+  ASSERT_TRUE(s.valid);
+  EXPECT_EQ(s.accel_mps2, (std::array<float, 3>{-5.0f, 3.0f, 7.0f}));
+  EXPECT_EQ(s.rate_radps, (std::array<float, 3>{2.0f, -4.0f, -6.0f}));
+
+  tree.write(0, "mount_matrix", "1, 0, 0; 0, 1, 0\n");
+  auto bad = IioImu::open({.devices_dir = dir.c_str()}, clock);
+  EXPECT_FALSE(bad.imu) << "a malformed matrix is an error, not the identity";
+  EXPECT_NE(std::string(bad.error.message()).find("mount_matrix"), std::string::npos);
+}
+
 TEST(IioImu, NamesWhatIsMissingWhenItCannotOpen) {
   FakeIioTree tree;
   FakeClock clock;
@@ -175,6 +205,15 @@ TEST(IioImu, ParsesSysfsNumbersStrictly) {
   EXPECT_DOUBLE_EQ(d, 0.000598550);
   EXPECT_FALSE(parse_iio_number("nope", d));
   EXPECT_FALSE(parse_iio_number("1 2", d));
+  IioImu::Matrix m{};
+  EXPECT_TRUE(parse_iio_mount_matrix("0.5, 0, 0; 0, 1, 0; 0, 0, -1\n", m));
+  EXPECT_EQ(m[0][0], 0.5);
+  EXPECT_EQ(m[2][2], -1.0);
+  EXPECT_TRUE(parse_iio_mount_matrix("1,0,0;0,1,0;0,0,1", m));
+  EXPECT_FALSE(parse_iio_mount_matrix("1, 0, 0; 0, 1, 0; 0, 0", m));
+  EXPECT_FALSE(parse_iio_mount_matrix("1, 0, 0, 0, 1, 0, 0, 0, 1", m));
+  EXPECT_FALSE(parse_iio_mount_matrix("1, 0, 0; 0, 1, 0; 0, 0, 1; 1", m));
+  EXPECT_FALSE(parse_iio_mount_matrix("a, 0, 0; 0, 1, 0; 0, 0, 1", m));
 }
 
 }  // namespace
