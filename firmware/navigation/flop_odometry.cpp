@@ -13,7 +13,7 @@ Vec3f unit(Vec3f v) {
   return (1.0f / norm(v)) * v;
 }
 
-constexpr float kQuarterRod = 0.25f;  // topo's unit, in rod lengths
+constexpr float kRodsPerUnit = 1.0f / static_cast<float>(topo::kUnitsPerRod);
 
 FlopStep make_step(int face, int edge_slot) {
   FlopStep out;
@@ -46,11 +46,11 @@ FlopStep make_step(int face, int edge_slot) {
 }  // namespace
 
 Vec3f node_position_rods(int node) {
-  return kQuarterRod * to_vec3f(topo::kNodePositionsQ[node]);
+  return kRodsPerUnit * to_vec3f(topo::kNodePositionsQ[node]);
 }
 
 Vec3f face_centroid_rods(int face) {
-  return (kQuarterRod / 3.0f) * to_vec3f(topo::kFaceList[face].centroid_x3());
+  return (kRodsPerUnit / 3.0f) * to_vec3f(topo::kFaceList[face].centroid_x3());
 }
 
 Mat3f face_ground_frame(int face) {

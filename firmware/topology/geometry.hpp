@@ -19,6 +19,8 @@ inline constexpr int kNodes = 12;
 inline constexpr int kCables = 24;
 inline constexpr int kNonCableEdges = 6;
 inline constexpr int kFaces = 20;
+// The unit of every coordinate below: 1/kUnitsPerRod of a rod length (a quarter).
+inline constexpr int kUnitsPerRod = 4;
 
 struct IVec3 {
   int x = 0;
@@ -95,6 +97,7 @@ inline constexpr std::array<IVec3, kNodes> kNodePositionsQ = make_node_positions
 inline constexpr int kCableLength2Q = 6;
 inline constexpr int kNonCableLength2Q = 4;
 inline constexpr int kRodLength2Q = 16;
+static_assert(kRodLength2Q == kUnitsPerRod * kUnitsPerRod);
 
 constexpr int distance2_q(int a, int b) {
   return norm2(kNodePositionsQ[a] - kNodePositionsQ[b]);

@@ -82,9 +82,10 @@ struct Roller {
     const D3 up = -1.0 * dunit(from_q(face_f.normal()));
     const D3 x = dunit(from_q(face_f.edge_outward_x6(0)));
     const D3 y = dcross(up, x);
-    const D3 c = (1.0 / 12.0) * from_q(face_f.centroid_x3());
+    const double rods_per_unit = 1.0 / topo::kUnitsPerRod;
+    const D3 c = (rods_per_unit / 3.0) * from_q(face_f.centroid_x3());
     for (int n = 0; n < topo::kNodes; ++n) {
-      const D3 p = 0.25 * from_q(topo::kNodePositionsQ[n]) - c;
+      const D3 p = rods_per_unit * from_q(topo::kNodePositionsQ[n]) - c;
       world[n] = {ddot(x, p), ddot(y, p), ddot(up, p)};
     }
   }
