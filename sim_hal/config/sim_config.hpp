@@ -117,8 +117,8 @@ struct ContactConfig {
 inline constexpr int kMaxSensorLatencyPeriods = 32;
 
 // The virtual IMU at each rod's centre (sim_hal/sensing/virtual_imu.hpp). Defaults from the Bosch
-// BMI088 data sheet (BST-BMI088-DS001, rev. 1.4, Sep 2018, tables 1 and 2), a 6-axis part built
-// for robots and drones; 1 g = 9.80665 m/s².
+// BMI088 data sheet (BST-BMI088-DS001, section 1 "Specification", typical values), a 6-axis part
+// built for robots and drones; 1 g = 9.80665 m/s².
 struct ImuConfig {
   // Samples per second, both sensors; the part offers 12.5-1600 Hz (accel) and 100-2000 Hz
   // (gyro); 200 Hz is offered by both and is twice the control rate. Samples are taken at
