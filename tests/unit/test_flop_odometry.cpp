@@ -436,18 +436,99 @@ TEST(OdometryEstimate, ARandomWalkOfFlopsMatchesTheRollerInMetres) {
   }
 }
 
+TEST(OdometryEstimate, ALandingOverAnotherEdgeThanAimedForIsThatEdgesStep) {
+  // The board aimed over edge 0 but the robot went over edge 1 (a stalled flop falling the
+  // other way): the faces say which motion it was.
+  OdometryEstimate aimed(table(), 1.5f);
+  OdometryEstimate went(table(), 1.5f);
+  aimed.reset(0);
+  went.reset(0);
+  const int over_1 = table().step(0, 1).new_face;
+  EXPECT_EQ(aimed.on_landing(0, 0, over_1), LandingResult::kAppliedOtherEdge);
+  EXPECT_EQ(went.on_landing(0, 1, over_1), LandingResult::kApplied);
+  EXPECT_EQ(aimed.yaw_rad(), went.yaw_rad());
+  EXPECT_EQ(aimed.x_m(), went.x_m());
+  EXPECT_EQ(aimed.y_m(), went.y_m());
+  EXPECT_EQ(aimed.unexplained_landings(), 0u);
+}
+
+// Faces around node v, by breadth-first search over shared edges through v (any edge: a tumble
+// over a non-cable side is a motion too): the shortest chain from `from` to `to`.
+std::vector<int> ring_path(int from, int to, int v) {
+  std::vector<int> previous(topo::kFaces, -1);
+  std::vector<int> todo{from};
+  previous[from] = from;
+  for (std::size_t i = 0; i < todo.size(); ++i) {
+    for (int slot = 0; slot < 3; ++slot) {
+      if (!topo::kFaceList[todo[i]].edge(slot).has(v)) continue;
+      const int next = face_across(todo[i], slot);
+      if (previous[next] >= 0) continue;
+      previous[next] = todo[i];
+      todo.push_back(next);
+    }
+  }
+  std::vector<int> path{to};
+  while (path.back() != from) path.push_back(previous[path.back()]);
+  return {path.rbegin(), path.rend()};
+}
+
+TEST(OdometryEstimate, ALandingOnAFaceSharingOneVertexRollsTheShorterWayAroundIt) {
+  // A pivot on one endcap can pass the face between too briefly for a board to name it; the
+  // robot went the short way round (2 flops, not 3), and the roller rolling that way agrees.
+  int pairs = 0;
+  for (int a = 0; a < topo::kFaces; ++a) {
+    for (int b = 0; b < topo::kFaces; ++b) {
+      int shared = 0;
+      int v = -1;
+      for (const int n : topo::kFaceList[a].nodes) {
+        if (topo::kFaceList[b].has(n)) {
+          ++shared;
+          v = n;
+        }
+      }
+      if (a == b || shared != 1) continue;
+      ++pairs;
+      const std::vector<int> path = ring_path(a, b, v);
+      ASSERT_EQ(path.size(), 3u) << "two flops the short way round a ring of five";
+      OdometryEstimate est(table(), 1.0f);
+      est.reset(a);
+      Roller roller;
+      roller.start(a);
+      for (std::size_t k = 1; k < path.size(); ++k) roller.flop_to(path[k]);
+      ASSERT_EQ(est.on_landing(a, 0, b), LandingResult::kAppliedAroundVertex) << a << "->" << b;
+      EXPECT_EQ(est.face(), b);
+      EXPECT_EQ(est.flops(), 2u);
+      EXPECT_EQ(est.vertex_landings(), 1u);
+      const D3 c = roller.centroid();
+      EXPECT_NEAR(est.x_m(), c.x, 1e-5) << a << "->" << b;
+      EXPECT_NEAR(est.y_m(), c.y, 1e-5) << a << "->" << b;
+      const D3 u = roller.world[1] - roller.world[0];
+      const Vec3f e = est.start_from_body() * (node_position_rods(1) - node_position_rods(0));
+      EXPECT_NEAR(wrap_angle_rad(std::atan2(e.y, e.x) - static_cast<float>(std::atan2(u.y, u.x))),
+                  0.0f, 1e-4f);
+    }
+  }
+  EXPECT_EQ(pairs, 20 * 6) << "each face meets 6 faces at a single vertex";
+}
+
 TEST(OdometryEstimate, UnexplainedLandingsMoveOnlyTheFaceAndAreCounted) {
   OdometryEstimate est(table(), 1.5f);
   EXPECT_EQ(est.on_landing(0, 0, table().step(0, 0).new_face), LandingResult::kNotStarted);
   est.reset(0);
-  const FlopStep& s = table().step(0, 0);
-  // Not across that edge.
-  const int not_across = table().step(0, 1).new_face;
-  EXPECT_EQ(est.on_landing(0, 0, not_across), LandingResult::kNotAcrossEdge);
-  EXPECT_EQ(est.face(), not_across);
+  // A face sharing no vertex with face 0.
+  int far = -1;
+  for (int f = 0; f < topo::kFaces && far < 0; ++f) {
+    bool touches = false;
+    for (const int n : topo::kFaceList[0].nodes) touches = touches || topo::kFaceList[f].has(n);
+    if (!touches) far = f;
+  }
+  ASSERT_GE(far, 0);
+  EXPECT_EQ(est.on_landing(0, 0, far), LandingResult::kNotAdjacent);
+  EXPECT_EQ(est.face(), far);
   EXPECT_EQ(est.yaw_rad(), 0.0f);
   EXPECT_EQ(est.x_m(), 0.0f);
   // From a face other than the one held.
+  const FlopStep& s = table().step(0, 0);
   EXPECT_EQ(est.on_landing(0, 0, s.new_face), LandingResult::kOldFaceMismatch);
   EXPECT_EQ(est.face(), s.new_face);
   EXPECT_EQ(est.unexplained_landings(), 2u);
@@ -457,10 +538,11 @@ TEST(OdometryEstimate, UnexplainedLandingsMoveOnlyTheFaceAndAreCounted) {
   EXPECT_EQ(est.on_landing(0, 0, topo::kFaces), LandingResult::kBadArgument);
   EXPECT_EQ(est.face(), s.new_face);
   // A flop from the face held is taken again.
-  const int slot = 0;
-  EXPECT_EQ(est.on_landing(s.new_face, slot, table().step(s.new_face, slot).new_face),
+  EXPECT_EQ(est.on_landing(s.new_face, 0, table().step(s.new_face, 0).new_face),
             LandingResult::kApplied);
   EXPECT_EQ(est.flops(), 1u);
+  est.reset(0);
+  EXPECT_EQ(est.unexplained_landings(), 0u);
 }
 
 TEST(OdometryEstimate, AFlopOverANonCableSideIsFollowedToo) {
@@ -484,9 +566,9 @@ TEST(OdometryEstimate, ALandingDoesNotAllocate) {
     const test::alloc::CountingWindow window;
     for (int i = 0; i < 100; ++i) {
       const int next = table().step(est.face(), i % 2).new_face;
-      est.on_landing(est.face(), i % 2, next);
+      EXPECT_TRUE(applied(est.on_landing(est.face(), i % 2, next)));
     }
-    est.on_landing(0, 2, 5);
+    (void)est.on_landing(0, 2, 5);
     (void)est.start_from_body();
   }
   EXPECT_EQ(test::alloc::allocations.load(), 0);
