@@ -183,6 +183,10 @@ target_compile_definitions(test_closed_loop_recovery PRIVATE
 add_executable(rest_shape_search lockstep/rest_shape_search.cpp)
 superball_defaults(rest_shape_search)
 target_link_libraries(rest_shape_search PRIVATE sb_sim sb_firmware)
+# Not a test: flop odometry against the simulator's ground truth on a closed-loop run.
+add_executable(flop_odometry_probe lockstep/flop_odometry_probe.cpp)
+superball_defaults(flop_odometry_probe)
+target_link_libraries(flop_odometry_probe PRIVATE sb_lockstep sb_builtin_pool)
 superball_test(test_run_figures lockstep/test_run_figures.cpp)
 target_link_libraries(test_run_figures PRIVATE sb_lockstep)
 
