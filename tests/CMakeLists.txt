@@ -47,6 +47,9 @@ superball_test(test_time_wrap unit/test_time_wrap.cpp)
 target_link_libraries(test_time_wrap PRIVATE sb_can_drives)
 superball_test(test_wire_layout unit/test_wire_layout.cpp)
 target_link_libraries(test_wire_layout PRIVATE sb_firmware)
+# Flop odometry (firmware/navigation) against the topology and an independent 3D roller.
+superball_test(test_flop_odometry unit/test_flop_odometry.cpp)
+target_link_libraries(test_flop_odometry PRIVATE sb_firmware)
 # The one freshness rule (firmware/common/freshness.hpp) and the receive discipline built on it.
 superball_test(test_freshness unit/test_freshness.cpp)
 target_link_libraries(test_freshness PRIVATE sb_firmware)
@@ -56,6 +59,9 @@ target_link_libraries(test_receive_discipline PRIVATE sb_can_drives)
 # ---- hal/linux backends ----------------------------------------------------------------------
 superball_test(test_file_policy_store hal/test_file_policy_store.cpp)
 target_link_libraries(test_file_policy_store PRIVATE sb_hal_linux)
+# The IIO IMU backend against fake device trees in a temporary directory.
+superball_test(test_iio_imu hal/test_iio_imu.cpp)
+target_link_libraries(test_iio_imu PRIVATE sb_hal_linux)
 superball_test(test_monotonic_clock hal/test_monotonic_clock.cpp)
 target_link_libraries(test_monotonic_clock PRIVATE sb_hal_linux)
 superball_test(test_getrandom_entropy hal/test_getrandom_entropy.cpp)
@@ -199,6 +205,10 @@ target_compile_definitions(test_closed_loop_recovery PRIVATE
 add_executable(rest_shape_search lockstep/rest_shape_search.cpp)
 superball_defaults(rest_shape_search)
 target_link_libraries(rest_shape_search PRIVATE sb_sim sb_firmware)
+# Not a test: flop odometry against the simulator's ground truth on a closed-loop run.
+add_executable(flop_odometry_probe lockstep/flop_odometry_probe.cpp)
+superball_defaults(flop_odometry_probe)
+target_link_libraries(flop_odometry_probe PRIVATE sb_lockstep sb_builtin_pool)
 superball_test(test_run_figures lockstep/test_run_figures.cpp)
 target_link_libraries(test_run_figures PRIVATE sb_lockstep)
 
