@@ -192,3 +192,10 @@ add_test(NAME vcan.estop_storm
                  -- ${CMAKE_CURRENT_SOURCE_DIR}/estop_storm_vcan.sh $<TARGET_FILE:superball_cli>)
 set_tests_properties(vcan.estop_storm PROPERTIES LABELS vcan RUN_SERIAL TRUE
                      TIMEOUT ${_duplicate_id_vcan_timeout})
+# The same at 8,400 frames a second: with the robot's own frames, a 1 Mbit/s bus at 100 % load
+# (bits as sent; 8,200 measured 98.8 %), the e-stop frames buried in it.
+add_test(NAME vcan.estop_full_bus
+         COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan-sandbox --timeout ${SUPERBALL_VCAN_TIMEOUT_S}
+                 -- ${CMAKE_CURRENT_SOURCE_DIR}/estop_storm_vcan.sh $<TARGET_FILE:superball_cli> 8400)
+set_tests_properties(vcan.estop_full_bus PROPERTIES LABELS vcan RUN_SERIAL TRUE
+                     TIMEOUT ${_duplicate_id_vcan_timeout})

@@ -11,8 +11,9 @@ namespace sb::cli {
 namespace {
 
 constexpr auto kStormStream = static_cast<sim::RngStream>(0x53544F524D);  // "STORM"
-// A late tick sends at most this many at once, so the storm stays bounded in bursts too.
-constexpr std::uint64_t kMaxBurst = 256;
+// A late tick sends at most this many at once, so the storm stays bounded in bursts too. At the
+// hil loop's 20 Hz that is 10,240 frames a second, more than a full 1 Mbit/s bus carries.
+constexpr std::uint64_t kMaxBurst = 512;
 
 // Left out: a random frame anywhere in the e-stop class (0x000-0x07F) latches every board by
 // design (a stop is honoured whatever sent it, and a frame of the class that cannot be read may
