@@ -19,7 +19,7 @@ enum class Result : std::uint8_t {
   kNone = 0,
   kDone = 1,            // carried out; detail 1 when what the board runs changed
   kNoEntropy = 2,       // the board cannot draw a challenge, so it takes no signed command
-  kBusy = 3,            // another session's command is being received; detail = its session
+  kBusy = 3,            // not sent: a board has a buffer per session (a host asks again on it)
   kStaleChallenge = 4,  // the record's challenge for this board is not its live one: a replay,
                         // a record made for another board or robot, or expired; ask again
   kBadSignature = 5,    // not signed by a key the board trusts (robot key or rotated key)

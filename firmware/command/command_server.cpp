@@ -55,35 +55,36 @@ bool CommandServer::on_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
     }
     case proto::MsgId::kCommandArgs: {
       proto::CommandArgsMsg msg;
-      if (proto::decode(frame, msg) && state_ == State::kReceiving && msg.session == session_) {
-        cmd_.pool_version = msg.pool_version;
-        cmd_.pool_crc32 = msg.pool_crc32;
-        have_args_ = true;
-        last_rx_us_ = now_us;
+      Session* s = proto::decode(frame, msg) ? receiving(msg.session) : nullptr;
+      if (s != nullptr) {
+        s->cmd.pool_version = msg.pool_version;
+        s->cmd.pool_crc32 = msg.pool_crc32;
+        s->have_args = true;
+        s->last_rx_us = now_us;
       }
       return true;
     }
     case proto::MsgId::kCommandNonce: {
       proto::CommandNonceMsg msg;
-      if (proto::decode(frame, msg) && state_ == State::kReceiving && msg.session == session_ &&
-          msg.strut < topo::kRods && (cmd_.targets & (1u << msg.strut)) != 0) {
-        cmd_.challenges[msg.strut] = msg.challenge;
-        nonces_ = static_cast<std::uint8_t>(nonces_ | (1u << msg.strut));
-        last_rx_us_ = now_us;
+      Session* s = proto::decode(frame, msg) ? receiving(msg.session) : nullptr;
+      if (s != nullptr && msg.strut < topo::kRods && (s->cmd.targets & (1u << msg.strut)) != 0) {
+        s->cmd.challenges[msg.strut] = msg.challenge;
+        s->nonces = static_cast<std::uint8_t>(s->nonces | (1u << msg.strut));
+        s->last_rx_us = now_us;
       }
       return true;
     }
     case proto::MsgId::kCommandSignature: {
       proto::CommandSignatureMsg msg;
-      if (proto::decode(frame, msg) && state_ == State::kReceiving && msg.session == session_ &&
-          msg.part < command::kSignatureParts) {
+      Session* s = proto::decode(frame, msg) ? receiving(msg.session) : nullptr;
+      if (s != nullptr && msg.part < command::kSignatureParts) {
         const std::size_t offset = static_cast<std::size_t>(msg.part) *
                                    static_cast<std::size_t>(proto::kSignaturePartBytes);
-        for (std::size_t i = 0; i < msg.data.size() && offset + i < signature_.size(); ++i) {
-          signature_[offset + i] = msg.data[i];
+        for (std::size_t i = 0; i < msg.data.size() && offset + i < s->signature.size(); ++i) {
+          s->signature[offset + i] = msg.data[i];
         }
-        parts_ = static_cast<std::uint16_t>(parts_ | (1u << msg.part));
-        last_rx_us_ = now_us;
+        s->parts = static_cast<std::uint16_t>(s->parts | (1u << msg.part));
+        s->last_rx_us = now_us;
       }
       return true;
     }
@@ -92,8 +93,15 @@ bool CommandServer::on_frame(const hal::CanFrame& frame, std::uint64_t now_us) {
   }
 }
 
+CommandServer::Session* CommandServer::receiving(int session) {
+  if (session < 0 || session >= proto::kUploadSessions) return nullptr;
+  Session& s = sessions_[static_cast<std::size_t>(session)];
+  return s.receiving ? &s : nullptr;
+}
+
 void CommandServer::on_begin(const proto::CommandBeginMsg& m, std::uint64_t now_us) {
   if ((m.targets & (1u << strut_)) == 0) return;
+  if (m.session < 0 || m.session >= proto::kUploadSessions) return;
   const auto cmd = static_cast<Command>(m.command);
   if (cmd == Command::kQueryChallenge) {
     answer_challenge(m.session, now_us);
@@ -107,24 +115,16 @@ void CommandServer::on_begin(const proto::CommandBeginMsg& m, std::uint64_t now_
     reply(m.session, cmd, Result::kWrongRobot, 0, 0);
     return;
   }
-  if (busy() && m.session != session_) {
-    ++stats_.busy;
-    reply(m.session, cmd, Result::kBusy, static_cast<std::uint8_t>(session_), 0);
-    return;
-  }
-  if (state_ == State::kExecuting) return;  // the holder's command is being carried out
-  // A new command, or the holder starting its own over.
-  state_ = State::kReceiving;
-  session_ = m.session;
-  cmd_ = command::SignedCommand{.command = cmd,
-                                .targets = m.targets,
-                                .session = static_cast<std::uint8_t>(m.session),
-                                .robot_id = m.robot_id};
-  have_args_ = false;
-  nonces_ = 0;
-  parts_ = 0;
-  signature_.fill(0);
-  last_rx_us_ = now_us;
+  if (executing_ && job_cmd_.session == m.session) return;  // its command is being carried out
+  // A new command of this session, or the session starting its own over; the others' stay.
+  Session& s = sessions_[static_cast<std::size_t>(m.session)];
+  s = Session{};
+  s.receiving = true;
+  s.cmd = command::SignedCommand{.command = cmd,
+                                 .targets = m.targets,
+                                 .session = static_cast<std::uint8_t>(m.session),
+                                 .robot_id = m.robot_id};
+  s.last_rx_us = now_us;
 }
 
 bool CommandServer::challenge_live(std::uint64_t now_us) const {
@@ -159,23 +159,22 @@ void CommandServer::answer_challenge(int session, std::uint64_t now_us) {
   if (!proto::encode(m, frame) || can_.send(frame, 0) != hal::CanStatus::kOk) ++stats_.tx_failures;
 }
 
-bool CommandServer::complete() const {
-  return state_ == State::kReceiving && have_args_ && parts_ == kAllParts &&
-         nonces_ == cmd_.targets;
+bool CommandServer::complete(const Session& s) {
+  return s.receiving && s.have_args && s.parts == kAllParts && s.nonces == s.cmd.targets;
 }
 
-bool CommandServer::answered_at_once(std::uint64_t now_us) {
-  const std::uint64_t mine = cmd_.challenges[static_cast<std::size_t>(strut_)];
+bool CommandServer::answered_at_once(Session& s, std::uint64_t now_us) {
+  const std::uint64_t mine = s.cmd.challenges[static_cast<std::size_t>(strut_)];
   // A repeat of the command just answered (its reply was lost): the same answer, nothing done.
-  if (have_last_ && cmd_ == last_) {
-    reply(session_, cmd_.command, last_result_, last_detail_, mine);
-    drop();
+  if (have_last_ && s.cmd == last_) {
+    reply(s.cmd.session, s.cmd.command, last_result_, last_detail_, mine);
+    s.receiving = false;
     return true;
   }
   if (!challenge_live(now_us) || mine != challenge_) {
     ++stats_.stale_challenges;
-    reply(session_, cmd_.command, Result::kStaleChallenge, 0, mine);
-    drop();
+    reply(s.cmd.session, s.cmd.command, Result::kStaleChallenge, 0, mine);
+    s.receiving = false;
     return true;
   }
   return false;
@@ -183,25 +182,41 @@ bool CommandServer::answered_at_once(std::uint64_t now_us) {
 
 CommandEffect CommandServer::step(std::uint64_t now_us, bool holding, bool estop_asserted,
                                   std::uint32_t estop_events) {
-  if (state_ == State::kExecuting) return worker_->idle() ? finish() : CommandEffect::kNone;
-  if (complete()) {
-    if (answered_at_once(now_us)) return CommandEffect::kNone;
+  if (executing_) return worker_->idle() ? finish() : CommandEffect::kNone;
+  for (Session& s : sessions_) {
+    if (s.receiving && !complete(s) && older_than(s.last_rx_us, now_us, config_.frame_timeout_us)) {
+      reply(s.cmd.session, s.cmd.command, Result::kTimeout, 0,
+            s.cmd.challenges[static_cast<std::size_t>(strut_)]);
+      s.receiving = false;
+    }
+  }
+  // The complete commands in turn from the session after the last one judged, so that no
+  // session's flood keeps another's waiting; one goes to the worker per step.
+  for (int k = 0; k < proto::kUploadSessions; ++k) {
+    const int i = (next_session_ + k) % proto::kUploadSessions;
+    Session& s = sessions_[static_cast<std::size_t>(i)];
+    if (!complete(s) || answered_at_once(s, now_us)) continue;
     if (!worker_->idle()) return CommandEffect::kNone;  // the upload's write: next cycle
-    job_cmd_ = cmd_;
-    job_signature_ = signature_;
+    job_cmd_ = s.cmd;
+    job_signature_ = s.signature;
     job_holding_ = holding;
     job_estop_asserted_ = estop_asserted;
     job_estop_events_ = estop_events;
     if (!worker_->start(job_)) return CommandEffect::kNone;
-    state_ = State::kExecuting;
+    s.receiving = false;
+    executing_ = true;
+    next_session_ = (i + 1) % proto::kUploadSessions;
     return worker_->idle() ? finish() : CommandEffect::kNone;  // an inline worker
   }
-  if (state_ == State::kReceiving && older_than(last_rx_us_, now_us, config_.frame_timeout_us)) {
-    reply(session_, cmd_.command, Result::kTimeout, 0,
-          cmd_.challenges[static_cast<std::size_t>(strut_)]);
-    drop();
-  }
   return CommandEffect::kNone;
+}
+
+bool CommandServer::busy() const {
+  if (executing_) return true;
+  for (const Session& s : sessions_) {
+    if (s.receiving) return true;
+  }
+  return false;
 }
 
 bool CommandServer::signature_ok() const {
@@ -238,7 +253,7 @@ void CommandServer::execute() {
 }
 
 CommandEffect CommandServer::finish() {
-  drop();
+  executing_ = false;
   // Used up by a verified command, whatever it did: refused now (rolling), it cannot be sent
   // again once it would be carried out.
   if (job_verified_) challenge_held_ = false;

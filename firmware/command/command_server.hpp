@@ -19,8 +19,10 @@
 // none), so it is refused as stale without any state kept in the store. Only a verified command
 // uses a challenge up, so nothing a node without the key sends can take the key holder's.
 //
-// One command at a time: a second session's gets "busy". The signature check, the store writes
-// and the new boot-pool choice run on the background worker, never in the control step.
+// Each of the 16 host sessions has its own receive buffer, so no session (a forger's too) can keep
+// another's command from completing; complete commands are judged one at a time, in turn. The
+// signature check, the store writes and the new boot-pool choice run on the background worker,
+// never in the control step.
 #include <array>
 #include <cstdint>
 
@@ -42,7 +44,6 @@ enum class CommandEffect : std::uint8_t { kNone, kPoolChanged, kClearFaults };
 struct CommandStats {
   std::uint32_t done = 0;
   std::uint32_t refused = 0;  // every reply other than done and busy
-  std::uint32_t busy = 0;
   std::uint32_t challenges_drawn = 0;
   std::uint32_t stale_challenges = 0;      // commands naming a challenge this board does not hold
   std::uint32_t clears_refused_estop = 0;  // clear faults refused while a stop source asserted
@@ -80,12 +81,21 @@ class CommandServer {
   // that one job at a time touches the store.
   void set_worker(hal::BackgroundWorker& worker) { worker_ = &worker; }
 
-  bool busy() const { return state_ != State::kIdle; }
-  int holder() const { return busy() ? session_ : -1; }
+  // A command is being received or carried out.
+  bool busy() const;
   const CommandStats& stats() const { return stats_; }
 
  private:
-  enum class State : std::uint8_t { kIdle, kReceiving, kExecuting };
+  // What one host session has sent of its command so far.
+  struct Session {
+    bool receiving = false;
+    command::SignedCommand cmd{};
+    bool have_args = false;
+    std::uint8_t nonces = 0;  // bit r: strut r's challenge arrived
+    std::uint16_t parts = 0;  // bit k: signature part k arrived
+    hal::Signature signature{};
+    std::uint64_t last_rx_us = 0;
+  };
 
   struct Job final : hal::BackgroundJob {
     explicit Job(CommandServer& s) : server(s) {}
@@ -94,11 +104,12 @@ class CommandServer {
   };
 
   void on_begin(const proto::CommandBeginMsg& m, std::uint64_t now_us);
+  Session* receiving(int session);
   void answer_challenge(int session, std::uint64_t now_us);
   bool challenge_live(std::uint64_t now_us) const;
-  bool complete() const;
+  static bool complete(const Session& s);
   // In the control step, before the worker: a repeat of the last command, or a stale challenge.
-  bool answered_at_once(std::uint64_t now_us);
+  bool answered_at_once(Session& s, std::uint64_t now_us);
   // On the worker: every check and store write of job_cmd_; results in the job_ fields.
   void execute();
   CommandEffect finish();
@@ -110,7 +121,6 @@ class CommandServer {
   bool signature_ok() const;
   void reply(int session, command::Command cmd, command::Result result, std::uint8_t detail,
              std::uint64_t challenge);
-  void drop() { state_ = State::kIdle; }
 
   int strut_;
   hal::CanPort& can_;
@@ -126,14 +136,9 @@ class CommandServer {
   bool challenge_held_ = false;
   std::uint64_t challenge_drawn_us_ = 0;
 
-  State state_ = State::kIdle;
-  int session_ = -1;
-  command::SignedCommand cmd_{};
-  bool have_args_ = false;
-  std::uint8_t nonces_ = 0;  // bit r: strut r's challenge arrived
-  std::uint16_t parts_ = 0;  // bit k: signature part k arrived
-  hal::Signature signature_{};
-  std::uint64_t last_rx_us_ = 0;
+  std::array<Session, proto::kUploadSessions> sessions_{};
+  int next_session_ = 0;    // where the next step starts looking for a complete command
+  bool executing_ = false;  // job_cmd_ is with the worker
   // The last command whose signature verified, for a repeat (its challenge is used up).
   command::SignedCommand last_{};
   bool have_last_ = false;

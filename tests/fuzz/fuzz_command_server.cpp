@@ -5,7 +5,8 @@
 // model of every challenge the board gave says what may act; after every step it holds that:
 //   - an effect comes only from a command signed by the robot key naming a challenge the board
 //     gave since its last restart, and each challenge yields at most one effect;
-//   - once the frames stop, the server is idle again within its frame timeout.
+//   - once the frames stop, the server is idle again within its frame timeout and a step per
+//     session.
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -169,12 +170,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (std::getenv("SB_FUZZ_TRACE") != nullptr) std::fprintf(stderr, "effect\n");
     }
   }
-  // Quiet: the worker finishes, the frames stop; within the frame timeout the server is idle.
-  b.worker.run_pending();
-  now += 10'000;
-  b.server->step(now, true, false, 0);
+  // Quiet: the frames stop and the worker keeps up; after the frame timeout and one step per
+  // session (complete commands are judged one a step) the server is idle.
   now += fw::CommandConfig{}.frame_timeout_us + 10'000;
-  b.server->step(now, true, false, 0);
+  for (int k = 0; k <= 2 * proto::kUploadSessions; ++k) {
+    b.worker.run_pending();
+    now += 10'000;
+    b.server->step(now, true, false, 0);
+  }
   fuzz::check(!b.server->busy(), "the server stayed busy with nothing arriving");
   return 0;
 }

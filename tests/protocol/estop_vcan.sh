@@ -9,8 +9,9 @@
 #     clean status frames of its peers: it latches on their e-stop bits (estop_source 251);
 #   - a signed clear while `superball estop` asserts: refused "estop_asserted" by all six, logged;
 #   - a clear by a key the boards do not trust, and the recorded clear replayed: refused;
-#   - the source stopped, a clear while a node answers every challenge query first with forged
-#     challenges: refused as stale where signed with a forged one, then done by all six;
+#   - the source stopped, a clear while a node holds a command of session 12 open on every board
+#     and answers every challenge query first with forged challenges: refused as stale where
+#     signed with a forged one, then done by all six;
 #   - the signed clear again: all six carried out, and the robot rolls again.
 #   estop_vcan.sh STRUT_FW SUPERBALL TEST_KEY_DIR
 set -euo pipefail
@@ -206,19 +207,24 @@ echo "rogue key: refused by six; the refused clear replayed ($n frames): nothing
   >"$work/forger.txt" 2>&1 &
 forger=$!
 bg+=("$forger")
+# And it opens a clear faults of session 12 on all six every 50 ms, never finished (a board with
+# one buffer answered every other session "busy" for as long as it did).
+( while :; do cansend vcan0 "48C#053F0100"; sleep 0.05; done ) 2>/dev/null &
+holder=$!
+bg+=("$holder")
 for _ in $(seq 50); do grep -q listening "$work/forger.txt" && break; sleep 0.1; done
 sb clear-faults --bus vcan0 --sign-key "$test_key" >"$work/forged.txt" ||
   fail "clear with a forger: $(cat "$work/forged.txt")"
-kill "$forger" 2>/dev/null || true
-wait "$forger" 2>/dev/null || true
+kill "$forger" "$holder" 2>/dev/null || true
+wait "$forger" "$holder" 2>/dev/null || true
 grep -q "forged answers to query" "$work/forger.txt" || fail "the forger answered nothing"
 [ "$(grep -c ': done.*forged frames' "$work/forged.txt")" -eq 6 ] ||
   fail "clear with a forger: $(cat "$work/forged.txt")"
 for s in 0 1 2 3 4 5; do
   [ $(( $(fault_word "$s") & 1 )) -eq 0 ] || fail "strut $s still latched after the forged round"
 done
-echo "forged challenge answers ahead of all six boards: the clear was signed again with the real" \
-  "ones and done by six; nothing locks the key holder out"
+echo "session 12 held open and forged challenge answers ahead of all six boards: the clear was" \
+  "signed again with the real ones and done by six; nothing locks the key holder out"
 cansend vcan0 "000#010000"  # latched again, for the clear below
 sleep 0.4
 

@@ -361,24 +361,50 @@ TEST_F(CommandServerTest, PartialCommandsTimeOutAtTheBound) {
   EXPECT_EQ(verifier.calls, 0);
 }
 
-TEST_F(CommandServerTest, PartsInAnyOrderAndASecondHostIsBusy) {
+// Two hosts at once, their frames interleaved and each in any order: each session has its own
+// buffer; the first complete one uses the challenge up, the other is stale and asks again.
+TEST_F(CommandServerTest, TwoHostsInterleavedNeitherWaitsAndOneChallengeActsOnce) {
   const std::uint64_t c = query();
-  auto frames = fake_signed_command(cmd_with(c, Command::kClearFaults), kRobot);
-  server->on_frame(frames[0], now);
-  for (std::size_t i = frames.size() - 1; i >= 1; --i) {
-    if (i == 5) {
-      for (const hal::CanFrame& f :
-           fake_signed_command(cmd_with(c, Command::kClearFaults, Pool{}, kAll, 4), kRobot)) {
-        server->on_frame(f, now);
-      }
-    }
-    server->on_frame(frames[i], now);
+  const auto ten = fake_signed_command(cmd_with(c, Command::kClearFaults), kRobot);
+  const auto four =
+      fake_signed_command(cmd_with(c, Command::kClearFaults, Pool{}, kAll, 4), kRobot);
+  ASSERT_EQ(ten.size(), four.size());
+  server->on_frame(ten[0], now);
+  server->on_frame(four[0], now);
+  for (std::size_t i = ten.size() - 1; i >= 1; --i) {
+    server->on_frame(four[i], now);
+    server->on_frame(ten[i], now);
   }
-  ASSERT_FALSE(replies().empty());
-  EXPECT_EQ(replies()[0].session, 4);
-  EXPECT_EQ(replies()[0].result, static_cast<std::uint8_t>(Result::kBusy));
-  EXPECT_EQ(replies()[0].detail, kSession) << "busy names the holder";
+  EXPECT_TRUE(replies().empty()) << "nobody is told busy";
   EXPECT_EQ(tick(), CommandEffect::kClearFaults);
+  EXPECT_EQ(tick(), CommandEffect::kNone);
+  ASSERT_EQ(replies().size(), 2u);
+  EXPECT_EQ(replies()[0].result, static_cast<std::uint8_t>(Result::kDone));
+  EXPECT_EQ(replies()[1].result, static_cast<std::uint8_t>(Result::kStaleChallenge));
+  EXPECT_NE(replies()[0].session, replies()[1].session);
+  EXPECT_FALSE(server->busy());
+}
+
+// A node without the key that opens a command on another session every cycle, or floods its own
+// with parts: the key holder's command completes and is carried out all the same.
+TEST_F(CommandServerTest, AForgerHoldingASessionDoesNotKeepTheKeyHolderOut) {
+  const std::uint64_t c = query();
+  const auto genuine = fake_signed_command(cmd_with(c, Command::kClearFaults), kRobot);
+  const auto forged =
+      fake_signed_command(cmd_with(c, Command::kClearFaults, Pool{}, kAll, 12), kStranger);
+  for (int round = 0; round < 50; ++round) {
+    for (const hal::CanFrame& f : forged) {
+      if (&f != &forged.back()) server->on_frame(f, now);  // never complete
+    }
+    EXPECT_EQ(tick(), CommandEffect::kNone);
+  }
+  EXPECT_TRUE(server->busy()) << "the forger's session is open";
+  for (const hal::CanFrame& f : forged) server->on_frame(f, now);  // one complete forgery
+  for (const hal::CanFrame& f : genuine) server->on_frame(f, now);
+  CommandEffect e = tick();
+  if (e == CommandEffect::kNone) e = tick();
+  EXPECT_EQ(e, CommandEffect::kClearFaults);
+  EXPECT_EQ(server->stats().done, 1u);
 }
 
 TEST_F(CommandServerTest, UnknownCommandIsRefused) {
