@@ -79,7 +79,8 @@ class ClearFaultsLog {
     if (c.last_command != command::Command::kClearFaults) return;
     if (c.last_result == command::Result::kDone) {
       ++done_;
-      std::fprintf(log, "strut-fw: strut %d: clear faults carried out (signed, its challenge used up)\n",
+      std::fprintf(log,
+                   "strut-fw: strut %d: clear faults carried out (signed, its challenge used up)\n",
                    node.strut_id());
     } else {
       std::fprintf(log, "strut-fw: strut %d: clear faults refused: %s%s\n", node.strut_id(),
