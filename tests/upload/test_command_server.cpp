@@ -468,7 +468,9 @@ TEST_F(CommandServerTest, RandomAndAlteredFramesNeverAct) {
       for (std::uint8_t& b : f.data) b = static_cast<std::uint8_t>(next());
       server->on_frame(f, now);
     }
-    if (tick(next() % 2 == 0, 1'000 * (next() % 600)) != CommandEffect::kNone) ++effects;
+    if (tick(next() % 2 == 0, std::uint64_t{1'000} * (next() % 600)) != CommandEffect::kNone) {
+      ++effects;
+    }
   }
   EXPECT_EQ(effects, 0);
   EXPECT_EQ(store.active, -1);
