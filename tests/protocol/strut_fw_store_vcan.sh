@@ -11,6 +11,8 @@ strut_fw=$1 superball=$2 test_key=$3 pool=$4
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
+# shellcheck source=tests/lib/store_marker.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../lib/store_marker.sh"
 
 # run NAME STORE: strut-fw for 0.3 s with --store STORE; its stderr in NAME.err, stats NAME.json.
 run() {
@@ -50,7 +52,7 @@ store_with() {
   mkdir -p "$work/$1"
   sed 's/"version": [0-9]*/"version": 91/' "$pool" >"$work/$1.pool.json"
   "$superball" pool sign "$work/$1.pool.json" --key "$2" --record "$work/$1/slot0.bin" >/dev/null
-  printf '0\n' >"$work/$1/active"
+  write_marker "$work/$1/active" 0
 }
 "$superball" keys generate "$work/stranger" >/dev/null
 store_with foreign "$work/stranger"

@@ -10,6 +10,8 @@ set -euo pipefail
 strut_fw=$1 superball=$2 test_key=$3 pool=$4
 # shellcheck source=tests/lib/vcan_script.sh
 source "$(dirname "${BASH_SOURCE[0]}")/../lib/vcan_script.sh"
+# shellcheck source=tests/lib/store_marker.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../lib/store_marker.sh"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 sed 's/"version": [0-9]*/"version": 4242/' "$pool" >"$work/signed.json"
@@ -82,7 +84,7 @@ pids=()
 for s in 0 1 2 3 4 5; do
   mkdir -p "$work/hil/strut$s"
   cp "$work/expected.bin" "$work/hil/strut$s/slot0.bin"
-  printf '0\n' >"$work/hil/strut$s/active"
+  write_marker "$work/hil/strut$s/active" 0
 done
 "$superball" hil run --bus vcan0 --duration 1 --store "$work/hil" --log-dir "$work/hillog" \
   >"$work/hil.json" 2>"$work/hil.err" || fail "hil run --store: $(tail -3 "$work/hil.err")"
