@@ -57,7 +57,8 @@ std::string portable_command_line(const std::vector<std::string>& argv, const fs
   for (std::size_t i = 0; i < argv.size(); ++i) {
     const std::string word =
         i == 0 ? fs::path(argv[0]).filename().string() : portable_word(argv[i], cwd, repo);
-    out += (i == 0 ? "" : " ") + shell_word(word);
+    if (i > 0) out += ' ';
+    out += shell_word(word);
   }
   return out;
 }
