@@ -46,4 +46,30 @@ constexpr Vec3 operator*(const Mat3& m, Vec3 v) {
           m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z};
 }
 
+constexpr Mat3 operator*(const Mat3& a, const Mat3& b) {
+  Mat3 out{};
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      for (int k = 0; k < 3; ++k) out[r][c] += a[r][k] * b[k][c];
+    }
+  }
+  return out;
+}
+
+// The inverse of a rotation.
+constexpr Mat3 transposed(const Mat3& m) {
+  Mat3 out{};
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) out[r][c] = m[c][r];
+  }
+  return out;
+}
+
+// v_body from v_world: transposed(m) * v without forming the transpose.
+constexpr Vec3 transpose_times(const Mat3& m, Vec3 v) {
+  return {m[0][0] * v.x + m[1][0] * v.y + m[2][0] * v.z,
+          m[0][1] * v.x + m[1][1] * v.y + m[2][1] * v.z,
+          m[0][2] * v.x + m[1][2] * v.y + m[2][2] * v.z};
+}
+
 }  // namespace sb::sim

@@ -7,12 +7,6 @@
 namespace sb::sim {
 namespace {
 
-Vec3 transpose_times(const Mat3& m, Vec3 v) {
-  return {m[0][0] * v.x + m[1][0] * v.y + m[2][0] * v.z,
-          m[0][1] * v.x + m[1][1] * v.y + m[2][1] * v.z,
-          m[0][2] * v.x + m[1][2] * v.y + m[2][2] * v.z};
-}
-
 std::array<double, 3> as_array(Vec3 v) {
   return {v.x, v.y, v.z};
 }

@@ -19,28 +19,14 @@
 namespace {
 
 using sb::sim::Mat3;
+using sb::sim::transposed;
 using sb::sim::Vec3;
+using sb::sim::operator*;
 
 Mat3 from_f(const sb::fw::Mat3f& m) {
   Mat3 out{};
   for (int r = 0; r < 3; ++r) {
     out[r] = {m.rows[r].x, m.rows[r].y, m.rows[r].z};
-  }
-  return out;
-}
-Mat3 mul(const Mat3& a, const Mat3& b) {
-  Mat3 out{};
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) {
-      for (int k = 0; k < 3; ++k) out[r][c] += a[r][k] * b[k][c];
-    }
-  }
-  return out;
-}
-Mat3 transpose(const Mat3& a) {
-  Mat3 out{};
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) out[r][c] = a[c][r];
   }
   return out;
 }
@@ -81,8 +67,8 @@ int main(int argc, char** argv) {
 
   const auto truth_now = [&](const sb::sim::VirtualRobot& robot, int f) {
     const Vec3 c = start_from_world * (centroid(robot, f) - origin);
-    const Mat3 m = mul(mul(start_from_world, robot.world_from_body()),
-                       transpose(from_f(sb::fw::nav::face_ground_frame(f))));
+    const Mat3 m = start_from_world * robot.world_from_body() *
+                   transposed(from_f(sb::fw::nav::face_ground_frame(f)));
     return Truth{c.x, c.y, std::atan2(m[1][0], m[0][0])};
   };
 
@@ -95,8 +81,8 @@ int main(int argc, char** argv) {
       est.reset(face);
       // The start frame: the start face's ground frame as the robot lies on it.
       const Mat3 world_from_start =
-          mul(robot.world_from_body(), transpose(from_f(sb::fw::nav::face_ground_frame(face))));
-      start_from_world = transpose(world_from_start);
+          robot.world_from_body() * transposed(from_f(sb::fw::nav::face_ground_frame(face)));
+      start_from_world = transposed(world_from_start);
       origin = centroid(robot, face);
       return;
     }

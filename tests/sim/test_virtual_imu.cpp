@@ -19,20 +19,6 @@ Mat3 rotation(Vec3 axis, double angle) {
            {t * x * y + s * z, t * y * y + c, t * y * z - s * x},
            {t * x * z - s * y, t * y * z + s * x, t * z * z + c}}};
 }
-Mat3 mul(const Mat3& a, const Mat3& b) {
-  Mat3 out{};
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) {
-      for (int k = 0; k < 3; ++k) out[r][c] += a[r][k] * b[k][c];
-    }
-  }
-  return out;
-}
-Vec3 in_rod(const Mat3& world_from_rod, Vec3 v) {
-  return {world_from_rod[0][0] * v.x + world_from_rod[1][0] * v.y + world_from_rod[2][0] * v.z,
-          world_from_rod[0][1] * v.x + world_from_rod[1][1] * v.y + world_from_rod[2][1] * v.z,
-          world_from_rod[0][2] * v.x + world_from_rod[1][2] * v.y + world_from_rod[2][2] * v.z};
-}
 double axis_of(Vec3 v, int a) {
   return a == 0 ? v.x : (a == 1 ? v.y : v.z);
 }
@@ -107,7 +93,7 @@ TEST(VirtualImu, AtRestReadsGravityInTheRodFrameWithinTheNoise) {
     VirtualImus one(config, 7);
     const auto samples = run(one, rod, 10'000, [&](int) { return rest; });
     ASSERT_EQ(samples.size(), 2000u) << "200 Hz for 10 s";
-    const Vec3 up_g = in_rod(rest[rod].world_from_rod, {0.0, 0.0, config.gravity_mps2});
+    const Vec3 up_g = transpose_times(rest[rod].world_from_rod, {0.0, 0.0, config.gravity_mps2});
     const Stats st = stats(samples, true);
     const double sigma = accel_sigma(config);
     for (int a = 0; a < 3; ++a) {
@@ -127,7 +113,7 @@ TEST(VirtualImu, TheDefaultBiasIsWhatTheSamplesAreOffBy) {
   VirtualImus imus(config, 3);
   const RodMotions rest = tilted_rods();
   const auto samples = run(imus, 2, 2'000, [&](int) { return rest; });
-  const Vec3 up_g = in_rod(rest[2].world_from_rod, {0.0, 0.0, config.gravity_mps2});
+  const Vec3 up_g = transpose_times(rest[2].world_from_rod, {0.0, 0.0, config.gravity_mps2});
   const Stats st = stats(samples, true);
   const Stats gyro = stats(samples, false);
   // Within 5σ of the mean of 400 samples; 2 s of drift moves the bias by ~1.4 mg and
@@ -171,11 +157,12 @@ TEST(VirtualImu, ARodSpunAtAKnownRateReadsThatRate) {
     const Vec3 axis = spin_world_axis ? Vec3{0.0, 0.0, 1.0} : Vec3{r0[0][2], r0[1][2], r0[2][2]};
     const auto samples = run(imus, rod, 5'000, [&](int k) {
       RodMotions m = start;
-      m[rod].world_from_rod = mul(rotation(axis, rate * k * config.physics_dt_s), r0);
+      m[rod].world_from_rod = rotation(axis, rate * k * config.physics_dt_s) * r0;
       m[rod].angular_velocity_radps = rate * axis;
       return m;
     });
-    const Vec3 expected = in_rod(r0, rate * axis);  // constant: the axis is fixed in both frames
+    const Vec3 expected =
+        transpose_times(r0, rate * axis);  // constant: the axis is fixed in both frames
     const Stats gyro = stats(samples, false);
     for (int a = 0; a < 3; ++a) {
       EXPECT_NEAR(gyro.mean[a], axis_of(expected, a), 5 * rate_sigma(config) / std::sqrt(1000.0))
@@ -198,7 +185,7 @@ TEST(VirtualImu, AnAcceleratedRodReadsItsAccelerationPlusGravity) {
     return m;
   });
   const Vec3 expected =
-      in_rod(start[0].world_from_rod, accel + Vec3{0.0, 0.0, config.gravity_mps2});
+      transpose_times(start[0].world_from_rod, accel + Vec3{0.0, 0.0, config.gravity_mps2});
   const Stats st = stats(samples, true);
   for (int a = 0; a < 3; ++a) EXPECT_NEAR(st.mean[a], axis_of(expected, a), 0.01);
 }
